@@ -1,0 +1,74 @@
+cmake_minimum_required(VERSION 3.22)
+project(pmlab LANGUAGES CXX)
+
+# Defaults and options, in one place.
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+option(PMLAB_WERROR "Treat warnings as errors" OFF)
+option(PMLAB_SANITIZE "Build everything with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(PMLAB_TESTS "Build the test suite" ON)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+add_compile_options(-Wall -Wextra)
+if(PMLAB_WERROR)
+  add_compile_options(-Werror)
+endif()
+if(PMLAB_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+# Dependencies: Debian 12 packages only (see tests/install-deps).
+find_package(embree 3 REQUIRED)
+find_package(TBB REQUIRED)
+find_package(tinyobjloader CONFIG REQUIRED)
+find_package(tomlplusplus REQUIRED)
+find_package(nlohmann_json REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(Threads REQUIRED)
+
+add_library(pmlab_core STATIC
+  src/builtin_scenes.cpp
+  src/embree_scene.cpp
+  src/edge_table.cpp
+  src/error.cpp
+  src/mesh.cpp
+  src/obj_loader.cpp
+  src/polygon_soup.cpp
+  src/scene.cpp
+  src/scene_file.cpp
+  src/scene_stats.cpp
+  src/spec.cpp
+  src/triangulate.cpp
+  src/weld.cpp
+)
+target_include_directories(pmlab_core PUBLIC src)
+target_link_libraries(pmlab_core
+  PUBLIC embree TBB::tbb
+  PRIVATE tinyobjloader::tinyobjloader tomlplusplus::tomlplusplus)
+
+add_executable(pmlab
+  src/cli/cli_common.cpp
+  src/cli/main.cpp
+  src/cli/scene_command.cpp
+)
+target_link_libraries(pmlab PRIVATE pmlab_core CLI11::CLI11 nlohmann_json::nlohmann_json)
+
+if(PMLAB_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  include(GoogleTest)
+  file(GLOB PMLAB_TEST_SOURCES CONFIGURE_DEPENDS tests/*_test.cpp)
+  add_executable(pmlab_tests ${PMLAB_TEST_SOURCES} tests/test_util.cpp)
+  target_link_libraries(pmlab_tests PRIVATE pmlab_core GTest::gtest_main nlohmann_json::nlohmann_json)
+  target_compile_definitions(pmlab_tests PRIVATE
+    PMLAB_BINARY="$<TARGET_FILE:pmlab>"
+    PMLAB_SHARED_DIR="${CMAKE_CURRENT_SOURCE_DIR}/../shared")
+  add_dependencies(pmlab_tests pmlab)
+  gtest_discover_tests(pmlab_tests DISCOVERY_TIMEOUT 60)
+endif()

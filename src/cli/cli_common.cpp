@@ -1,0 +1,54 @@
+#include "cli_common.h"
+
+#include <iostream>
+
+#include <tbb/info.h>
+
+#include "error.h"
+
+namespace pmlab::cli {
+
+SceneOptions SceneArgs::options() const {
+  SceneOptions o;
+  o.mesh.weld = weld;
+  o.albedo_scale = albedo_scale;
+  for (const std::string& e : emitters) o.emitters.push_back(parse_emitter(e));
+  return o;
+}
+
+void add_scene_args(CLI::App& cmd, SceneArgs& args) {
+  cmd.add_option("--scene", args.scene,
+                 "A built-in (cornell, room, furnace[:le=1,rho=0.5]), an .obj or a .toml file")
+      ->required();
+  cmd.add_option("--weld", args.weld,
+                 "Merge positions closer than this fraction of the bounding-box diagonal");
+  cmd.add_option("--emitter", args.emitters,
+                 "MATERIAL=R[,G,B]: polygons of that material emit this radiance (repeatable)");
+  cmd.add_option("--albedo-scale", args.albedo_scale, "Scale every albedo by this factor");
+}
+
+void add_output_args(CLI::App& cmd, OutputArgs& args) {
+  cmd.add_flag("--json", args.json, "Print one JSON object on stdout; text goes to stderr");
+  cmd.add_option("--threads", args.threads, "Worker threads (0: all cores)")
+      ->check(CLI::NonNegativeNumber);
+}
+
+ThreadLimit::ThreadLimit(int threads) {
+  if (threads > 0)
+    control_ = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism,
+                                                     size_t(threads));
+}
+
+int ThreadLimit::threads() const {
+  return int(tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism));
+}
+
+void print_warnings(const std::vector<std::string>& warnings) {
+  for (const std::string& w : warnings) std::cerr << w << "\n";
+}
+
+void print_json(const Json& j) {
+  std::cout << j.dump(2) << std::endl;
+}
+
+}  // namespace pmlab::cli

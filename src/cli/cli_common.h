@@ -1,0 +1,54 @@
+// What every pmlab subcommand shares: the scene options, --json and
+// --threads, the JSON envelope, and warnings on stderr.
+#pragma once
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <tbb/global_control.h>
+
+#include "scene.h"
+
+namespace pmlab::cli {
+
+struct SceneArgs {
+  std::string scene;
+  double weld = MeshOptions{}.weld;
+  std::vector<std::string> emitters;
+  float albedo_scale = SceneOptions{}.albedo_scale;
+
+  SceneOptions options() const;
+};
+void add_scene_args(CLI::App& cmd, SceneArgs& args);
+
+struct OutputArgs {
+  bool json = false;
+  int threads = 0;  // 0: all cores
+};
+void add_output_args(CLI::App& cmd, OutputArgs& args);
+
+// Limits TBB to --threads for as long as it lives; threads() is the count in force.
+class ThreadLimit {
+ public:
+  explicit ThreadLimit(int threads);
+  int threads() const;
+
+ private:
+  std::unique_ptr<tbb::global_control> control_;
+};
+
+// Warnings go to stderr, always (stdout may hold the JSON).
+void print_warnings(const std::vector<std::string>& warnings);
+
+// One JSON object on stdout.
+using Json = nlohmann::ordered_json;  // keys in the order written
+void print_json(const Json& j);
+
+// Subcommands.
+void add_scene_command(CLI::App& app);
+
+}  // namespace pmlab::cli

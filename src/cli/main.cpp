@@ -1,0 +1,28 @@
+// pmlab: photon maps with pluggable spatial indexes. Exit codes follow the
+// CLI contract: 0 success, 2 usage error, 1 input or runtime error.
+#include <CLI/CLI.hpp>
+
+#include <iostream>
+
+#include "cli_common.h"
+#include "error.h"
+
+int main(int argc, char** argv) {
+  CLI::App app{"pmlab: a performance-study framework for photon maps with pluggable indexes"};
+  app.require_subcommand(1);
+  app.option_defaults()->always_capture_default();
+  pmlab::cli::add_scene_command(app);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    int code = app.exit(e);
+    return code == 0 ? 0 : 2;
+  } catch (const pmlab::UsageError& e) {
+    std::cerr << "pmlab: " << e.what() << "\n";
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "pmlab: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}

@@ -1,0 +1,47 @@
+// The mesh's triangles in an Embree 3 BVH: closest hit and occlusion queries,
+// safe to call from many threads at once. Embree errors become exceptions.
+#pragma once
+
+#include <embree3/rtcore.h>
+
+#include <cstdint>
+#include <optional>
+#include <string>
+
+#include "mesh.h"
+#include "vec3.h"
+
+namespace pmlab {
+
+struct Hit {
+  float t = 0;
+  Vec3f point;       // origin + t * direction, in the mesh's (recentred) frame
+  uint32_t polygon;  // index into Mesh::polygons
+  Vec3f normal;      // the polygon's unit Newell normal (its front side)
+};
+
+class EmbreeScene {
+ public:
+  explicit EmbreeScene(const Mesh& mesh);
+  ~EmbreeScene();
+  EmbreeScene(const EmbreeScene&) = delete;
+  EmbreeScene& operator=(const EmbreeScene&) = delete;
+
+  // The nearest hit with t in [tnear, tfar], either side of a triangle.
+  std::optional<Hit> intersect(const Vec3f& origin, const Vec3f& direction, float tnear = 0,
+                               float tfar = INFINITY) const;
+  // Whether anything lies on the segment t in [tnear, tfar].
+  bool occluded(const Vec3f& origin, const Vec3f& direction, float tnear = 0,
+                float tfar = INFINITY) const;
+
+ private:
+  void attach_triangles();
+  void check(const char* what) const;
+
+  const Mesh& mesh_;
+  RTCDevice device_ = nullptr;
+  RTCScene scene_ = nullptr;
+  std::string error_;  // set by Embree's error callback
+};
+
+}  // namespace pmlab

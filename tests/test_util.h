@@ -1,0 +1,30 @@
+// Helpers shared by the test files: where ../shared is, temporary files, and
+// running the pmlab binary as a user would.
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace pmlab::test {
+
+// The ../shared directory beside the checkout (PMLAB_SHARED overrides), or ""
+// when it is absent. Tests that need it call GTEST_SKIP() with a message.
+std::string shared_dir();
+#define PMLAB_REQUIRE_SHARED(dir)                      \
+  const std::string dir = ::pmlab::test::shared_dir(); \
+  if (dir.empty()) GTEST_SKIP() << "../shared is absent: skipping real-scene test"
+
+// A fresh directory for this test, removed at exit.
+std::string temp_dir();
+// Writes text to temp_dir()/name and returns the path.
+std::string write_file(const std::string& name, const std::string& text);
+
+struct RunResult {
+  int exit_code = -1;  // -1 when killed by a signal
+  int signal = 0;
+  std::string out, err;
+};
+// Runs the pmlab binary with these arguments (no shell), capturing both streams.
+RunResult run_pmlab(const std::vector<std::string>& args);
+
+}  // namespace pmlab::test
