@@ -4,6 +4,7 @@
 
 #include <filesystem>
 
+#include "edge_table.h"
 #include "error.h"
 #include "mesh.h"
 #include "obj_loader.h"
@@ -51,17 +52,26 @@ TEST(ObjLoader, SharedScenesMatchReadmeCounts) {
 TEST(ObjLoader, FireplaceRoomFilesTogether) {
   PMLAB_REQUIRE_SHARED(dir);
   size_t v = 0, f = 0, files = 0;
+  PolygonSoup soup;
   for (const auto& e : std::filesystem::directory_iterator(dir + "/scenes/fireplace-room-shell")) {
     if (e.path().extension() != ".obj") continue;
     std::vector<std::string> warnings;
-    PolygonSoup soup = load_obj(e.path().string(), warnings);
-    v += soup.positions.size();
-    f += soup.polygon_count();
+    PolygonSoup part = load_obj(e.path().string(), warnings);
+    v += part.positions.size();
+    f += part.polygon_count();
+    soup.append(part);
     ++files;
   }
   EXPECT_EQ(files, 16u);
   EXPECT_EQ(v, 66298u);
   EXPECT_EQ(f, 22213u);
+  // Welded together (1e-5 m; 1e-6 of the diagonal is 7.7e-6 m): 12,268
+  // positions, 2,469 boundary edges, none non-manifold (the scenes README).
+  Mesh mesh = build_mesh(soup);
+  EdgeTable t = build_edge_table(mesh);
+  EXPECT_EQ(mesh.positions.size(), 12268u);
+  EXPECT_EQ(t.boundary, 2469u);
+  EXPECT_EQ(t.nonmanifold, 0u);
 }
 
 TEST(ObjLoader, MaterialsGroupsAndPolygonsStayPolygons) {
@@ -89,12 +99,39 @@ TEST(ObjLoader, MaterialsGroupsAndPolygonsStayPolygons) {
   EXPECT_NEAR(mesh.areas[0], 0.2455, 5e-4);
 }
 
-TEST(ObjLoader, SpiderHasItsDefects) {
+// The welded topology figures the scenes README states. Its spider figure
+// of 16 non-manifold edges counts the 56 zero-area triangles, which pmlab
+// keeps out of the edge table: without them no edge is non-manifold.
+TEST(ObjLoader, WeldedTopologyMatchesReadme) {
   PMLAB_REQUIRE_SHARED(dir);
+  struct Expect {
+    const char* path;
+    size_t boundary, nonmanifold, degenerate, inconsistent;
+  };
+  const Expect expect[] = {
+      {"stanford-bunny/stanford-bunny.obj", 223, 0, 0, 0},
+      {"fandisk/fandisk.obj", 0, 0, 0, 0},
+      {"dragon-15k/dragon.obj", 3, 1, 0, 0},
+      {"polygon-edge-cases/beetle.obj", 296, 47, 0, 0},
+      {"polygon-edge-cases/spider.obj", 72, 0, 56, 10},
+      {"polygon-edge-cases/catmark_torus_creases0.obj", 0, 0, 0, 0},
+  };
+  for (const Expect& e : expect) {
+    SCOPED_TRACE(e.path);
+    std::vector<std::string> warnings;
+    Mesh mesh = build_mesh(load_obj(dir + "/scenes/" + e.path, warnings));
+    EdgeTable t = build_edge_table(mesh);
+    EXPECT_EQ(t.boundary, e.boundary);
+    EXPECT_EQ(t.nonmanifold, e.nonmanifold);
+    EXPECT_EQ(size_t(std::count(mesh.degenerate.begin(), mesh.degenerate.end(), 1)), e.degenerate);
+    EXPECT_EQ(t.inconsistent, e.inconsistent);
+  }
+  // Sponza: 483 non-manifold edges after welding, about 3,500 boundary edges.
   std::vector<std::string> warnings;
-  Mesh mesh = build_mesh(load_obj(dir + "/scenes/polygon-edge-cases/spider.obj", warnings));
-  size_t degenerate = std::count(mesh.degenerate.begin(), mesh.degenerate.end(), 1);
-  EXPECT_EQ(degenerate, 56u);  // the README's zero-area triangles
+  EdgeTable sponza =
+      build_edge_table(build_mesh(load_obj(dir + "/scenes/sponza-dabrovic/sponza.obj", warnings)));
+  EXPECT_EQ(sponza.nonmanifold, 483u);
+  EXPECT_NEAR(double(sponza.boundary), 3500, 100);
 }
 
 TEST(ObjLoader, ReadsKdKeAndFaceOrder) {
