@@ -31,14 +31,20 @@ find_package(tomlplusplus REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(Threads REQUIRED)
+find_package(nanoflann REQUIRED)  # no version: Debian's 1.4.3 config says 1.4.2
+find_package(flann CONFIG REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(LZ4 REQUIRED IMPORTED_TARGET liblz4)  # FLANN's headers call LZ4
 
 add_library(pmlab_core STATIC
+  src/atomic_file.cpp
   src/builtin_scenes.cpp
   src/embree_scene.cpp
   src/edge_table.cpp
   src/error.cpp
   src/mesh.cpp
   src/obj_loader.cpp
+  src/points_csv.cpp
   src/polygon_soup.cpp
   src/scene.cpp
   src/scene_file.cpp
@@ -46,14 +52,23 @@ add_library(pmlab_core STATIC
   src/spec.cpp
   src/triangulate.cpp
   src/weld.cpp
+  indexes/brute.cpp
+  indexes/embree.cpp
+  indexes/flann_kdtree.cpp
+  indexes/flann_single.cpp
+  indexes/jensen.cpp
+  indexes/nanoflann.cpp
+  indexes/registry.cpp
 )
-target_include_directories(pmlab_core PUBLIC src)
+target_include_directories(pmlab_core PUBLIC src indexes)
 target_link_libraries(pmlab_core
   PUBLIC embree TBB::tbb
-  PRIVATE tinyobjloader::tinyobjloader tomlplusplus::tomlplusplus)
+  PRIVATE tinyobjloader::tinyobjloader tomlplusplus::tomlplusplus nanoflann::nanoflann
+          flann::flann_cpp_s PkgConfig::LZ4)
 
 add_executable(pmlab
   src/cli/cli_common.cpp
+  src/cli/knn_command.cpp
   src/cli/main.cpp
   src/cli/scene_command.cpp
 )

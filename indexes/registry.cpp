@@ -1,0 +1,62 @@
+#include "registry.h"
+
+#include "error.h"
+
+namespace pmlab {
+
+// Each defined in indexes/<name>.cpp.
+std::unique_ptr<PointIndex> make_brute(SpecReader& params);
+std::unique_ptr<PointIndex> make_jensen(SpecReader& params);
+std::unique_ptr<PointIndex> make_nanoflann(SpecReader& params);
+std::unique_ptr<PointIndex> make_flann_single(SpecReader& params);
+std::unique_ptr<PointIndex> make_flann_kdtree(SpecReader& params);
+std::unique_ptr<PointIndex> make_embree_points(SpecReader& params);
+
+const std::vector<IndexBackend>& index_backends() {
+  static const std::vector<IndexBackend> backends = {
+      {"brute", "every distance: the oracle", make_brute},
+      {"jensen", "Jensen's left-balanced kd-tree as an implicit heap (exact)", make_jensen},
+      {"nanoflann", "nanoflann KDTreeSingleIndexAdaptor, no copy of the points (exact)",
+       make_nanoflann},
+      {"flann-single", "FLANN KDTreeSingleIndex (exact)", make_flann_single},
+      {"flann-kdtree", "FLANN randomized kd-trees (approximate, not deterministic)",
+       make_flann_kdtree},
+      {"embree", "Embree 3 BVH over the points, rtcPointQuery (exact)", make_embree_points},
+  };
+  return backends;
+}
+
+namespace {
+
+const IndexBackend& find_backend(const std::string& name, const std::string& text) {
+  std::string names;
+  for (const IndexBackend& b : index_backends()) {
+    if (b.name == name) return b;
+    names += (names.empty() ? "" : ", ") + b.name;
+  }
+  throw UsageError("index '" + text + "': unknown back end '" + name + "' (known: " + names + ")");
+}
+
+}  // namespace
+
+std::unique_ptr<PointIndex> make_index(const std::string& text) {
+  Spec spec = parse_spec(text);
+  const IndexBackend& backend = find_backend(spec.name, text);
+  SpecReader reader(spec);
+  std::unique_ptr<PointIndex> index = backend.make(reader);
+  index->set_query_params(reader);
+  reader.finish();
+  return index;
+}
+
+void set_query_params(PointIndex& index, const std::string& text) {
+  Spec spec = parse_spec(text);
+  if (spec.name != index.name())
+    throw UsageError("query parameters '" + text + "' are for " + spec.name + ", not " +
+                     index.name());
+  SpecReader reader(spec);
+  index.set_query_params(reader);
+  reader.finish();
+}
+
+}  // namespace pmlab
