@@ -53,6 +53,7 @@ add_library(pmlab_core STATIC
   src/triangulate.cpp
   src/weld.cpp
   indexes/brute.cpp
+  indexes/build_indexes.cpp
   indexes/embree.cpp
   indexes/flann_kdtree.cpp
   indexes/flann_single.cpp
@@ -73,6 +74,10 @@ add_executable(pmlab
   src/cli/scene_command.cpp
 )
 target_link_libraries(pmlab PRIVATE pmlab_core CLI11::CLI11 nlohmann_json::nlohmann_json)
+
+find_package(benchmark REQUIRED)
+add_executable(pmlab-bench experiments/index_bench.cpp)
+target_link_libraries(pmlab-bench PRIVATE pmlab_core benchmark::benchmark)
 
 if(PMLAB_TESTS)
   enable_testing()

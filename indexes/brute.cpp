@@ -43,6 +43,8 @@ class BruteIndex final : public PointIndex {
 
 }  // namespace
 
-std::unique_ptr<PointIndex> make_brute(SpecReader&) { return std::make_unique<BruteIndex>(); }
+std::unique_ptr<PointIndex> make_brute(SpecReader&) {
+  return std::make_unique<BruteIndex>();
+}
 
 }  // namespace pmlab

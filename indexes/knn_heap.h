@@ -23,7 +23,7 @@ class KnnHeap {
   float bound() const { return bound_; }
 
   void push(uint32_t id, float dist2) {
-    if (dist2 > bound_ || k_ == 0) return;
+    if (!(dist2 <= bound_) || k_ == 0) return;  // NaN never counts
     if (items_.size() < k_) {
       items_.push_back({id, dist2});
       std::push_heap(items_.begin(), items_.end(), closer);

@@ -2,28 +2,11 @@
 
 #include <algorithm>
 
+#include "newell.h"
 #include "triangulate.h"
 #include "weld.h"
 
 namespace pmlab {
-
-namespace {
-
-// Newell's method: exact for planar polygons, the projected area vector for
-// others. Twice the area vector, in double.
-Vec3d newell(const std::vector<Vec3d>& ring) {
-  Vec3d n;
-  for (size_t i = 0, k = ring.size(); i < k; ++i) {
-    const Vec3d& a = ring[i];
-    const Vec3d& b = ring[(i + 1) % k];
-    n.x += (a.y - b.y) * (a.z + b.z);
-    n.y += (a.z - b.z) * (a.x + b.x);
-    n.z += (a.x - b.x) * (a.y + b.y);
-  }
-  return n;
-}
-
-}  // namespace
 
 Mesh build_mesh(const PolygonSoup& soup, const MeshOptions& options) {
   Mesh mesh;

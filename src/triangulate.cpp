@@ -4,6 +4,8 @@
 #include <cstddef>
 #include <utility>
 
+#include "newell.h"
+
 namespace pmlab {
 namespace {
 
@@ -28,16 +30,6 @@ bool inside_or_on(const P2& a, const P2& b, const P2& c, const P2& p) {
 
 bool strictly_inside(const P2& a, const P2& b, const P2& c, const P2& p) {
   return orient(a, b, p) > 0 && orient(b, c, p) > 0 && orient(c, a, p) > 0;
-}
-
-Vec3d newell_normal(const std::vector<Vec3d>& ring) {
-  Vec3d n;
-  for (size_t i = 0; i < ring.size(); ++i) {
-    const Vec3d& a = ring[i];
-    const Vec3d& b = ring[(i + 1) % ring.size()];
-    n += cross(a, b);
-  }
-  return n;
 }
 
 // Projects onto the coordinate plane that drops the normal's dominant axis,
@@ -282,7 +274,7 @@ int triangulate(const std::vector<Vec3d>& ring, const Vec3d& normal,
     return 1;
   }
   Vec3d nrm = normal;
-  if (!(length_squared(nrm) > 0) || !isfinite(nrm)) nrm = newell_normal(ring);
+  if (!(length_squared(nrm) > 0) || !isfinite(nrm)) nrm = newell(ring);
   if (!(length_squared(nrm) > 0) || !isfinite(nrm)) {
     // No plane to project onto: any valid index set will do.
     for (uint32_t i = 1; i + 1 < n; ++i) out.push_back({0, i, i + 1});

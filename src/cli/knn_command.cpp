@@ -1,8 +1,308 @@
-// PLACEHOLDER: being written; replaced before this lands.
+// pmlab knn: the k nearest points of every query with one or more index back
+// ends, in one process over the same points and queries: build time, query
+// time, memory, search counts, and recall for approximate back ends.
+//
+// Query time: each query is timed on its own (steady_clock) inside a
+// tbb::parallel_for that honours --threads, so mean and median are per-query
+// latencies under that many concurrent threads (clock overhead, some tens of
+// ns, included), not throughput.
+//
+// Recall: mean over queries of (found neighbours whose dist2 is at most the
+// true k-th dist2) / (true neighbours), capped at 1, so that which of several
+// tied points a back end returns does not matter; a query with no true
+// neighbour (all beyond --max-dist) scores 1. The truth is the answer of the
+// first exact --index given, else of brute run for the purpose.
+#include <unistd.h>
+
+#include <tbb/blocked_range.h>
+#include <tbb/enumerable_thread_specific.h>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <cmath>
+#include <iomanip>
+#include <iostream>
+#include <limits>
+#include <optional>
+#include <sstream>
+
+#include "atomic_file.h"
 #include "cli_common.h"
+#include "error.h"
+#include "points_csv.h"
+#include "registry.h"
+#include "stopwatch.h"
 
 namespace pmlab::cli {
 
-void add_knn_command(CLI::App&) {}
+namespace {
+
+// Default seeds of random:N, different so that random points and queries differ.
+constexpr uint64_t kPointsSeed = 1, kQueriesSeed = 2;
+
+// A distance computed by another code path may differ in the last bits (DESIGN.md).
+constexpr float kTieTolerance = 1e-6f;
+
+using Answers = std::vector<std::vector<Neighbor>>;
+
+struct KnnArgs {
+  std::vector<std::string> indexes;
+  std::string points, queries, out;
+  long k = 0;
+  double max_dist = std::numeric_limits<double>::infinity();
+};
+
+// What one back end measured.
+struct Run {
+  double build_s = 0, query_mean_s = 0, query_median_s = 0;
+  double nodes_mean = 0, distances_mean = 0;  // per query
+  Answers answers;                            // only when someone reads them
+  std::optional<double> recall;
+};
+
+struct Workload {
+  const std::vector<Vec3f>& points;
+  const std::vector<Vec3f>& queries;
+  size_t k;  // already at most the number of points
+  float r2max;
+};
+
+// Progress for a person at a terminal; quiet otherwise.
+void progress(const std::string& message) {
+  static const bool terminal = isatty(STDERR_FILENO);
+  if (terminal) std::cerr << "knn: " << message << "\n";
+}
+
+void validate(const KnnArgs& a) {
+  if (a.k < 1) throw UsageError("--k must be at least 1, got " + std::to_string(a.k));
+  if (!(a.max_dist >= 0)) {
+    std::ostringstream value;
+    value << a.max_dist;
+    throw UsageError("--max-dist must be a non-negative distance, got " + value.str());
+  }
+  if (!a.out.empty() && a.indexes.size() > 1)
+    throw UsageError("--out takes the answers of one --index, got " +
+                     std::to_string(a.indexes.size()));
+}
+
+double median(std::vector<double> v) {
+  size_t mid = v.size() / 2;
+  std::nth_element(v.begin(), v.begin() + long(mid), v.end());
+  if (v.size() % 2) return v[mid];
+  return (v[mid] + *std::max_element(v.begin(), v.begin() + long(mid))) / 2;
+}
+
+Run run_index(PointIndex& index, const Workload& w, bool keep_answers) {
+  progress("building " + index.spec());
+  Run run;
+  Stopwatch build;
+  index.build(w.points.data(), w.points.size());
+  run.build_s = build.seconds();
+
+  progress("querying " + index.spec());
+  struct Scratch {
+    std::vector<Neighbor> out;  // reused: no allocation inside the timed call
+    QueryStats stats;
+  };
+  tbb::enumerable_thread_specific<Scratch> scratch;
+  std::vector<double> seconds(w.queries.size());
+  if (keep_answers) run.answers.resize(w.queries.size());
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, w.queries.size()), [&](const auto& range) {
+    Scratch& s = scratch.local();
+    for (size_t q = range.begin(); q != range.end(); ++q) {
+      Stopwatch watch;
+      index.knn(w.queries[q], w.k, w.r2max, s.out, s.stats);
+      seconds[q] = watch.seconds();
+      if (keep_answers) run.answers[q] = s.out;
+    }
+  });
+  QueryStats stats;
+  for (const Scratch& s : scratch) stats += s.stats;
+  const double queries = double(w.queries.size());
+  run.nodes_mean = double(stats.nodes_visited) / queries;
+  run.distances_mean = double(stats.distances) / queries;
+  double sum = 0;
+  for (double t : seconds) sum += t;
+  run.query_mean_s = sum / queries;
+  run.query_median_s = median(std::move(seconds));
+  return run;
+}
+
+double recall(const Answers& found, const Answers& truth) {
+  double sum = 0;
+  for (size_t q = 0; q < truth.size(); ++q) {
+    if (truth[q].empty()) {
+      sum += 1;
+      continue;
+    }
+    float kth = 0;
+    for (const Neighbor& t : truth[q]) kth = std::max(kth, t.dist2);
+    const float bound = kth + kth * kTieTolerance;
+    size_t hits = size_t(std::count_if(found[q].begin(), found[q].end(),
+                                       [&](const Neighbor& f) { return f.dist2 <= bound; }));
+    sum += double(std::min(hits, truth[q].size())) / double(truth[q].size());
+  }
+  return sum / double(truth.size());
+}
+
+// Runs every index, the truth first when an approximate one needs it; the
+// results are in the order the indexes were given.
+std::vector<Run> run_all(std::vector<std::unique_ptr<PointIndex>>& indexes, const Workload& w,
+                         bool keep_single_answer) {
+  std::vector<Run> runs(indexes.size());
+  const bool need_truth =
+      std::any_of(indexes.begin(), indexes.end(), [](const auto& i) { return !i->exact(); });
+  const Answers* truth = nullptr;
+  Run internal;
+  size_t reference = indexes.size();
+  if (need_truth) {
+    auto exact = std::find_if(indexes.begin(), indexes.end(), [](auto& i) { return i->exact(); });
+    if (exact != indexes.end()) {
+      reference = size_t(exact - indexes.begin());
+      runs[reference] = run_index(**exact, w, true);
+      truth = &runs[reference].answers;
+    } else {
+      progress("no exact --index given: brute finds the true neighbours");
+      std::unique_ptr<PointIndex> brute = make_index("brute");
+      internal = run_index(*brute, w, true);
+      truth = &internal.answers;
+    }
+  }
+  for (size_t i = 0; i < indexes.size(); ++i) {
+    if (i == reference) continue;
+    const bool approximate = !indexes[i]->exact();
+    runs[i] = run_index(*indexes[i], w, keep_single_answer || approximate);
+    if (approximate) runs[i].recall = recall(runs[i].answers, *truth);
+  }
+  return runs;
+}
+
+Json null_or(bool known, double value) {
+  return known ? Json(value) : Json(nullptr);
+}
+
+Json result_json(const PointIndex& index, const Run& run) {
+  return {
+      {"index", index.name()},
+      {"spec", index.spec()},
+      {"build_s", run.build_s},
+      {"query_mean_s", run.query_mean_s},
+      {"query_median_s", run.query_median_s},
+      {"memory_bytes", index.memory_bytes()},
+      {"nodes_visited_mean", null_or(index.counts_nodes(), run.nodes_mean)},
+      {"distances_mean", null_or(index.counts_distances(), run.distances_mean)},
+      {"recall", run.recall ? Json(*run.recall) : Json(nullptr)},
+  };
+}
+
+std::string cell(const Json& v, double scale = 1) {
+  if (v.is_null()) return "-";
+  if (v.is_string()) return v.get<std::string>();
+  if (v.is_number_integer()) return v.dump();
+  std::ostringstream s;
+  s << std::setprecision(6) << v.get<double>() * scale;
+  return s.str();
+}
+
+void print_table(const Json& j) {
+  std::ostream& os = std::cout;
+  os << "n " << j["n"] << "  queries " << j["queries"] << "  k " << j["k"] << "  max_dist "
+     << (j["max_dist"].is_null() ? "none" : cell(j["max_dist"])) << "  threads " << j["threads"]
+     << "  load " << cell(j["time_s"]["load"]) << " s\n";
+  std::vector<std::vector<std::string>> rows = {{"spec", "build_s", "query_mean_us",
+                                                 "query_median_us", "memory_bytes", "nodes/query",
+                                                 "distances/query", "recall"}};
+  for (const Json& r : j["results"])
+    rows.push_back({cell(r["spec"]), cell(r["build_s"]), cell(r["query_mean_s"], 1e6),
+                    cell(r["query_median_s"], 1e6), cell(r["memory_bytes"]),
+                    cell(r["nodes_visited_mean"]), cell(r["distances_mean"]), cell(r["recall"])});
+  std::vector<size_t> width(rows[0].size(), 0);
+  for (const auto& row : rows)
+    for (size_t c = 0; c < row.size(); ++c) width[c] = std::max(width[c], row[c].size() + 2);
+  for (const auto& row : rows) {
+    for (size_t c = 0; c + 1 < row.size(); ++c)
+      os << std::left << std::setw(int(width[c])) << row[c];
+    os << row.back() << "\n";
+  }
+}
+
+void run(const KnnArgs& a, const OutputArgs& out) {
+  Stopwatch total;
+  ThreadLimit limit(out.threads);
+  validate(a);
+  std::vector<std::unique_ptr<PointIndex>> indexes;
+  for (const std::string& spec : a.indexes) indexes.push_back(make_index(spec));
+  // Opened before the work so that an unwritable path fails at once.
+  std::optional<AtomicFile> file;
+  if (!a.out.empty()) file.emplace(a.out);
+
+  Stopwatch load;
+  const std::vector<Vec3f> points = load_points(a.points, kPointsSeed);
+  const std::vector<Vec3f> queries = load_points(a.queries, kQueriesSeed);
+  const double load_s = load.seconds();
+  if (size_t(a.k) > points.size())
+    print_warnings({"knn: k = " + std::to_string(a.k) + " > " + std::to_string(points.size()) +
+                    " points: every query returns them all"});
+
+  // Clamping k keeps back ends from reserving room for more than n answers.
+  const Workload w{points, queries, std::min(size_t(a.k), points.size()),
+                   float(a.max_dist * a.max_dist)};
+  std::vector<Run> runs = run_all(indexes, w, file.has_value());
+  if (file) {
+    write_neighbours_csv(file->stream(), runs.front().answers);
+    file->commit();
+  }
+
+  Json results = Json::array();
+  for (size_t i = 0; i < indexes.size(); ++i) results.push_back(result_json(*indexes[i], runs[i]));
+  Json j;
+  j["command"] = "knn";
+  j["threads"] = limit.threads();
+  j["n"] = points.size();
+  j["queries"] = queries.size();
+  j["k"] = a.k;
+  j["max_dist"] = std::isinf(a.max_dist) ? Json(nullptr) : Json(a.max_dist);
+  j["time_s"] = {{"load", load_s}, {"total", total.seconds()}};
+  j["results"] = std::move(results);
+  if (out.json) return print_json(j);
+  print_table(j);
+}
+
+std::string backends_help() {
+  std::string s = "Index back ends (--index NAME[:key=value,...]):\n";
+  for (const IndexBackend& b : index_backends()) {
+    std::ostringstream line;
+    line << "  " << std::left << std::setw(14) << b.name << b.summary << "\n";
+    s += line.str();
+  }
+  return s;
+}
+
+}  // namespace
+
+void add_knn_command(CLI::App& app) {
+  auto args = std::make_shared<KnnArgs>();
+  auto out = std::make_shared<OutputArgs>();
+  CLI::App* cmd = app.add_subcommand(
+      "knn", "k nearest neighbours with one or more index back ends: time, memory, recall");
+  cmd->add_option("--index", args->indexes,
+                  "Back end spec, e.g. brute, nanoflann:leaf=20 (repeatable: all answer the same "
+                  "queries; approximate ones get a recall against the first exact one, else brute)")
+      ->required();
+  cmd->add_option("--points", args->points,
+                  "Points: a CSV file with x,y,z columns, or random:N[:seed] (uniform in the unit "
+                  "cube, seed 1 by default)")
+      ->required();
+  cmd->add_option("--queries", args->queries,
+                  "Query points: as --points (random seed 2 by default)")
+      ->required();
+  cmd->add_option("--k", args->k, "Neighbours per query (at least 1)")->required();
+  cmd->add_option("--max-dist", args->max_dist, "Search radius in scene units (inf: none)");
+  cmd->add_option("--out", args->out,
+                  "Write the neighbours CSV (query,rank,id,dist2) here; one --index only");
+  add_output_args(*cmd, *out);
+  cmd->footer(backends_help());
+  cmd->callback([args, out] { run(*args, *out); });
+}
 
 }  // namespace pmlab::cli

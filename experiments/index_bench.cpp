@@ -1,0 +1,161 @@
+// pmlab-bench: Google Benchmark over every index back end.
+//   Build/<index>/n:N                 build an index of N uniform points
+//   Query/<index>/n:N/k:K             one k-NN query (no radius limit) on it
+//   BuildMany/<index>/maps:M/n:N/threads:T
+//                                     build M indexes of N points on T threads
+// Flags besides Google Benchmark's: --index=SPEC (repeatable; default: every
+// back end with its defaults), --fine (a finer log grid of sizes, four per
+// decade), --max-n=N (largest size, default 1e6).
+#include <benchmark/benchmark.h>
+#include <tbb/global_control.h>
+
+#include <cmath>
+#include <cstring>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "build_indexes.h"
+#include "points_csv.h"
+#include "registry.h"
+
+namespace {
+
+using namespace pmlab;
+
+const std::vector<Vec3f>& points_of_size(int64_t n) {
+  static std::map<int64_t, std::vector<Vec3f>> cache;
+  auto it = cache.find(n);
+  if (it == cache.end()) it = cache.emplace(n, random_points(size_t(n), 1)).first;
+  return it->second;
+}
+
+// 10,000 queries, uniform in the same cube, reused by every Query benchmark.
+const std::vector<Vec3f>& queries() {
+  static const std::vector<Vec3f> q = random_points(10000, 2);
+  return q;
+}
+
+void build(benchmark::State& state, const std::string& spec) {
+  const std::vector<Vec3f>& p = points_of_size(state.range(0));
+  for (auto _ : state) {
+    std::unique_ptr<PointIndex> index = make_index(spec);
+    index->build(p.data(), p.size());
+    benchmark::DoNotOptimize(index.get());
+    benchmark::ClobberMemory();
+  }
+  state.SetItemsProcessed(state.iterations() * state.range(0));
+}
+
+void query(benchmark::State& state, const std::string& spec) {
+  const std::vector<Vec3f>& p = points_of_size(state.range(0));
+  const size_t k = size_t(state.range(1));
+  // One build serves every k: keep the last index.
+  static std::string built_spec;
+  static int64_t built_n = -1;
+  static std::unique_ptr<PointIndex> index;
+  if (built_spec != spec || built_n != state.range(0)) {
+    index = make_index(spec);
+    index->build(p.data(), p.size());
+    built_spec = spec, built_n = state.range(0);
+  }
+  const std::vector<Vec3f>& q = queries();
+  std::vector<Neighbor> out;
+  QueryStats stats;
+  size_t i = 0;
+  for (auto _ : state) {
+    index->knn(q[i], k, INFINITY, out, stats);
+    benchmark::DoNotOptimize(out.data());
+    i = i + 1 == q.size() ? 0 : i + 1;
+  }
+  state.SetItemsProcessed(state.iterations());
+  const double per_query = 1.0 / double(std::max<uint64_t>(stats.queries, 1));
+  if (index->counts_distances()) state.counters["distances"] = double(stats.distances) * per_query;
+  if (index->counts_nodes()) state.counters["nodes"] = double(stats.nodes_visited) * per_query;
+}
+
+void build_many(benchmark::State& state, const std::string& spec) {
+  const int64_t maps = state.range(0), n = state.range(1);
+  tbb::global_control threads(tbb::global_control::max_allowed_parallelism,
+                              size_t(state.range(2)));
+  std::vector<std::vector<Vec3f>> points;
+  for (int64_t m = 0; m < maps; ++m) points.push_back(random_points(size_t(n), uint64_t(100 + m)));
+  for (auto _ : state) {
+    std::vector<std::unique_ptr<PointIndex>> indexes;
+    std::vector<IndexBuild> builds;
+    for (const auto& p : points) {
+      indexes.push_back(make_index(spec));
+      builds.push_back({indexes.back().get(), p.data(), p.size()});
+    }
+    build_indexes(builds);
+    benchmark::ClobberMemory();
+  }
+  state.SetItemsProcessed(state.iterations() * maps * n);
+}
+
+std::vector<int64_t> sizes(bool fine, int64_t max_n) {
+  std::vector<int64_t> s;
+  const int steps = fine ? 4 : 1;
+  for (int i = 3 * steps; i <= 7 * steps; ++i) {
+    int64_t n = int64_t(std::llround(std::pow(10.0, double(i) / steps)));
+    if (n <= max_n) s.push_back(n);
+  }
+  return s;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::vector<std::string> specs;
+  bool fine = false;
+  int64_t max_n = 1000000;
+  // Take our flags out before Google Benchmark sees the rest.
+  int kept = 1;
+  for (int i = 1; i < argc; ++i) {
+    if (std::strncmp(argv[i], "--index=", 8) == 0) {
+      specs.push_back(argv[i] + 8);
+    } else if (std::strcmp(argv[i], "--fine") == 0) {
+      fine = true;
+    } else if (std::strncmp(argv[i], "--max-n=", 8) == 0) {
+      max_n = std::atoll(argv[i] + 8);
+    } else {
+      argv[kept++] = argv[i];
+    }
+  }
+  argc = kept;
+  if (specs.empty())
+    for (const IndexBackend& b : index_backends()) specs.push_back(b.name);
+
+  for (const std::string& spec : specs) {
+    std::unique_ptr<PointIndex> probe;
+    try {
+      probe = make_index(spec);
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "pmlab-bench: %s\n", e.what());
+      return 2;
+    }
+    const std::string name = probe->name();
+    // Brute force is the baseline, not a contender at a million points.
+    const int64_t limit = name == "brute" ? std::min<int64_t>(max_n, 100000) : max_n;
+    auto* b = benchmark::RegisterBenchmark(("Build/" + name).c_str(), build, spec);
+    b->ArgNames({"n"})->Unit(benchmark::kMillisecond);
+    for (int64_t n : sizes(fine, limit)) b->Arg(n);
+    auto* q = benchmark::RegisterBenchmark(("Query/" + name).c_str(), query, spec);
+    q->ArgNames({"n", "k"})->Unit(benchmark::kMicrosecond)->Iterations(10000);
+    for (int64_t n : sizes(fine, limit))
+      for (int64_t k : {50, 500}) q->Args({n, k});
+    if (name != "brute")
+      benchmark::RegisterBenchmark(("BuildMany/" + name).c_str(), build_many, spec)
+          ->ArgNames({"maps", "n", "threads"})
+          ->Args({100, 10000, 1})
+          ->Args({100, 10000, 2})
+          ->UseRealTime()
+          ->Unit(benchmark::kMillisecond);
+  }
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 2;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}

@@ -1,0 +1,434 @@
+// Jensen's left-balanced kd-tree (Realistic Image Synthesis Using Photon
+// Mapping, 2001, and its photonmap.cc) stored as an implicit heap: slot i has
+// children 2i+1 and 2i+2 (0-based), every slot 0..n-1 holds a photon, and no
+// pointers are stored. The photon record is a parameter so the cache study
+// can compare layouts; the split axis lives in the record where it has room,
+// else in a side array of one byte per internal node.
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <cstring>
+#include <limits>
+#include <memory>
+#include <new>
+#include <stdexcept>
+#include <vector>
+
+#ifdef __linux__
+#include <sys/mman.h>
+#endif
+
+#include "index.h"
+#include "rgb.h"
+
+namespace pmlab {
+
+// The paper's 40-byte photon: position, power, direction and 4 bytes of
+// split axis and flags.
+struct Photon40 {
+  static constexpr bool kAxisInRecord = true;
+  float pos[3];
+  float power[3];
+  float dir[3];
+  uint8_t axis;
+  uint8_t flags[3];
+};
+
+// photonmap.cc's photon (the book's text describes a 20-byte one with rgbe
+// power and a 16-bit flag): position, `short plane`, direction as
+// theta/phi bytes, power as floats.
+struct Photon28 {
+  static constexpr bool kAxisInRecord = true;
+  float pos[3];
+  uint16_t axis;  // Jensen's `plane`
+  uint8_t theta, phi;
+  float power[3];
+};
+
+// Position and Ward's shared-exponent RGB power; no direction, no room for
+// the axis.
+struct Photon16 {
+  static constexpr bool kAxisInRecord = false;
+  float pos[3];
+  uint8_t rgbe[4];
+};
+
+static_assert(sizeof(Photon40) == 40 && sizeof(Photon28) == 28 && sizeof(Photon16) == 16);
+
+// Ward's rgbe (Graphics Gems II): three mantissas sharing the exponent of the
+// largest component.
+inline void encode_rgbe(const Rgb& c, uint8_t rgbe[4]) {
+  float m = c.max_component();
+  if (!(m >= 1e-32f)) {
+    std::memset(rgbe, 0, 4);
+    return;
+  }
+  int e;
+  float scale = std::frexp(m, &e) * 256.0f / m;
+  rgbe[0] = uint8_t(c.r * scale), rgbe[1] = uint8_t(c.g * scale), rgbe[2] = uint8_t(c.b * scale);
+  rgbe[3] = uint8_t(e + 128);
+}
+inline Rgb decode_rgbe(const uint8_t rgbe[4]) {
+  if (rgbe[3] == 0) return {};
+  float f = std::ldexp(1.0f, int(rgbe[3]) - (128 + 8));
+  return {rgbe[0] * f, rgbe[1] * f, rgbe[2] * f};
+}
+
+namespace jensen_detail {
+
+struct FreeDeleter {
+  void operator()(void* p) const { std::free(p); }
+};
+template <class T>
+using Buffer = std::unique_ptr<T[], FreeDeleter>;
+
+// Uninitialised storage for n trivial T. Blocks of 2 MiB and more are
+// 2 MiB-aligned and offered transparent huge pages: on this VM a 4 KiB page
+// fault costs several microseconds, which is most of a build's time.
+template <class T>
+Buffer<T> allocate(size_t n) {
+  constexpr size_t kHuge = size_t(2) << 20;
+  size_t bytes = std::max<size_t>(n * sizeof(T), 1);
+  void* p;
+  if (bytes >= kHuge) {
+    bytes = (bytes + kHuge - 1) / kHuge * kHuge;
+    p = std::aligned_alloc(kHuge, bytes);
+#ifdef MADV_HUGEPAGE
+    if (p) madvise(p, bytes, MADV_HUGEPAGE);
+#endif
+  } else {
+    p = std::malloc(bytes);
+  }
+  if (!p) throw std::bad_alloc();
+  return Buffer<T>(static_cast<T*>(p));
+}
+
+// The size of the left subtree of a left-balanced (complete) tree of m nodes:
+// photonmap.cc's median computation, relative to the segment's start.
+inline uint32_t left_size(uint32_t m) {
+  uint32_t median = 1;
+  while (4 * median <= m) median += median;
+  return 3 * median <= m ? 2 * median - 1 : m - median;
+}
+
+// The axis of the box's largest extent, ties as in photonmap.cc.
+inline int largest_axis(const float lo[3], const float hi[3]) {
+  float e0 = hi[0] - lo[0], e1 = hi[1] - lo[1], e2 = hi[2] - lo[2];
+  if (e0 > e1 && e0 > e2) return 0;
+  return e1 > e2 ? 1 : 2;
+}
+
+// A point during the build: x, y, z and the bits of its input row, as one
+// 16-byte vector (a GCC/Clang extension) so that every move is one load and
+// one store. A struct copy gets split into pieces, and a 16-byte load of
+// pieces just stored cannot be forwarded: that stall halved the build speed.
+typedef float Item __attribute__((vector_size(16)));
+
+inline uint32_t item_id(const Item& item) {
+  float f = item[3];
+  uint32_t id;
+  std::memcpy(&id, &f, sizeof id);
+  return id;
+}
+
+// Floyd and Rivest's SELECT (CACM 1975): moves the item of rank k in
+// a[left..right] by coordinate A to a[k], no larger ones before it, no
+// smaller after. The pivot is picked recursively from a sample around k,
+// so one selection costs about 1.5 partition passes instead of
+// quickselect's 3. The partition is branchless Lomuto (a coin-flip branch
+// per item costs more than moving every item); items equal to the pivot go
+// left when the item before the range equals it too (pdqsort's rule), so
+// runs of equal coordinates end in one pass. `start` is where the segment
+// begins: a[left - 1] bounds the range from below only after it.
+template <int A>
+void select(Item* a, ptrdiff_t start, ptrdiff_t left, ptrdiff_t right, ptrdiff_t k) {
+  while (right > left) {
+    if (right - left > 600) {
+      double n = double(right - left + 1), i = double(k - left + 1), z = std::log(n);
+      double s = 0.5 * std::exp(2 * z / 3);
+      double sd = 0.5 * std::sqrt(z * s * (n - s) / n) * (i < n / 2 ? -1 : 1);
+      ptrdiff_t sample_left = std::max(left, ptrdiff_t(double(k) - i * s / n + sd));
+      ptrdiff_t sample_right = std::min(right, ptrdiff_t(double(k) + (n - i) * s / n + sd));
+      select<A>(a, sample_left, sample_left, sample_right, k);
+    }
+    const float t = a[k][A];
+    std::swap(a[k], a[right]);
+    const bool equal_left = left > start && !(a[left - 1][A] < t);
+    ptrdiff_t p = left;
+    for (ptrdiff_t i = left; i < right; ++i) {
+      Item x = a[i];
+      bool before = equal_left ? x[A] <= t : x[A] < t;
+      a[i] = a[p];
+      a[p] = x;
+      p += before;
+    }
+    std::swap(a[p], a[right]);
+    if (p == k || (equal_left && k < p)) return;
+    if (p < k)
+      left = p + 1;
+    else
+      right = p - 1;
+  }
+}
+
+inline float dist2(const float a[3], const float b[3]) {
+  float dx = a[0] - b[0], dy = a[1] - b[1], dz = a[2] - b[2];
+  return dx * dx + dy * dy + dz * dz;
+}
+
+// The k best, kept as Jensen does: an unordered array until k are found,
+// then a max-heap on dist2 whose top is the search radius. ids are slots.
+// The storage holds k + 1 items: items[k] is a sentinel (-inf) that spares
+// the heap a bounds test.
+class KnnSink {
+ public:
+  KnnSink(size_t k, float r2max, Neighbor* items) : items_(items), k_(k), bound_(r2max) {
+    items_[k] = {0, -std::numeric_limits<float>::infinity()};
+  }
+  float bound() const { return bound_; }
+  size_t size() const { return found_; }
+  void add(uint32_t slot, float d2) {
+    if (d2 > bound_) return;
+    if (found_ < k_) {
+      items_[found_++] = {slot, d2};
+      if (found_ < k_) return;
+      std::make_heap(items_, items_ + k_,
+                     [](const Neighbor& x, const Neighbor& y) { return x.dist2 < y.dist2; });
+    } else {
+      replace_top({slot, d2});
+    }
+    bound_ = items_[0].dist2;
+  }
+
+ private:
+  // Floyd's: the hole sinks along the larger children to the bottom, then
+  // the new item rises; new items mostly belong near the bottom.
+  void replace_top(Neighbor x) {
+    size_t hole = 0, c;
+    while ((c = 2 * hole + 1) < k_) {
+      c += items_[c + 1].dist2 > items_[c].dist2;
+      items_[hole] = items_[c];
+      hole = c;
+    }
+    while (hole > 0) {
+      size_t parent = (hole - 1) / 2;
+      if (items_[parent].dist2 >= x.dist2) break;
+      items_[hole] = items_[parent];
+      hole = parent;
+    }
+    items_[hole] = x;
+  }
+  Neighbor* items_;
+  size_t k_, found_ = 0;
+  float bound_;
+};
+
+class RadiusSink {
+ public:
+  RadiusSink(float r2max, std::vector<Neighbor>& out) : out_(out), bound_(r2max) { out.clear(); }
+  float bound() const { return bound_; }
+  void add(uint32_t slot, float d2) {
+    if (d2 <= bound_) out_.push_back({slot, d2});
+  }
+
+ private:
+  std::vector<Neighbor>& out_;
+  float bound_;
+};
+
+}  // namespace jensen_detail
+
+template <class Record>
+class JensenTree {
+ public:
+  // Builds over pts[0..n-1] (n < 2^32). Records get the positions and the
+  // split axes; their other fields are zero, to be filled by slot:
+  // records()[slot] belongs to input row order()[slot].
+  void build(const Vec3f* pts, size_t n);
+
+  size_t size() const { return n_; }
+  Record* records() { return records_.get(); }
+  const Record* records() const { return records_.get(); }
+  const uint32_t* order() const { return order_.get(); }
+  // The split axis of an internal node (slot < size() / 2).
+  int axis(size_t slot) const {
+    if constexpr (Record::kAxisInRecord)
+      return records_[slot].axis;
+    else
+      return axes_[slot];
+  }
+
+  // The min(k, n) nearest within squared radius r2max, unordered; ids are slots.
+  void knn(const Vec3f& q, size_t k, float r2max, std::vector<Neighbor>& out,
+           QueryStats& stats) const;
+  // Every point within squared radius r2max; ids are slots.
+  void radius(const Vec3f& q, float r2max, std::vector<Neighbor>& out, QueryStats& stats) const;
+
+  size_t memory_bytes() const {
+    return n_ * (sizeof(Record) + sizeof(uint32_t)) + (Record::kAxisInRecord ? 0 : n_ / 2);
+  }
+
+ private:
+  using Item = jensen_detail::Item;
+  struct Box {
+    float lo[3], hi[3];
+  };
+  void balance(Item* a, uint32_t m, uint32_t slot, Box box);
+  void place(uint32_t slot, const Item& item, int axis);
+  template <class Sink>
+  void search(const Vec3f& q, Sink& sink, QueryStats& stats) const;
+
+  uint32_t n_ = 0;
+  jensen_detail::Buffer<Record> records_;
+  jensen_detail::Buffer<uint8_t> axes_;  // slots < n/2, when the record has no room
+  jensen_detail::Buffer<uint32_t> order_;
+};
+
+template <class Record>
+void JensenTree<Record>::build(const Vec3f* pts, size_t n) {
+  if (n > std::numeric_limits<uint32_t>::max()) throw std::length_error("jensen: over 2^32 points");
+  n_ = uint32_t(n);
+  records_ = jensen_detail::allocate<Record>(n);
+  order_ = jensen_detail::allocate<uint32_t>(n);
+  if constexpr (!Record::kAxisInRecord) axes_ = jensen_detail::allocate<uint8_t>(n / 2);
+  if (n == 0) return;
+  auto items = jensen_detail::allocate<Item>(n);
+  Box box;
+  for (int a = 0; a < 3; ++a) box.lo[a] = box.hi[a] = pts[0][a];
+  for (size_t i = 0; i < n; ++i) {
+    uint32_t id = uint32_t(i);
+    float id_bits;
+    std::memcpy(&id_bits, &id, sizeof id);
+    items[i] = Item{pts[i].x, pts[i].y, pts[i].z, id_bits};
+    for (int a = 0; a < 3; ++a) {
+      box.lo[a] = std::min(box.lo[a], items[i][a]);
+      box.hi[a] = std::max(box.hi[a], items[i][a]);
+    }
+  }
+  balance(items.get(), n_, 0, box);
+}
+
+template <class Record>
+void JensenTree<Record>::place(uint32_t slot, const Item& item, int axis) {
+  // Written in place: a record assembled on the stack is copied with wide
+  // loads over its narrow field stores, which stall (builds 3-6% slower).
+  Record& r = records_[slot];
+  r = Record{};
+  r.pos[0] = item[0], r.pos[1] = item[1], r.pos[2] = item[2];
+  if constexpr (Record::kAxisInRecord)
+    r.axis = uint8_t(axis);
+  else if (slot < n_ / 2)
+    axes_[slot] = uint8_t(axis);
+  order_[slot] = jensen_detail::item_id(item);
+}
+
+template <class Record>
+void JensenTree<Record>::balance(Item* a, uint32_t m, uint32_t slot, Box box) {
+  if (m == 1) return place(slot, a[0], 0);
+  uint32_t left = jensen_detail::left_size(m);
+  int axis = jensen_detail::largest_axis(box.lo, box.hi);
+  switch (axis) {
+    case 0:
+      jensen_detail::select<0>(a, 0, 0, m - 1, left);
+      break;
+    case 1:
+      jensen_detail::select<1>(a, 0, 0, m - 1, left);
+      break;
+    default:
+      jensen_detail::select<2>(a, 0, 0, m - 1, left);
+  }
+  place(slot, a[left], axis);
+  float split = a[left][axis];
+  Box lbox = box;
+  lbox.hi[axis] = split;
+  balance(a, left, 2 * slot + 1, lbox);
+  if (m - left > 1) {
+    box.lo[axis] = split;
+    balance(a + left + 1, m - left - 1, 2 * slot + 2, box);
+  }
+}
+
+template <class Record>
+template <class Sink>
+void JensenTree<Record>::search(const Vec3f& qv, Sink& sink, QueryStats& stats) const {
+  stats.queries += 1;
+  const size_t n = n_;
+  if (n == 0) return;
+  const float q[3] = {qv.x, qv.y, qv.z};
+  const Record* rec = records_.get();
+  // A node's own point is at least as far as its split plane, so it waits
+  // with the far subtree, behind the near one (Jensen checks it last too).
+  struct Pending {
+    uint32_t far;  // the far child (maybe n: none); its parent's point waits too
+    float d2;      // squared distance to the parent's split plane
+  };
+  Pending stack[64];  // one per level of descent: 32 at most
+  int top = 0;
+  uint64_t visited = 0, distances = 0;
+  size_t i = 0;
+  for (;;) {
+    ++visited;
+    if (2 * i + 1 < n) {  // internal; photonmap.cc's `i < n/2 - 1` skips the last ones
+      // The 16 descendants four levels down are contiguous: fetching them now
+      // overlaps the cache misses of the next steps (-30% at 1e6 points).
+      if (16 * i + 15 < n) {
+        constexpr int kLines = int((16 * sizeof(Record) + 63) / 64) + 1;
+        uintptr_t line = reinterpret_cast<uintptr_t>(rec + 16 * i + 15) & ~uintptr_t(63);
+        for (int l = 0; l < kLines; ++l)
+          __builtin_prefetch(reinterpret_cast<const void*>(line + 64 * l));
+      }
+      int a = axis(i);
+      float d = q[a] - rec[i].pos[a];
+      size_t near = 2 * i + 1 + (d > 0), far = 2 * i + 2 - (d > 0);
+      if (d * d <= sink.bound()) stack[top++] = {uint32_t(far), d * d};
+      if (near < n) {
+        i = near;
+        continue;
+      }
+    } else {
+      ++distances;
+      sink.add(uint32_t(i), jensen_detail::dist2(q, rec[i].pos));
+    }
+    for (;;) {  // the next pending far side still within the bound
+      if (top == 0) {
+        stats.nodes_visited += visited;
+        stats.distances += distances;
+        return;
+      }
+      Pending p = stack[--top];
+      if (p.d2 > sink.bound()) continue;
+      size_t parent = (p.far - 1) / 2;
+      ++distances;
+      sink.add(uint32_t(parent), jensen_detail::dist2(q, rec[parent].pos));
+      if (p.far < n) {
+        i = p.far;
+        break;
+      }
+    }
+  }
+}
+
+template <class Record>
+void JensenTree<Record>::knn(const Vec3f& q, size_t k, float r2max, std::vector<Neighbor>& out,
+                             QueryStats& stats) const {
+  k = std::min<size_t>(k, n_);
+  out.resize(k + 1);
+  jensen_detail::KnnSink sink(k, r2max, out.data());
+  if (k > 0)
+    search(q, sink, stats);
+  else
+    stats.queries += 1;
+  out.resize(sink.size());
+}
+
+template <class Record>
+void JensenTree<Record>::radius(const Vec3f& q, float r2max, std::vector<Neighbor>& out,
+                                QueryStats& stats) const {
+  jensen_detail::RadiusSink sink(r2max, out);
+  search(q, sink, stats);
+}
+
+}  // namespace pmlab
