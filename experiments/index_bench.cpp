@@ -5,7 +5,8 @@
 //                                     build M indexes of N points on T threads
 // Flags besides Google Benchmark's: --index=SPEC (repeatable; default: every
 // back end with its defaults), --fine (a finer log grid of sizes, four per
-// decade), --max-n=N (largest size, default 1e6).
+// decade), --max-n=N (largest size, default 1e6), --threads=T (for Build and
+// Query, default 1: Embree builds with TBB threads, the others with one).
 #include <benchmark/benchmark.h>
 #include <tbb/global_control.h>
 
@@ -24,6 +25,8 @@ namespace {
 
 using namespace pmlab;
 
+size_t g_threads = 1;  // --threads, for Build and Query
+
 const std::vector<Vec3f>& points_of_size(int64_t n) {
   static std::map<int64_t, std::vector<Vec3f>> cache;
   auto it = cache.find(n);
@@ -38,6 +41,7 @@ const std::vector<Vec3f>& queries() {
 }
 
 void build(benchmark::State& state, const std::string& spec) {
+  tbb::global_control threads(tbb::global_control::max_allowed_parallelism, g_threads);
   const std::vector<Vec3f>& p = points_of_size(state.range(0));
   for (auto _ : state) {
     std::unique_ptr<PointIndex> index = make_index(spec);
@@ -49,6 +53,7 @@ void build(benchmark::State& state, const std::string& spec) {
 }
 
 void query(benchmark::State& state, const std::string& spec) {
+  tbb::global_control threads(tbb::global_control::max_allowed_parallelism, g_threads);
   const std::vector<Vec3f>& p = points_of_size(state.range(0));
   const size_t k = size_t(state.range(1));
   // One build serves every k: keep the last index.
@@ -119,6 +124,8 @@ int main(int argc, char** argv) {
       fine = true;
     } else if (std::strncmp(argv[i], "--max-n=", 8) == 0) {
       max_n = std::atoll(argv[i] + 8);
+    } else if (std::strncmp(argv[i], "--threads=", 10) == 0) {
+      g_threads = size_t(std::max(1, std::atoi(argv[i] + 10)));
     } else {
       argv[kept++] = argv[i];
     }
