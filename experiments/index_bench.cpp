@@ -82,8 +82,7 @@ void query(benchmark::State& state, const std::string& spec) {
 
 void build_many(benchmark::State& state, const std::string& spec) {
   const int64_t maps = state.range(0), n = state.range(1);
-  tbb::global_control threads(tbb::global_control::max_allowed_parallelism,
-                              size_t(state.range(2)));
+  tbb::global_control threads(tbb::global_control::max_allowed_parallelism, size_t(state.range(2)));
   std::vector<std::vector<Vec3f>> points;
   for (int64_t m = 0; m < maps; ++m) points.push_back(random_points(size_t(n), uint64_t(100 + m)));
   for (auto _ : state) {

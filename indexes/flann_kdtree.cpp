@@ -47,82 +47,31 @@
 #include <flann/algorithms/kdtree_index.h>
 
 #include <algorithm>
-#include <climits>
-#include <cmath>
-#include <cstddef>
-#include <cstdint>
 #include <memory>
 #include <string>
-#include <vector>
 
-#include "error.h"
-#include "index.h"
+#include "flann_common.h"
 
 namespace pmlab {
 
 namespace {
 
-// FLANN reads the points as rows of 3 floats, sizeof(Vec3f) bytes apart.
-static_assert(sizeof(Vec3f) == 3 * sizeof(float) && offsetof(Vec3f, y) == sizeof(float) &&
-                  offsetof(Vec3f, z) == 2 * sizeof(float),
-              "Vec3f must be three packed floats");
-
-// Point-to-query distances computed by this thread; read before and after a
-// query, so concurrent queries on other threads do not disturb the count.
-thread_local uint64_t t_distances = 0;
-
-// FLANN's L2_Simple plus a count. operator() is the full squared distance of
-// one point (once per leaf examined; a point reached again through another
-// tree is skipped before it): counted. accum_dist is one coordinate's term
-// against a splitting plane, the bound of a branch put on the heap: not a
-// point distance, not counted.
-struct CountingL2 {
-  typedef bool is_kdtree_distance;
-  typedef float ElementType;
-  typedef float ResultType;
-
-  template <typename Iterator1, typename Iterator2>
-  ResultType operator()(Iterator1 a, Iterator2 b, size_t size, ResultType = -1) const {
-    ++t_distances;
-    ResultType result = 0;
-    for (size_t i = 0; i < size; ++i) {
-      const ResultType diff = a[i] - b[i];
-      result += diff * diff;
-    }
-    return result;
-  }
-
-  template <typename U, typename V>
-  ResultType accum_dist(const U& a, const V& b, int) const {
-    return (a - b) * (a - b);
-  }
-};
+using namespace flann_common;
 
 using Forest = flann::KDTreeIndex<CountingL2>;
 
-// A positive int parameter: FLANN takes int.
-long positive(SpecReader& params, const std::string& key, long fallback) {
-  const long v = params.integer(key, fallback);
-  if (v < 1 || v > INT_MAX)
-    throw UsageError("flann-kdtree: " + key + " = " + std::to_string(v) +
-                     ": must be between 1 and " + std::to_string(INT_MAX));
-  return v;
-}
-
 class FlannKdtreeIndex final : public PointIndex {
  public:
-  explicit FlannKdtreeIndex(long trees) : trees_(trees) {}
+  explicit FlannKdtreeIndex(int trees) : trees_(trees) {}
 
   void build(const Vec3f* points, size_t n) override {
     forest_.reset();
     n_ = n;
     memory_ = 0;
     if (n == 0) return;  // queries answer nothing; FLANN would divide an empty set
-    if (n > size_t(INT_MAX)) throw InputError("flann-kdtree: FLANN indexes at most 2^31-1 points");
-    // FLANN never writes through the matrix: the const_cast is only its API.
     // Leaves point into the caller's array; FLANN keeps no copy.
-    flann::Matrix<float> data(const_cast<float*>(&points[0].x), n, 3, sizeof(Vec3f));
-    forest_ = std::make_unique<Forest>(data, flann::KDTreeIndexParams(int(trees_)));
+    flann::Matrix<float> data = points_matrix(points, n, "flann-kdtree");
+    forest_ = std::make_unique<Forest>(data, flann::KDTreeIndexParams(trees_));
     forest_->buildIndex();
     // usedMemory(): node pool (+ n ints FLANN counts). Its row-pointer array
     // (NNIndex::points_) is left out by FLANN: added.
@@ -131,7 +80,9 @@ class FlannKdtreeIndex final : public PointIndex {
 
   // Read on every call, with its default when absent, so the setting is what
   // the last spec says, not what an earlier one left behind.
-  void set_query_params(SpecReader& params) override { checks_ = positive(params, "checks", 32); }
+  void set_query_params(SpecReader& params) override {
+    checks_ = positive_int(params, "flann-kdtree", "checks", 32);
+  }
 
   // knnSearch, then drop those beyond r2max. FLANN's radius-bounded k-nearest
   // set (radiusSearch with max_neighbors) reports itself full from the start,
@@ -143,22 +94,10 @@ class FlannKdtreeIndex final : public PointIndex {
     stats.queries += 1;
     const size_t kk = std::min(k, n_);  // a capacity of 0 would index [-1]
     if (kk == 0) return;
-    thread_local std::vector<size_t> ids;
-    thread_local std::vector<float> dists;
-    ids.resize(kk);
-    dists.resize(kk);
-    float query[3] = {q.x, q.y, q.z};
-    flann::Matrix<float> queries(query, 1, 3);
-    flann::Matrix<size_t> id_matrix(ids.data(), 1, kk);
-    flann::Matrix<float> dist_matrix(dists.data(), 1, kk);
-    const flann::SearchParams params(int(checks_), 0, false);
-    const uint64_t before = t_distances;
-    const int found = forest_->knnSearch(queries, id_matrix, dist_matrix, kk, params);
-    stats.distances += t_distances - before;
-    const size_t m = std::min(size_t(std::max(found, 0)), kk);
-    out.reserve(m);
-    for (size_t i = 0; i < m; ++i)
-      if (dists[i] <= r2max) out.push_back({uint32_t(ids[i]), dists[i]});
+    knn_search(*forest_, q, kk, flann::SearchParams(checks_, 0, false), out, stats);
+    out.erase(std::remove_if(out.begin(), out.end(),
+                             [&](const Neighbor& n) { return !(n.dist2 <= r2max); }),
+              out.end());
   }
 
   // Approximate too: the search stops after `checks` points, like knn.
@@ -167,19 +106,8 @@ class FlannKdtreeIndex final : public PointIndex {
     out.clear();
     stats.queries += 1;
     if (n_ == 0) return;
-    thread_local std::vector<std::vector<size_t>> ids(1);
-    thread_local std::vector<std::vector<float>> dists(1);
-    float query[3] = {q.x, q.y, q.z};
-    flann::Matrix<float> queries(query, 1, 3);
-    const flann::SearchParams params(int(checks_), 0, false);  // max_neighbors -1: all
-    // FLANN keeps dist < radius (squared, for L2); the next float up makes
-    // that dist <= r2max.
-    const float radius = std::nextafter(r2max, INFINITY);
-    const uint64_t before = t_distances;
-    forest_->radiusSearch(queries, ids, dists, radius, params);
-    stats.distances += t_distances - before;
-    out.reserve(ids[0].size());
-    for (size_t i = 0; i < ids[0].size(); ++i) out.push_back({uint32_t(ids[0][i]), dists[0][i]});
+    const flann::SearchParams params(checks_, 0, false);  // max_neighbors -1: all
+    radius_search(*forest_, q, r2max, params, out, stats);
   }
 
   size_t memory_bytes() const override { return memory_; }
@@ -192,8 +120,8 @@ class FlannKdtreeIndex final : public PointIndex {
   }
 
  private:
-  long trees_;
-  long checks_ = 32;
+  int trees_;
+  int checks_ = 32;
   size_t n_ = 0;
   size_t memory_ = 0;
   std::unique_ptr<Forest> forest_;
@@ -202,7 +130,7 @@ class FlannKdtreeIndex final : public PointIndex {
 }  // namespace
 
 std::unique_ptr<PointIndex> make_flann_kdtree(SpecReader& params) {
-  return std::make_unique<FlannKdtreeIndex>(positive(params, "trees", 4));
+  return std::make_unique<FlannKdtreeIndex>(positive_int(params, "flann-kdtree", "trees", 4));
 }
 
 }  // namespace pmlab
