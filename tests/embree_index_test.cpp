@@ -12,30 +12,24 @@
 #include <vector>
 
 #include "error.h"
+#include "index_checks.h"
 #include "registry.h"
 
 namespace pmlab {
 namespace {
 
-std::vector<Vec3f> uniform_points(size_t n, unsigned seed, float lo = 0, float hi = 1) {
-  std::mt19937 rng(seed);
-  std::uniform_real_distribution<float> u(lo, hi);
-  std::vector<Vec3f> p(n);
-  for (Vec3f& v : p) v = {u(rng), u(rng), u(rng)};
-  return p;
+using test::sorted_dist2;
+using test::uniform_points;
+
+// n points uniform in [lo, hi)^3.
+std::vector<Vec3f> cube(size_t n, uint32_t seed, float lo, float hi) {
+  return uniform_points(n, seed, Vec3f(lo, lo, lo), hi - lo);
 }
 
 std::unique_ptr<PointIndex> built(const std::string& spec, const std::vector<Vec3f>& p) {
   std::unique_ptr<PointIndex> index = make_index(spec);
   index->build(p.data(), p.size());
   return index;
-}
-
-std::vector<float> sorted_dist2(const std::vector<Neighbor>& v) {
-  std::vector<float> d;
-  for (const Neighbor& n : v) d.push_back(n.dist2);
-  std::sort(d.begin(), d.end());
-  return d;
 }
 
 // Same multiset of squared distances, to a relative 1e-6.
@@ -66,7 +60,7 @@ void expect_knn_like_brute(const std::vector<Vec3f>& points, const std::vector<V
 
 TEST(EmbreeIndex, KnnMatchesBruteOnUniformPoints) {
   // Queries a little beyond the cube too, where the BVH's root box is far.
-  const std::vector<Vec3f> queries = uniform_points(40, 7, -0.2f, 1.2f);
+  const std::vector<Vec3f> queries = cube(40, 7, -0.2f, 1.2f);
   for (size_t n : {1000, 20000}) {
     const std::vector<Vec3f> points = uniform_points(n, unsigned(n));
     for (size_t k : {1, 50, 500})
@@ -104,10 +98,9 @@ TEST(EmbreeIndex, ManyDuplicates) {
 
 TEST(EmbreeIndex, CoordinatesOffsetByAMillion) {
   // float spacing near 1e6 is 1/16: points on that lattice, and between.
-  std::vector<Vec3f> points = uniform_points(3000, 13, 1e6f, 1e6f + 4);
-  std::vector<Vec3f> queries = uniform_points(20, 14, 1e6f - 1, 1e6f + 5);
-  for (Vec3f& q : uniform_points(10, 15, -1e6f - 4, -1e6f))
-    points.push_back(q), queries.push_back(q);
+  std::vector<Vec3f> points = cube(3000, 13, 1e6f, 1e6f + 4);
+  std::vector<Vec3f> queries = cube(20, 14, 1e6f - 1, 1e6f + 5);
+  for (Vec3f& q : cube(10, 15, -1e6f - 4, -1e6f)) points.push_back(q), queries.push_back(q);
   for (size_t k : {1, 50, 500}) expect_knn_like_brute(points, queries, k, INFINITY);
   expect_knn_like_brute(points, queries, 50, 0.5f);
 }
@@ -208,7 +201,7 @@ TEST(EmbreeIndex, RadiusMatchesBrute) {
     std::sort(v.begin(), v.end(), [](const Neighbor& a, const Neighbor& b) { return a.id < b.id; });
     return v;
   };
-  for (const Vec3f& q : uniform_points(20, 21, -0.1f, 1.1f))
+  for (const Vec3f& q : cube(20, 21, -0.1f, 1.1f))
     for (float r2max : {0.0f, 1e-3f, 0.02f, INFINITY}) {
       embree->radius(q, r2max, got, stats);
       brute->radius(q, r2max, want, stats);
@@ -265,7 +258,7 @@ TEST(EmbreeIndex, MemoryIsReported) {
 }
 
 TEST(EmbreeIndex, RebuildReplacesThePoints) {
-  const std::vector<Vec3f> a = uniform_points(1000, 25), b = uniform_points(1000, 26, 5, 6);
+  const std::vector<Vec3f> a = uniform_points(1000, 25), b = cube(1000, 26, 5, 6);
   auto index = built("embree", a);
   index->build(b.data(), b.size());
   auto brute = built("brute", b);

@@ -9,10 +9,14 @@
 
 #include "build_indexes.h"
 #include "error.h"
+#include "index_checks.h"
 #include "registry.h"
 
 namespace pmlab {
 namespace {
+
+using test::expect_exact;
+using test::uniform_points;
 
 // The exact back ends and the record layouts and leaf sizes worth covering.
 const char* kExact[] = {"jensen",    "jensen:record=28", "jensen:record=40",
@@ -25,40 +29,32 @@ struct Case {
   std::vector<Vec3f> queries;
 };
 
-std::vector<Vec3f> uniform(size_t n, uint32_t seed, Vec3f lo = {0, 0, 0}, float size = 1) {
-  std::mt19937 rng(seed);  // test data only: portability of the stream does not matter
-  std::uniform_real_distribution<float> u(0, 1);
-  std::vector<Vec3f> p(n);
-  for (Vec3f& v : p) v = lo + Vec3f(u(rng), u(rng), u(rng)) * size;
-  return p;
-}
-
 std::vector<Case> cases() {
   std::vector<Case> c;
-  const std::vector<Vec3f> q = uniform(40, 99, {-0.2f, -0.2f, -0.2f}, 1.4f);
-  c.push_back({"uniform", uniform(3000, 1), q});
+  const std::vector<Vec3f> q = uniform_points(40, 99, {-0.2f, -0.2f, -0.2f}, 1.4f);
+  c.push_back({"uniform", uniform_points(3000, 1), q});
   {
     std::mt19937 rng(2);
     std::normal_distribution<float> g(0, 0.01f);
     std::vector<Vec3f> p;
-    for (const Vec3f& centre : uniform(8, 3))
+    for (const Vec3f& centre : uniform_points(8, 3))
       for (int i = 0; i < 300; ++i) p.push_back(centre + Vec3f(g(rng), g(rng), g(rng)));
     c.push_back({"clustered", p, q});
   }
   c.push_back({"identical", std::vector<Vec3f>(500, Vec3f(0.5f, 0.25f, 0.125f)), q});
   {
     std::vector<Vec3f> p;
-    for (const Vec3f& v : uniform(50, 4))
+    for (const Vec3f& v : uniform_points(50, 4))
       for (int i = 0; i < 20; ++i) p.push_back(v);
     c.push_back({"duplicates", p, q});
   }
   {
-    std::vector<Vec3f> p = uniform(2000, 5);
+    std::vector<Vec3f> p = uniform_points(2000, 5);
     for (Vec3f& v : p) v.y = 0.5f;
     c.push_back({"coplanar", p, q});
   }
   {
-    std::vector<Vec3f> p = uniform(2000, 6);
+    std::vector<Vec3f> p = uniform_points(2000, 6);
     for (Vec3f& v : p) v.y = v.z = 0.5f;
     c.push_back({"collinear", p, q});
   }
@@ -68,48 +64,26 @@ std::vector<Case> cases() {
     for (int x = 0; x < 12; ++x)
       for (int y = 0; y < 12; ++y)
         for (int z = 0; z < 12; ++z) p.push_back(Vec3f(float(x), float(y), float(z)) * 0.1f);
-    c.push_back({"grid", p, uniform(20, 7, {0, 0, 0}, 1.1f)});
+    c.push_back({"grid", p, uniform_points(20, 7, {0, 0, 0}, 1.1f)});
   }
   for (float offset : {1e5f, 1e6f}) {
     Vec3f o(offset, -offset, offset);
-    std::vector<Vec3f> p = uniform(2000, 8, o, 100);
-    c.push_back({"offset" + std::to_string(int(std::log10(offset))), p, uniform(30, 9, o, 100)});
+    std::vector<Vec3f> p = uniform_points(2000, 8, o, 100);
+    c.push_back(
+        {"offset" + std::to_string(int(std::log10(offset))), p, uniform_points(30, 9, o, 100)});
   }
-  c.push_back(
-      {"scaled1e-6", uniform(2000, 10, {0, 0, 0}, 1e-6f), uniform(30, 11, {0, 0, 0}, 1e-6f)});
+  c.push_back({"scaled1e-6", uniform_points(2000, 10, {0, 0, 0}, 1e-6f),
+               uniform_points(30, 11, {0, 0, 0}, 1e-6f)});
   {
     // Queries far outside the cloud and exactly on points.
-    std::vector<Vec3f> p = uniform(1500, 12);
+    std::vector<Vec3f> p = uniform_points(1500, 12);
     std::vector<Vec3f> on(p.begin(), p.begin() + 20);
     on.push_back({1e4f, -1e4f, 3e4f});
     on.push_back({-50, 0.5f, 0.5f});
     c.push_back({"far_and_on", p, on});
   }
-  for (size_t n : {0, 1, 2, 3, 7}) c.push_back({"n" + std::to_string(n), uniform(n, 13), q});
+  for (size_t n : {0, 1, 2, 3, 7}) c.push_back({"n" + std::to_string(n), uniform_points(n, 13), q});
   return c;
-}
-
-// Brute's distances and the back end's must agree as multisets.
-void expect_same(const std::vector<Neighbor>& got, const std::vector<Neighbor>& want,
-                 const std::vector<Vec3f>& points, const Vec3f& q, const std::string& where) {
-  ASSERT_EQ(got.size(), want.size()) << where;
-  std::vector<float> a, b;
-  std::vector<uint32_t> ids;
-  for (const Neighbor& n : got) {
-    ASSERT_LT(n.id, points.size()) << where;
-    // The reported distance is the distance of the reported point.
-    const float d2 = length_squared(points[n.id] - q);
-    ASSERT_NEAR(n.dist2, d2, 1e-6f * d2 + 1e-30f) << where;
-    a.push_back(n.dist2);
-    ids.push_back(n.id);
-  }
-  std::sort(ids.begin(), ids.end());
-  ASSERT_EQ(std::adjacent_find(ids.begin(), ids.end()), ids.end()) << where << ": repeated id";
-  for (const Neighbor& n : want) b.push_back(n.dist2);
-  std::sort(a.begin(), a.end());
-  std::sort(b.begin(), b.end());
-  for (size_t i = 0; i < a.size(); ++i)
-    ASSERT_NEAR(a[i], b[i], 1e-6f * b[i] + 1e-30f) << where << " rank " << i;
 }
 
 class ExactIndex : public ::testing::TestWithParam<const char*> {};
@@ -134,21 +108,21 @@ TEST_P(ExactIndex, MatchesBruteOnHardCases) {
           const float r2max = c.name == "scaled1e-6" && std::isfinite(r2) ? r2 * 1e-12f : r2;
           index->knn(q, k, r2max, got, stats);
           brute->knn(q, k, r2max, want, brute_stats);
-          expect_same(got, want, c.points, q, where);
+          expect_exact(got, want, c.points, q, where);
           if (testing::Test::HasFatalFailure()) return;
         }
       }
       const float r2 = c.name == "scaled1e-6" ? 1e-14f : 0.02f;
       index->radius(q, r2, got, stats);
       brute->radius(q, r2, want, brute_stats);
-      expect_same(got, want, c.points, q, c.name + " radius " + std::to_string(qi));
+      expect_exact(got, want, c.points, q, c.name + " radius " + std::to_string(qi));
       if (testing::Test::HasFatalFailure()) return;
     }
   }
 }
 
 TEST_P(ExactIndex, SmallerRadiusThanEveryDistanceFindsNothing) {
-  std::vector<Vec3f> p = uniform(1000, 21);
+  std::vector<Vec3f> p = uniform_points(1000, 21);
   std::unique_ptr<PointIndex> index = make_index(GetParam());
   index->build(p.data(), p.size());
   std::vector<Neighbor> got;
@@ -166,7 +140,7 @@ TEST_P(ExactIndex, ReportsItsNameSpecAndStatistics) {
   EXPECT_EQ(index->spec().substr(0, index->name().size()), index->name());
   // The full spec names every parameter and builds the same back end.
   EXPECT_EQ(make_index(index->spec())->spec(), index->spec());
-  std::vector<Vec3f> p = uniform(5000, 22);
+  std::vector<Vec3f> p = uniform_points(5000, 22);
   index->build(p.data(), p.size());
   EXPECT_GT(index->memory_bytes(), 0u);
   std::vector<Neighbor> got;
@@ -191,7 +165,7 @@ TEST_P(ExactIndex, ReportsItsNameSpecAndStatistics) {
 TEST_P(ExactIndex, ParallelBuildsAnswerLikeSerialOnes) {
   // 30 maps of different sizes, built together and one by one.
   std::vector<std::vector<Vec3f>> maps;
-  for (uint32_t m = 0; m < 30; ++m) maps.push_back(uniform(100 + 97 * m, 100 + m));
+  for (uint32_t m = 0; m < 30; ++m) maps.push_back(uniform_points(100 + 97 * m, 100 + m));
   std::vector<std::unique_ptr<PointIndex>> together, alone;
   std::vector<IndexBuild> builds;
   for (const auto& pts : maps) {
@@ -206,7 +180,7 @@ TEST_P(ExactIndex, ParallelBuildsAnswerLikeSerialOnes) {
   for (size_t m = 0; m < maps.size(); ++m) {
     together[m]->knn(Vec3f(0.5f, 0.5f, 0.5f), 20, INFINITY, a, stats);
     alone[m]->knn(Vec3f(0.5f, 0.5f, 0.5f), 20, INFINITY, b, stats);
-    expect_same(a, b, maps[m], Vec3f(0.5f, 0.5f, 0.5f), "map " + std::to_string(m));
+    expect_exact(a, b, maps[m], Vec3f(0.5f, 0.5f, 0.5f), "map " + std::to_string(m));
   }
   build_indexes({});  // nothing to do
 }

@@ -11,20 +11,16 @@
 #include <random>
 
 #include "error.h"
+#include "index_checks.h"
 #include "registry.h"
 
 namespace pmlab {
 namespace {
 
-constexpr float kInf = std::numeric_limits<float>::infinity();
+using test::expect_exact;
+using test::uniform_points;
 
-std::vector<Vec3f> uniform(size_t n, uint32_t seed) {
-  std::mt19937 rng(seed);  // test data only: portability of the stream does not matter
-  std::uniform_real_distribution<float> u(0, 1);
-  std::vector<Vec3f> p(n);
-  for (Vec3f& v : p) v = Vec3f(u(rng), u(rng), u(rng));
-  return p;
-}
+constexpr float kInf = std::numeric_limits<float>::infinity();
 
 // Sorted squared distances of the min(k, n) nearest within r2max, by brute force.
 std::vector<float> brute_knn(const std::vector<Vec3f>& p, const Vec3f& q, size_t k, float r2max) {
@@ -34,27 +30,6 @@ std::vector<float> brute_knn(const std::vector<Vec3f>& p, const Vec3f& q, size_t
   std::sort(d.begin(), d.end());
   d.resize(std::min(k, d.size()));
   return d;
-}
-
-// Checks a result against the oracle: the same distance multiset (a tolerance
-// allows for contracted multiply-adds), every id a distinct input row whose
-// distance is the one reported.
-void expect_exact(const std::vector<Neighbor>& got, const std::vector<float>& want,
-                  const std::vector<Vec3f>& p, const Vec3f& q) {
-  ASSERT_EQ(got.size(), want.size());
-  std::vector<float> d;
-  std::vector<uint32_t> ids;
-  for (const Neighbor& nb : got) {
-    ASSERT_LT(nb.id, p.size());
-    EXPECT_NEAR(nb.dist2, length_squared(p[nb.id] - q), 1e-6f * std::max(1.0f, nb.dist2));
-    d.push_back(nb.dist2);
-    ids.push_back(nb.id);
-  }
-  std::sort(d.begin(), d.end());
-  std::sort(ids.begin(), ids.end());
-  EXPECT_EQ(std::adjacent_find(ids.begin(), ids.end()), ids.end()) << "an id found twice";
-  for (size_t i = 0; i < d.size(); ++i)
-    EXPECT_NEAR(d[i], want[i], 1e-6f * std::max(1.0f, want[i])) << "rank " << i;
 }
 
 template <class Record>
@@ -82,7 +57,7 @@ TEST(JensenRecords, LeftSizeIsTheCompleteTreesLeftSubtree) {
 // left <= split value <= right on its axis.
 TYPED_TEST(JensenTreeTest, CompleteAndLeftBalanced) {
   for (size_t n : {0, 1, 2, 3, 4, 5, 7, 8, 9, 15, 16, 17, 31, 100, 1000, 4097}) {
-    std::vector<Vec3f> p = uniform(n, uint32_t(n));
+    std::vector<Vec3f> p = uniform_points(n, uint32_t(n));
     for (size_t i = 0; i < n / 3; ++i) p[i].x = 0.5f;  // equal split values too
     JensenTree<TypeParam> tree;
     tree.build(p.data(), n);
@@ -122,23 +97,23 @@ TYPED_TEST(JensenTreeTest, ExactAgainstBruteForce) {
   std::mt19937 rng(7);
   for (int i = 0; i < 6; ++i) sizes.push_back(41 + rng() % 3000);
   for (size_t n : sizes) {
-    std::vector<Vec3f> p = uniform(n, uint32_t(100 + n));
+    std::vector<Vec3f> p = uniform_points(n, uint32_t(100 + n));
     JensenTree<TypeParam> tree;
     tree.build(p.data(), n);
     std::vector<size_t> ks = {0, 1, 2, n / 2, n, n + 3};
     if (n > 100) ks = {1, 10, 100};
     std::vector<Neighbor> out;
     QueryStats stats;
-    for (const Vec3f& q : uniform(n > 100 ? 10 : 4, uint32_t(n))) {
+    for (const Vec3f& q : uniform_points(n > 100 ? 10 : 4, uint32_t(n))) {
       for (float r2max : {kInf, 1e-9f, 0.05f}) {
         for (size_t k : ks) {
           tree.knn(q, k, r2max, out, stats);
           for (Neighbor& nb : out) nb.id = tree.order()[nb.id];
-          expect_exact(out, brute_knn(p, q, k, r2max), p, q);
+          expect_exact(out, brute_knn(p, q, k, r2max), p, q, "");
         }
         tree.radius(q, r2max, out, stats);
         for (Neighbor& nb : out) nb.id = tree.order()[nb.id];
-        expect_exact(out, brute_knn(p, q, n, r2max), p, q);
+        expect_exact(out, brute_knn(p, q, n, r2max), p, q, "");
       }
       if (this->HasFailure()) return;
     }
@@ -155,10 +130,11 @@ TYPED_TEST(JensenTreeTest, DegenerateSetsStayExact) {
   std::vector<Set> sets;
   sets.push_back({std::vector<Vec3f>(777, Vec3f(0.25f, 0.5f, 0.75f)), {}, 1});
   std::vector<Vec3f> dup;
-  for (const Vec3f& v : uniform(30, 1))
+  for (const Vec3f& v : uniform_points(30, 1))
     for (int i = 0; i < 25; ++i) dup.push_back(v);
   sets.push_back({dup, {}, 1});
-  std::vector<Vec3f> flat = uniform(600, 2), line = uniform(600, 3), far = uniform(600, 4);
+  std::vector<Vec3f> flat = uniform_points(600, 2), line = uniform_points(600, 3),
+                     far = uniform_points(600, 4);
   for (Vec3f& v : flat) v.z = 0.5f;
   for (Vec3f& v : line) v.x = v.y = 0.5f;
   const Vec3f offset(1e6f, -1e6f, 1e6f);
@@ -172,12 +148,12 @@ TYPED_TEST(JensenTreeTest, DegenerateSetsStayExact) {
     tree.build(p.data(), p.size());
     std::vector<Neighbor> out;
     QueryStats stats;
-    for (const Vec3f& u : uniform(5, 9)) {
+    for (const Vec3f& u : uniform_points(5, 9)) {
       Vec3f q = set.origin + u * set.scale;
       for (size_t k : {1, 50, 10000}) {
         tree.knn(q, k, kInf, out, stats);
         for (Neighbor& nb : out) nb.id = tree.order()[nb.id];
-        expect_exact(out, brute_knn(p, q, k, kInf), p, q);
+        expect_exact(out, brute_knn(p, q, k, kInf), p, q, "");
       }
     }
   }
@@ -209,7 +185,7 @@ void naive_locate(const JensenTree<Record>& tree, const Vec3f& q, size_t index, 
 TEST(JensenNaiveRule, MissesTheLastPhotons) {
   // n = 7: half_stored_photons = 2, so only the root counts as internal and
   // slots 4..7 (1-based) are never visited.
-  std::vector<Vec3f> p = uniform(7, 5);
+  std::vector<Vec3f> p = uniform_points(7, 5);
   JensenTree<Photon28> tree;
   tree.build(p.data(), p.size());
   const Vec3f q(0.5f, 0.5f, 0.5f);
@@ -224,7 +200,7 @@ TEST(JensenNaiveRule, MissesTheLastPhotons) {
 
   // At a realistic size the naive nearest neighbour is wrong for queries at
   // the points stored in the last slots, which the exact search finds at 0.
-  std::vector<Vec3f> big = uniform(5000, 6);
+  std::vector<Vec3f> big = uniform_points(5000, 6);
   JensenTree<Photon28> big_tree;
   big_tree.build(big.data(), big.size());
   for (size_t slot : {big.size() - 1, big.size() - 2}) {
@@ -240,7 +216,7 @@ TEST(JensenNaiveRule, MissesTheLastPhotons) {
 
 // A photon map fills the payload by slot, from its own rows, through order().
 TEST(JensenPayload, FilledBySlot) {
-  std::vector<Vec3f> p = uniform(3000, 8);
+  std::vector<Vec3f> p = uniform_points(3000, 8);
   std::vector<Rgb> power(p.size());
   for (size_t i = 0; i < p.size(); ++i) power[i] = Rgb(float(i), 0.5f * float(i), 1.0f);
   JensenTree<Photon40> tree40;
@@ -274,7 +250,7 @@ TEST(JensenPayload, FilledBySlot) {
 }
 
 TEST(JensenStats, Counted) {
-  std::vector<Vec3f> p = uniform(2000, 10);
+  std::vector<Vec3f> p = uniform_points(2000, 10);
   JensenTree<Photon16> tree;
   tree.build(p.data(), p.size());
   std::vector<Neighbor> out;
@@ -294,7 +270,7 @@ TEST(JensenIndex, SpecsOrderAndIds) {
   EXPECT_THROW(make_index("jensen:record=20"), UsageError);
   EXPECT_THROW(make_index("jensen:leaf=3"), UsageError);
 
-  std::vector<Vec3f> p = uniform(1000, 11);
+  std::vector<Vec3f> p = uniform_points(1000, 11);
   std::unique_ptr<PointIndex> index = make_index("jensen:record=28");
   index->build(p.data(), p.size());
   std::vector<uint32_t> order = index->order();
@@ -307,9 +283,9 @@ TEST(JensenIndex, SpecsOrderAndIds) {
   QueryStats stats;
   const Vec3f q(0.1f, 0.9f, 0.4f);
   index->knn(q, 30, kInf, out, stats);
-  expect_exact(out, brute_knn(p, q, 30, kInf), p, q);
+  expect_exact(out, brute_knn(p, q, 30, kInf), p, q, "");
   index->radius(q, 0.02f, out, stats);
-  expect_exact(out, brute_knn(p, q, p.size(), 0.02f), p, q);
+  expect_exact(out, brute_knn(p, q, p.size(), 0.02f), p, q, "");
 }
 
 }  // namespace

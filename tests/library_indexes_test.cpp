@@ -16,48 +16,21 @@
 #include <vector>
 
 #include "error.h"
+#include "index_checks.h"
 #include "registry.h"
 
 namespace pmlab {
 namespace {
 
-std::vector<Vec3f> uniform_points(size_t n, uint32_t seed) {
-  std::mt19937 rng(seed);  // test data only: portability of the stream does not matter
-  std::uniform_real_distribution<float> u(0, 1);
-  std::vector<Vec3f> p(n);
-  for (Vec3f& v : p) v = Vec3f(u(rng), u(rng), u(rng));
-  return p;
-}
-
-std::vector<float> sorted_dist2(const std::vector<Neighbor>& v) {
-  std::vector<float> d;
-  for (const Neighbor& n : v) d.push_back(n.dist2);
-  std::sort(d.begin(), d.end());
-  return d;
-}
+using test::expect_exact;
+using test::sorted_dist2;
+using test::uniform_points;
 
 std::vector<uint32_t> sorted_ids(const std::vector<Neighbor>& v) {
   std::vector<uint32_t> ids;
   for (const Neighbor& n : v) ids.push_back(n.id);
   std::sort(ids.begin(), ids.end());
   return ids;
-}
-
-// The same multiset of squared distances, each the distance of its point.
-void expect_same_distances(const std::vector<Neighbor>& got, const std::vector<Neighbor>& want,
-                           const std::vector<Vec3f>& points, const Vec3f& q,
-                           const std::string& where) {
-  ASSERT_EQ(got.size(), want.size()) << where;
-  for (const Neighbor& n : got) {
-    ASSERT_LT(n.id, points.size()) << where;
-    const float d2 = length_squared(points[n.id] - q);
-    ASSERT_NEAR(n.dist2, d2, 1e-6f * d2) << where;
-  }
-  const std::vector<uint32_t> ids = sorted_ids(got);
-  ASSERT_EQ(std::adjacent_find(ids.begin(), ids.end()), ids.end()) << where << ": repeated id";
-  const std::vector<float> a = sorted_dist2(got), b = sorted_dist2(want);
-  for (size_t i = 0; i < a.size(); ++i)
-    ASSERT_NEAR(a[i], b[i], 1e-6f * b[i]) << where << " rank " << i;
 }
 
 class LibraryIndexesExact : public ::testing::TestWithParam<const char*> {};
@@ -81,7 +54,7 @@ TEST_P(LibraryIndexesExact, MatchBruteOnUniformPoints) {
                                     " k " + std::to_string(k) + " r2max " + std::to_string(r2max);
           index->knn(q, k, r2max, got, stats);
           brute->knn(q, k, r2max, want, brute_stats);
-          expect_same_distances(got, want, points, q, where);
+          expect_exact(got, want, points, q, where);
           if (HasFatalFailure()) return;
         }
       }
@@ -90,7 +63,7 @@ TEST_P(LibraryIndexesExact, MatchBruteOnUniformPoints) {
         index->radius(q, r2max, got, stats);
         brute->radius(q, r2max, want, brute_stats);
         EXPECT_EQ(sorted_ids(got), sorted_ids(want)) << where;
-        expect_same_distances(got, want, points, q, where);
+        expect_exact(got, want, points, q, where);
         if (HasFatalFailure()) return;
       }
     }
