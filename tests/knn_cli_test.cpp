@@ -106,13 +106,6 @@ void expect_same(const Answers& got, const Answers& want, const std::vector<Vec3
   }
 }
 
-fs::path fresh_dir(const std::string& name) {
-  fs::path dir = fs::path(test::temp_dir()) / name;
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
-}
-
 struct GridFiles {
   std::string points = write_file("knn/points.csv", points_csv(grid_points(), "a"));
   std::string queries = write_file("knn/queries.csv", points_csv(grid_queries()));
@@ -131,7 +124,7 @@ std::vector<std::string> operator+(std::vector<std::string> a, const std::vector
 // Runs with --out into an empty directory: the run must fail with `code` and
 // `message` on stderr, nothing on stdout, and leave the directory empty.
 void expect_failure(const std::vector<std::string>& args, int code, const std::string& message) {
-  fs::path dir = fresh_dir("knn-fail");
+  fs::path dir = fs::path(test::fresh_dir("knn-fail"));
   std::vector<std::string> all = args;
   if (std::find(all.begin(), all.end(), "--out") == all.end())
     all = all + std::vector<std::string>{"--out", (dir / "n.csv").string()};
@@ -190,7 +183,7 @@ TEST(KnnCli, JsonHasExactlyTheBriefsKeys) {
 
 TEST(KnnCli, OutMatchesAnIndependentBruteForce) {
   GridFiles files;
-  fs::path dir = fresh_dir("knn-out");
+  fs::path dir = fs::path(test::fresh_dir("knn-out"));
   std::string out = (dir / "n.csv").string();
   RunResult r = run_pmlab(knn_args("brute", files.points, files.queries, "7") +
                           std::vector<std::string>{"--out", out, "--threads", "2"});
@@ -213,7 +206,7 @@ TEST(KnnCli, OutMatchesAnIndependentBruteForce) {
 
 TEST(KnnCli, KLargerThanNReturnsEveryPoint) {
   std::string points = write_file("knn/five.csv", "x,y,z\n0,0,0\n1,0,0\n0,2,0\n0,0,3\n1,1,1\n");
-  std::string out = (fresh_dir("knn-big-k") / "n.csv").string();
+  std::string out = (fs::path(test::fresh_dir("knn-big-k")) / "n.csv").string();
   RunResult r = run_pmlab(knn_args("brute", points, "random:4", "100") +
                           std::vector<std::string>{"--out", out});
   ASSERT_EQ(r.exit_code, 0) << r.err;
@@ -226,7 +219,7 @@ TEST(KnnCli, KLargerThanNReturnsEveryPoint) {
 
 TEST(KnnCli, MaxDistLimitsTheAnswers) {
   GridFiles files;
-  std::string out = (fresh_dir("knn-radius") / "n.csv").string();
+  std::string out = (fs::path(test::fresh_dir("knn-radius")) / "n.csv").string();
   RunResult r = run_pmlab(knn_args("brute", files.points, files.queries, "20") +
                           std::vector<std::string>{"--max-dist", "1.5", "--out", out});
   ASSERT_EQ(r.exit_code, 0) << r.err;
@@ -272,7 +265,7 @@ TEST(KnnCli, UsageErrorsExit2) {
   expect_failure(knn_args("brute", "random:0", q, "3"), 2, "random:N[:seed]");
   expect_failure(knn_args("brute", p, "random:5:x", "3"), 2, "random:N[:seed]");
   expect_failure({"knn", "--points", p, "--queries", q, "--k", "3"}, 2, "--index");
-  fs::path dir = fresh_dir("knn-fail");
+  fs::path dir = fs::path(test::fresh_dir("knn-fail"));
   expect_failure(
       knn_args("brute", p, q, "3") +
           std::vector<std::string>{"--index", "brute", "--out", (dir / "n.csv").string()},
@@ -300,7 +293,7 @@ TEST(KnnCli, InputErrorsExit1NamingFileAndLine) {
       knn_args("brute", files.points, q, "1") + std::vector<std::string>{"--out", nowhere}, 1,
       nowhere + ": cannot write");
   EXPECT_FALSE(fs::exists(fs::path(nowhere).parent_path()));
-  fs::path dir = fresh_dir("knn-fail");
+  fs::path dir = fs::path(test::fresh_dir("knn-fail"));
   expect_failure(
       knn_args("brute", files.points, q, "1") + std::vector<std::string>{"--out", dir.string()}, 1,
       dir.string() + ": is a directory");
@@ -310,7 +303,7 @@ TEST(KnnCli, InputErrorsExit1NamingFileAndLine) {
 TEST(KnnCli, ExactBackEndsWriteBrutesAnswer) {
   GridFiles files;
   const Answers want = brute_force(grid_points(), grid_queries(), 9, INFINITY);
-  std::string out = (fresh_dir("knn-exact") / "n.csv").string();
+  std::string out = (fs::path(test::fresh_dir("knn-exact")) / "n.csv").string();
   std::vector<std::string> skipped;
   for (const IndexBackend& b : index_backends()) {
     if (b.name == "flann-kdtree") continue;  // approximate

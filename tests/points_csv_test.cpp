@@ -56,20 +56,6 @@ std::vector<std::string> entries(const fs::path& dir) {
   return names;
 }
 
-fs::path fresh_dir(const std::string& name) {
-  fs::path dir = fs::path(test::temp_dir()) / name;
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
-}
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
 TEST(PointsCsv, ReadsExtraColumnsCrlfAndNoFinalNewline) {
   std::string path = write_file(
       "points/ok.csv", "\xEF\xBB\xBFregion, z ,x,y\r\nfloor,3,1,2\r\n\r\n\"a,b\",-6,4e0,5.5");
@@ -198,7 +184,7 @@ TEST(PointsCsv, NeighboursCsvIsSortedByDistanceThenId) {
 }
 
 TEST(AtomicFile, CommitWritesTheWholeFile) {
-  fs::path dir = fresh_dir("atomic-commit");
+  fs::path dir = fs::path(test::fresh_dir("atomic-commit"));
   std::string path = (dir / "out.csv").string();
   {
     AtomicFile f(path);
@@ -207,18 +193,18 @@ TEST(AtomicFile, CommitWritesTheWholeFile) {
     EXPECT_FALSE(fs::exists(path));  // not before commit
     f.commit();
   }
-  EXPECT_EQ(slurp(path), "a,b\n1,2\n");
+  EXPECT_EQ(test::read_file(path), "a,b\n1,2\n");
   EXPECT_EQ(entries(dir), std::vector<std::string>{"out.csv"});
   {
     AtomicFile f(path);  // replaces an existing file
     f.stream() << "new\n";
     f.commit();
   }
-  EXPECT_EQ(slurp(path), "new\n");
+  EXPECT_EQ(test::read_file(path), "new\n");
 }
 
 TEST(AtomicFile, NoPartialFileWhenAnExceptionComesFirst) {
-  fs::path dir = fresh_dir("atomic-fail");
+  fs::path dir = fs::path(test::fresh_dir("atomic-fail"));
   std::string path = (dir / "out.csv").string();
   try {
     AtomicFile f(path);
@@ -233,7 +219,7 @@ TEST(AtomicFile, NoPartialFileWhenAnExceptionComesFirst) {
     AtomicFile f(path);
     f.stream() << "never committed";
   }
-  EXPECT_EQ(slurp(path), "old\n");
+  EXPECT_EQ(test::read_file(path), "old\n");
   EXPECT_EQ(entries(dir), std::vector<std::string>{"out.csv"});
 }
 
@@ -241,7 +227,7 @@ TEST(AtomicFile, UnwritablePathIsAnInputErrorNamingIt) {
   const std::string missing_dir = test::temp_dir() + "/no/such/dir/out.csv";
   std::string message = input_error([&] { AtomicFile f(missing_dir); });
   EXPECT_TRUE(starts_with(message, missing_dir + ": cannot write")) << message;
-  fs::path dir = fresh_dir("atomic-dir");
+  fs::path dir = fs::path(test::fresh_dir("atomic-dir"));
   message = input_error([&] { AtomicFile f(dir.string()); });
   EXPECT_TRUE(starts_with(message, dir.string() + ": is a directory")) << message;
   EXPECT_TRUE(entries(dir).empty());

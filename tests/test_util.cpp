@@ -37,13 +37,21 @@ struct TempDir {
   }
 };
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
+}  // namespace
+
+std::string read_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
   std::ostringstream s;
   s << in.rdbuf();
   return s.str();
 }
-}  // namespace
+
+std::string fresh_dir(const std::string& name) {
+  fs::path dir = fs::path(temp_dir()) / name;
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir.string();
+}
 
 std::string temp_dir() {
   static TempDir dir;
@@ -82,8 +90,8 @@ RunResult run_pmlab(const std::vector<std::string>& args) {
   RunResult r;
   if (WIFEXITED(status)) r.exit_code = WEXITSTATUS(status);
   if (WIFSIGNALED(status)) r.signal = WTERMSIG(status);
-  r.out = slurp(out);
-  r.err = slurp(err);
+  r.out = read_file(out.string());
+  r.err = read_file(err.string());
   return r;
 }
 

@@ -18,6 +18,10 @@ std::string shared_dir();
 std::string temp_dir();
 // Writes text to temp_dir()/name and returns the path.
 std::string write_file(const std::string& name, const std::string& text);
+// An empty directory temp_dir()/name (emptied if it exists).
+std::string fresh_dir(const std::string& name);
+// The whole file ("" when it cannot be read).
+std::string read_file(const std::string& path);
 
 struct RunResult {
   int exit_code = -1;  // -1 when killed by a signal
