@@ -43,11 +43,17 @@ const std::vector<Vec3f>& queries() {
 void build(benchmark::State& state, const std::string& spec) {
   tbb::global_control threads(tbb::global_control::max_allowed_parallelism, g_threads);
   const std::vector<Vec3f>& p = points_of_size(state.range(0));
+  // Only build() is timed: not making the empty index, not freeing it.
   for (auto _ : state) {
+    state.PauseTiming();
     std::unique_ptr<PointIndex> index = make_index(spec);
+    state.ResumeTiming();
     index->build(p.data(), p.size());
     benchmark::DoNotOptimize(index.get());
     benchmark::ClobberMemory();
+    state.PauseTiming();
+    index.reset();
+    state.ResumeTiming();
   }
   state.SetItemsProcessed(state.iterations() * state.range(0));
 }
@@ -86,14 +92,19 @@ void build_many(benchmark::State& state, const std::string& spec) {
   std::vector<std::vector<Vec3f>> points;
   for (int64_t m = 0; m < maps; ++m) points.push_back(random_points(size_t(n), uint64_t(100 + m)));
   for (auto _ : state) {
+    state.PauseTiming();
     std::vector<std::unique_ptr<PointIndex>> indexes;
     std::vector<IndexBuild> builds;
     for (const auto& p : points) {
       indexes.push_back(make_index(spec));
       builds.push_back({indexes.back().get(), p.data(), p.size()});
     }
+    state.ResumeTiming();
     build_indexes(builds);
     benchmark::ClobberMemory();
+    state.PauseTiming();
+    indexes.clear();
+    state.ResumeTiming();
   }
   state.SetItemsProcessed(state.iterations() * maps * n);
 }

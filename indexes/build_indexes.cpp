@@ -25,7 +25,9 @@ void build_indexes(const std::vector<IndexBuild>& builds) {
       [&](int) {
         for (size_t i; (i = next.fetch_add(1)) < order.size();) {
           const IndexBuild& b = builds[order[i]];
-          b.index->build(b.points, b.n);
+          // Isolated: a back end that builds with TBB itself (Embree) must not
+          // pick up the next outer build while it waits, out of order.
+          tbb::this_task_arena::isolate([&] { b.index->build(b.points, b.n); });
         }
       },
       tbb::simple_partitioner());

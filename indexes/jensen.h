@@ -191,7 +191,7 @@ class KnnSink {
   float bound() const { return bound_; }
   size_t size() const { return found_; }
   void add(uint32_t slot, float d2) {
-    if (d2 > bound_) return;
+    if (!(d2 <= bound_)) return;  // NaN never counts
     if (found_ < k_) {
       items_[found_++] = {slot, d2};
       if (found_ < k_) return;
@@ -290,10 +290,13 @@ class JensenTree {
 template <class Record>
 void JensenTree<Record>::build(const Vec3f* pts, size_t n) {
   if (n > std::numeric_limits<uint32_t>::max()) throw std::length_error("jensen: over 2^32 points");
+  // Allocate first: a bad_alloc must not leave a size that the arrays lack.
+  auto records = jensen_detail::allocate<Record>(n);
+  auto order = jensen_detail::allocate<uint32_t>(n);
+  jensen_detail::Buffer<uint8_t> axes;
+  if constexpr (!Record::kAxisInRecord) axes = jensen_detail::allocate<uint8_t>(n / 2);
+  records_ = std::move(records), order_ = std::move(order), axes_ = std::move(axes);
   n_ = uint32_t(n);
-  records_ = jensen_detail::allocate<Record>(n);
-  order_ = jensen_detail::allocate<uint32_t>(n);
-  if constexpr (!Record::kAxisInRecord) axes_ = jensen_detail::allocate<uint8_t>(n / 2);
   if (n == 0) return;
   auto items = jensen_detail::allocate<Item>(n);
   Box box;

@@ -66,11 +66,12 @@ EmbreeScene::~EmbreeScene() {
   if (device_) rtcReleaseDevice(device_);
 }
 
-void EmbreeScene::check(const char* what) const {
+void EmbreeScene::check(const char* what) {
   if (rtcGetDeviceError(device_) == RTC_ERROR_NONE && error_.empty()) return;
   std::string message = error_.empty() ? "Embree error" : error_;
   if (scene_) rtcReleaseScene(scene_);
   rtcReleaseDevice(device_);
+  scene_ = nullptr, device_ = nullptr;
   throw std::runtime_error(message + " (" + what + ")");
 }
 

@@ -36,7 +36,7 @@ class EmbreeScene {
 
  private:
   void attach_triangles();
-  void check(const char* what) const;
+  void check(const char* what);  // constructor only: releases and throws
 
   const Mesh& mesh_;
   RTCDevice device_ = nullptr;

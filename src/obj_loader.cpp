@@ -50,6 +50,8 @@ std::vector<double> numbers(const std::vector<std::string>& tokens, const std::s
       throw InputError(located(file, line, "non-numeric " + what + " '" + tokens[i] + "'"));
     if (std::isnan(d)) throw InputError(located(file, line, "NaN " + what));
     if (std::isinf(d)) throw InputError(located(file, line, "infinite " + what));
+    // Stored as float (by tinyobjloader, then by the mesh).
+    if (std::isinf(float(d))) throw InputError(located(file, line, what + " outside float range"));
     v.push_back(d);
   }
   return v;

@@ -138,10 +138,6 @@ void expect_failure(const std::vector<std::string>& args, int code, const std::s
   EXPECT_TRUE(fs::is_empty(dir)) << shown << ": left a file behind";
 }
 
-bool not_built(const RunResult& r) {
-  return r.exit_code == 1 && r.err.find("not built yet") != std::string::npos;
-}
-
 TEST(KnnCli, JsonHasExactlyTheBriefsKeys) {
   RunResult r = run_pmlab(knn_args("brute", "random:300", "random:40:5", "6") +
                           std::vector<std::string>{"--json", "--threads", "1"});
@@ -304,21 +300,15 @@ TEST(KnnCli, ExactBackEndsWriteBrutesAnswer) {
   GridFiles files;
   const Answers want = brute_force(grid_points(), grid_queries(), 9, INFINITY);
   std::string out = (fs::path(test::fresh_dir("knn-exact")) / "n.csv").string();
-  std::vector<std::string> skipped;
   for (const IndexBackend& b : index_backends()) {
     if (b.name == "flann-kdtree") continue;  // approximate
     RunResult r = run_pmlab(knn_args(b.name, files.points, files.queries, "9") +
                             std::vector<std::string>{"--out", out, "--json"});
-    if (not_built(r)) {
-      skipped.push_back(b.name);
-      continue;
-    }
     ASSERT_EQ(r.exit_code, 0) << b.name << ": " << r.err;
     EXPECT_TRUE(nlohmann::json::parse(r.out)["results"][0]["recall"].is_null()) << b.name;
     expect_same(read_neighbours(out, grid_queries().size()), want, grid_points(), grid_queries(),
                 b.name);
   }
-  if (!skipped.empty()) std::cerr << "[ note ] not built yet: " << skipped.size() << " back ends\n";
 }
 
 TEST(KnnCli, ApproximateBackEndsGetARecall) {
@@ -327,7 +317,6 @@ TEST(KnnCli, ApproximateBackEndsGetARecall) {
   RunResult r = run_pmlab(
       std::vector<std::string>{"knn", "--index", "flann-kdtree:trees=4", "--index", "brute"} +
       common);
-  if (not_built(r)) GTEST_SKIP() << "flann-kdtree is not built yet";
   ASSERT_EQ(r.exit_code, 0) << r.err;
   nlohmann::json j = nlohmann::json::parse(r.out);
   ASSERT_EQ(j["results"].size(), 2u);

@@ -328,15 +328,10 @@ TEST(LibraryIndexes, FlannKdtreeRecallRisesWithChecks) {
       const double r2048 = recall_at(*index, 2048, truth, queries, k);
       EXPECT_GT(r1024, r_k);
       EXPECT_GT(r2048, r1024);
-      // With 4 trees the search ends by itself, far short of a huge budget,
-      // below 0.99: FLANN's branch bound overestimates and prunes neighbours.
-      QueryStats stats;
-      std::vector<Neighbor> got;
-      const double r_unlimited = recall_at(*index, 1000000, truth, queries, k);
-      for (const Vec3f& q : queries) index->knn(q, k, INFINITY, got, stats);
-      EXPECT_LT(stats.distances, 3000u * queries.size());
-      EXPECT_GE(r_unlimited, r2048);
-      EXPECT_LT(r_unlimited, 0.995);
+      // More checks never lose neighbours on one build. (With 4 trees the
+      // search ends by itself near 0.987 however large the budget, see
+      // flann_kdtree.cpp; not asserted: it is FLANN's flaw, not a contract.)
+      EXPECT_GE(recall_at(*index, 1000000, truth, queries, k), r2048);
     }
   }
   // k = 500 reaches 0.99 with 8 trees (the documented setting).

@@ -177,6 +177,7 @@ const BadObj kBad[] = {
     {"nonnumeric", "v 0 0 0\nv 1 x 0\nv 0 1 0\nf 1 2 3\n", "non-numeric coordinate 'x'", 2},
     {"nan", "v 0 0 0\nv 1 0 0\nv nan 1 0\nf 1 2 3\n", "NaN coordinate", 3},
     {"inf", "v 0 0 0\nv 1 0 inf\nv 0 1 0\nf 1 2 3\n", "infinite coordinate", 2},
+    {"float_range", "v 0 0 0\nv 1e39 0 0\nv 0 1 0\nf 1 2 3\n", "coordinate outside float range", 2},
     {"short_vertex", "v 0 0\n", "vertex with 2 coordinates", 1},
     {"zero_index", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 0 1 2\n", "vertex index 0", 4},
     {"out_of_range", "v 0 0 0\nv 1 0 0\nv 0 1 0\n# c\nf 1 2 4\n", "vertex index 4 out of range", 5},
