@@ -25,6 +25,7 @@
 #include <utility>
 #include <vector>
 
+#include "embree_scene.h"
 #include "error.h"
 #include "knn_heap.h"
 
@@ -149,12 +150,6 @@ void point_bounds(const RTCBoundsFunctionArguments* args) {
   b->lower_z = b->upper_z = p.z;
 }
 
-void on_error(void* user, RTCError code, const char* message) {
-  auto* error = static_cast<std::string*>(user);
-  if (error->empty())
-    *error = "Embree error " + std::to_string(int(code)) + ": " + (message ? message : "");
-}
-
 // Called from Embree's build threads: bytes > 0 allocated, < 0 freed.
 bool on_memory(void* user, ssize_t bytes, bool) {
   static_cast<std::atomic<int64_t>*>(user)->fetch_add(int64_t(bytes), std::memory_order_relaxed);
@@ -165,11 +160,7 @@ class EmbreeIndex final : public PointIndex {
  public:
   explicit EmbreeIndex(RTCBuildQuality quality) : quality_(quality) {
     // A device per index, so that its memory monitor sees this index alone.
-    device_ = rtcNewDevice(nullptr);
-    if (!device_)
-      throw std::runtime_error("Embree: cannot create device (error " +
-                               std::to_string(int(rtcGetDeviceError(nullptr))) + ")");
-    rtcSetDeviceErrorFunction(device_, on_error, &error_);
+    device_ = new_embree_device(error_);
     rtcSetDeviceMemoryMonitorFunction(device_, on_memory, &live_bytes_);
   }
 

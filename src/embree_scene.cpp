@@ -25,12 +25,17 @@ RTCRay make_ray(const Vec3f& origin, const Vec3f& direction, float tnear, float 
 }
 }  // namespace
 
-EmbreeScene::EmbreeScene(const Mesh& mesh) : mesh_(mesh) {
-  device_ = rtcNewDevice(nullptr);
-  if (!device_)
+RTCDevice new_embree_device(std::string& error) {
+  RTCDevice device = rtcNewDevice(nullptr);
+  if (!device)
     throw std::runtime_error("Embree: cannot create device (error " +
                              std::to_string(int(rtcGetDeviceError(nullptr))) + ")");
-  rtcSetDeviceErrorFunction(device_, on_error, &error_);
+  rtcSetDeviceErrorFunction(device, on_error, &error);
+  return device;
+}
+
+EmbreeScene::EmbreeScene(const Mesh& mesh) : mesh_(mesh) {
+  device_ = new_embree_device(error_);
   scene_ = rtcNewScene(device_);
   check("creating the scene");
   if (!mesh.triangles.empty()) attach_triangles();

@@ -13,6 +13,10 @@
 
 namespace pmlab {
 
+// A new Embree device whose errors are written to `error` (the first one
+// wins; the string must outlive the device). Throws when none can be made.
+RTCDevice new_embree_device(std::string& error);
+
 struct Hit {
   float t = 0;
   Vec3f point;       // origin + t * direction, in the mesh's (recentred) frame
