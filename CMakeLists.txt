@@ -36,43 +36,17 @@ find_package(flann CONFIG REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(LZ4 REQUIRED IMPORTED_TARGET liblz4)  # FLANN's headers call LZ4
 
-add_library(pmlab_core STATIC
-  src/atomic_file.cpp
-  src/builtin_scenes.cpp
-  src/embree_scene.cpp
-  src/edge_table.cpp
-  src/error.cpp
-  src/mesh.cpp
-  src/obj_loader.cpp
-  src/points_csv.cpp
-  src/polygon_soup.cpp
-  src/scene.cpp
-  src/scene_file.cpp
-  src/scene_stats.cpp
-  src/spec.cpp
-  src/triangulate.cpp
-  src/weld.cpp
-  indexes/brute.cpp
-  indexes/build_indexes.cpp
-  indexes/embree.cpp
-  indexes/flann_kdtree.cpp
-  indexes/flann_single.cpp
-  indexes/jensen.cpp
-  indexes/nanoflann.cpp
-  indexes/registry.cpp
-)
+# Sources are globbed: one concept per file, so adding a file adds a concept.
+file(GLOB PMLAB_CORE_SOURCES CONFIGURE_DEPENDS src/*.cpp indexes/*.cpp)
+add_library(pmlab_core STATIC ${PMLAB_CORE_SOURCES})
 target_include_directories(pmlab_core PUBLIC src indexes)
 target_link_libraries(pmlab_core
   PUBLIC embree TBB::tbb
   PRIVATE tinyobjloader::tinyobjloader tomlplusplus::tomlplusplus nanoflann::nanoflann
           flann::flann_cpp_s PkgConfig::LZ4)
 
-add_executable(pmlab
-  src/cli/cli_common.cpp
-  src/cli/knn_command.cpp
-  src/cli/main.cpp
-  src/cli/scene_command.cpp
-)
+file(GLOB PMLAB_CLI_SOURCES CONFIGURE_DEPENDS src/cli/*.cpp)
+add_executable(pmlab ${PMLAB_CLI_SOURCES})
 target_link_libraries(pmlab PRIVATE pmlab_core CLI11::CLI11 nlohmann_json::nlohmann_json)
 
 find_package(benchmark REQUIRED)
