@@ -21,6 +21,8 @@
 #include <sys/mman.h>
 #endif
 
+#include <tbb/parallel_invoke.h>
+
 #include "index.h"
 #include "rgb.h"
 
@@ -276,6 +278,9 @@ class JensenTree {
   struct Box {
     float lo[3], hi[3];
   };
+  // Subtrees of at least this many points are balanced in parallel: large
+  // enough that a task's overhead (about a microsecond) is noise.
+  static constexpr uint32_t kParallelBalance = 1 << 15;
   void balance(Item* a, uint32_t m, uint32_t slot, Box box);
   void place(uint32_t slot, const Item& item, int axis);
   template <class Sink>
@@ -347,10 +352,19 @@ void JensenTree<Record>::balance(Item* a, uint32_t m, uint32_t slot, Box box) {
   float split = a[left][axis];
   Box lbox = box;
   lbox.hi[axis] = split;
-  balance(a, left, 2 * slot + 1, lbox);
-  if (m - left > 1) {
-    box.lo[axis] = split;
-    balance(a + left + 1, m - left - 1, 2 * slot + 2, box);
+  box.lo[axis] = split;
+  auto build_left = [&] { balance(a, left, 2 * slot + 1, lbox); };
+  auto build_right = [&] {
+    if (m - left > 1) balance(a + left + 1, m - left - 1, 2 * slot + 2, box);
+  };
+  // The subtrees are independent: large ones are built in parallel, so that
+  // one map holding most photons does not leave the other cores idle. The
+  // tree is the same whatever the thread count.
+  if (m >= kParallelBalance) {
+    tbb::parallel_invoke(build_left, build_right);
+  } else {
+    build_left();
+    build_right();
   }
 }
 

@@ -1,0 +1,192 @@
+#include "photon_map_set.h"
+
+#include <cstdio>
+
+#include "build_indexes.h"
+#include "error.h"
+#include "registry.h"
+
+namespace pmlab {
+
+MapMode parse_map_mode(const std::string& text) {
+  if (text == "single") return MapMode::single;
+  if (text == "topology") return MapMode::topology;
+  if (text == "auto") return MapMode::automatic;
+  throw UsageError("--maps: unknown mode '" + text + "' (known: single, topology, auto)");
+}
+
+const char* map_mode_name(MapMode mode) {
+  switch (mode) {
+    case MapMode::single:
+      return "single";
+    case MapMode::topology:
+      return "topology";
+    default:
+      return "auto";
+  }
+}
+
+size_t PhotonMap::payload_bytes() const {
+  return size() * (sizeof(Vec3f) + sizeof(Rgb) + sizeof(Vec3f) + 2 * sizeof(uint32_t));
+}
+
+namespace {
+
+std::string percent(double part, double whole) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.1f %%", whole > 0 ? 100 * part / whole : 0.0);
+  return buf;
+}
+
+}  // namespace
+
+PhotonMapSet::PhotonMapSet(const std::vector<Photon>& photons,
+                           const std::vector<int32_t>& partition_of_polygon, uint32_t partitions,
+                           const MapSetParams& params)
+    : params_(params), map_of_polygon_(partition_of_polygon.size(), -1) {
+  const size_t polygons = partition_of_polygon.size();
+  std::vector<uint64_t> count(partitions, 0);
+  for (const Photon& p : photons) {
+    if (p.polygon >= polygons)
+      throw InputError("a photon lies on polygon " + std::to_string(p.polygon) + ", the scene has " +
+                       std::to_string(polygons));
+    int32_t part = partition_of_polygon[p.polygon];
+    if (part >= 0) ++count[size_t(part)];
+  }
+
+  // map_of_partition[part]: its map, or -1.
+  std::vector<int32_t> map_of_partition(partitions, -1);
+  MapMode mode = params.mode;
+  if (mode == MapMode::automatic) {
+    uint64_t small = 0, total = photons.size();
+    for (uint64_t c : count)
+      if (c > 0 && c < params.min_photons) small += c, ++auto_.shared_partitions;
+    auto_.shared_photons = small;
+    if (double(small) > params.small_fraction * double(total)) {
+      mode = MapMode::single;
+      auto_.chose = "single";
+      auto_.reason = percent(double(small), double(total)) + " of the photons lie in partitions of fewer than " +
+                     std::to_string(params.min_photons) + " photons (more than " +
+                     percent(params.small_fraction, 1) + "): one map for the scene";
+      auto_.shared_partitions = 0, auto_.shared_photons = 0;
+    } else {
+      auto_.chose = "topology";
+      int32_t shared = -1;
+      for (uint32_t part = 0; part < partitions; ++part) {
+        if (count[part] >= params.min_photons) {
+          map_of_partition[part] = int32_t(maps_.size());
+          maps_.emplace_back();
+          ++auto_.own_maps;
+        } else if (count[part] > 0) {
+          if (shared < 0) {
+            shared = int32_t(maps_.size());
+            maps_.emplace_back().shared = true;
+          }
+          map_of_partition[part] = shared;
+        }
+      }
+      auto_.reason = std::to_string(auto_.own_maps) + " partitions hold at least " +
+                     std::to_string(params.min_photons) + " photons and get their own map; " +
+                     std::to_string(auto_.shared_partitions) + " smaller ones (" +
+                     percent(double(small), double(total)) +
+                     " of the photons) share one map with the single-map filters";
+    }
+  }
+  if (mode == MapMode::single) {
+    maps_.clear();
+    maps_.emplace_back().shared = true;
+    for (uint32_t part = 0; part < partitions; ++part) map_of_partition[part] = 0;
+  } else if (mode == MapMode::topology) {
+    for (uint32_t part = 0; part < partitions; ++part)
+      if (count[part] > 0) {
+        map_of_partition[part] = int32_t(maps_.size());
+        maps_.emplace_back();
+      }
+  }
+  for (size_t poly = 0; poly < polygons; ++poly) {
+    int32_t part = partition_of_polygon[poly];
+    if (part >= 0) map_of_polygon_[poly] = map_of_partition[size_t(part)];
+  }
+
+  std::vector<uint8_t> wanted(maps_.size(), 1);
+  gather(photons, wanted);
+  std::vector<uint32_t> all(maps_.size());
+  for (uint32_t m = 0; m < all.size(); ++m) all[m] = m;
+  build(all);
+}
+
+void PhotonMapSet::gather(const std::vector<Photon>& photons, const std::vector<uint8_t>& wanted) {
+  std::vector<size_t> count(maps_.size(), 0);
+  for (const Photon& p : photons) {
+    int m = p.polygon < map_of_polygon_.size() ? map_of_polygon_[p.polygon] : -1;
+    if (m >= 0 && wanted[size_t(m)]) ++count[size_t(m)];
+  }
+  for (size_t m = 0; m < maps_.size(); ++m) {
+    if (!wanted[m]) continue;
+    PhotonMap& map = maps_[m];
+    map.index.reset();  // it may reference the positions about to be replaced
+    map.positions.clear(), map.power.clear(), map.direction.clear(), map.photon.clear(),
+        map.polygon.clear();
+    map.positions.reserve(count[m]), map.power.reserve(count[m]);
+    map.direction.reserve(count[m]), map.photon.reserve(count[m]), map.polygon.reserve(count[m]);
+  }
+  for (size_t i = 0; i < photons.size(); ++i) {
+    const Photon& p = photons[i];
+    int m = p.polygon < map_of_polygon_.size() ? map_of_polygon_[p.polygon] : -1;
+    if (m < 0 || !wanted[size_t(m)]) continue;
+    PhotonMap& map = maps_[size_t(m)];
+    map.positions.push_back(p.position);
+    map.power.push_back(p.power);
+    map.direction.push_back(p.direction);
+    map.photon.push_back(uint32_t(i));
+    map.polygon.push_back(p.polygon);
+  }
+}
+
+void PhotonMapSet::build(const std::vector<uint32_t>& which) {
+  std::vector<IndexBuild> builds;
+  for (uint32_t m : which) {
+    PhotonMap& map = maps_[m];
+    map.index = make_index(params_.index);
+    ++map.builds;
+    builds.push_back({map.index.get(), map.positions.data(), map.positions.size()});
+  }
+  build_indexes(builds);
+}
+
+std::vector<uint32_t> PhotonMapSet::update(const std::vector<Photon>& photons,
+                                           const std::vector<uint32_t>& polygons) {
+  std::vector<uint8_t> wanted(maps_.size(), 0);
+  for (uint32_t poly : polygons) {
+    if (poly >= map_of_polygon_.size())
+      throw InputError("update: polygon " + std::to_string(poly) + " is not in the scene (" +
+                       std::to_string(map_of_polygon_.size()) + " polygons)");
+    if (map_of_polygon_[poly] >= 0) wanted[size_t(map_of_polygon_[poly])] = 1;
+  }
+  std::vector<uint32_t> which;
+  for (uint32_t m = 0; m < maps_.size(); ++m)
+    if (wanted[m]) which.push_back(m);
+  gather(photons, wanted);
+  build(which);
+  return which;
+}
+
+size_t PhotonMapSet::photons() const {
+  size_t n = 0;
+  for (const PhotonMap& m : maps_) n += m.size();
+  return n;
+}
+
+size_t PhotonMapSet::index_bytes() const {
+  size_t n = 0;
+  for (const PhotonMap& m : maps_) n += m.index ? m.index->memory_bytes() : 0;
+  return n;
+}
+
+size_t PhotonMapSet::payload_bytes() const {
+  size_t n = 0;
+  for (const PhotonMap& m : maps_) n += m.payload_bytes();
+  return n;
+}
+
+}  // namespace pmlab
