@@ -35,6 +35,7 @@ find_package(nanoflann REQUIRED)  # no version: Debian's 1.4.3 config says 1.4.2
 find_package(flann CONFIG REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(LZ4 REQUIRED IMPORTED_TARGET liblz4)  # FLANN's headers call LZ4
+pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)     # stb_image_write, implemented in libstb
 
 # Sources are globbed: one concept per file, so adding a file adds a concept.
 file(GLOB PMLAB_CORE_SOURCES CONFIGURE_DEPENDS src/*.cpp indexes/*.cpp)
@@ -43,7 +44,7 @@ target_include_directories(pmlab_core PUBLIC src indexes)
 target_link_libraries(pmlab_core
   PUBLIC embree TBB::tbb
   PRIVATE tinyobjloader::tinyobjloader tomlplusplus::tomlplusplus nanoflann::nanoflann
-          flann::flann_cpp_s PkgConfig::LZ4)
+          flann::flann_cpp_s PkgConfig::LZ4 PkgConfig::STB)
 
 file(GLOB PMLAB_CLI_SOURCES CONFIGURE_DEPENDS src/cli/*.cpp)
 add_executable(pmlab ${PMLAB_CLI_SOURCES})
