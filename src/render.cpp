@@ -70,7 +70,8 @@ class LightSampler {
  public:
   explicit LightSampler(const Mesh& mesh) : mesh_(mesh) {
     std::vector<std::vector<uint32_t>> tris(mesh.polygon_count());
-    for (size_t t = 0; t < mesh.triangles.size(); ++t) tris[mesh.triangle_polygon[t]].push_back(t);
+    for (size_t t = 0; t < mesh.triangles.size(); ++t)
+      tris[mesh.triangle_polygon[t]].push_back(uint32_t(t));
     double total = 0;
     for (uint32_t p = 0; p < mesh.polygon_count(); ++p) {
       const Rgb& le = mesh.material_of(p).emission;
