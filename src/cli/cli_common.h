@@ -51,5 +51,6 @@ void print_json(const Json& j);
 // Subcommands.
 void add_scene_command(CLI::App& app);
 void add_knn_command(CLI::App& app);
+void add_trace_command(CLI::App& app);
 
 }  // namespace pmlab::cli

@@ -13,6 +13,7 @@ int main(int argc, char** argv) {
   app.option_defaults()->always_capture_default();
   pmlab::cli::add_scene_command(app);
   pmlab::cli::add_knn_command(app);
+  pmlab::cli::add_trace_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -1,0 +1,310 @@
+#include "photon_tracer.h"
+
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+
+#include "error.h"
+#include "progress.h"
+#include "rng.h"
+#include "scene.h"
+#include "stopwatch.h"
+
+namespace pmlab {
+
+namespace {
+
+constexpr float kTwoPi = 6.28318530717958647692f;
+
+// A round holds at most this many batches per thread: rounds end in a
+// barrier, and the photons of a round are held twice until they are merged.
+constexpr size_t kRoundBatchesPerThread = 64;
+// Rounds after the first aim this much beyond the expected need, so that one
+// more (small) round is rarely needed.
+constexpr double kRoundMargin = 1.01;
+
+// Lights chosen by power, points by area: the emitting polygons with their
+// triangles.
+class LightSampler {
+ public:
+  explicit LightSampler(const Mesh& mesh) {
+    std::vector<int> light_of(mesh.polygon_count(), -1);
+    double total = 0;
+    std::vector<double> weights;
+    for (uint32_t p = 0; p < mesh.polygon_count(); ++p) {
+      const Rgb power = emitted_power(mesh, p);
+      const double w = double(power.r) + double(power.g) + double(power.b);
+      if (!(w > 0)) continue;
+      light_of[p] = int(lights_.size());
+      Light light;
+      light.power = power;
+      light.normal = Vec3f(mesh.normals[p]);
+      lights_.push_back(light);
+      weights.push_back(w);
+      total += w;
+    }
+    // Triangles grouped by light, each light's area CDF normalised to 1.
+    std::vector<std::vector<uint32_t>> triangles(lights_.size());
+    for (size_t t = 0; t < mesh.triangles.size(); ++t) {
+      const int l = light_of[mesh.triangle_polygon[t]];
+      if (l >= 0) triangles[size_t(l)].push_back(uint32_t(t));
+    }
+    double cumulative = 0;
+    for (size_t l = 0; l < lights_.size(); ++l) {
+      Light& light = lights_[l];
+      cumulative += weights[l];
+      light_cdf_.push_back(float(cumulative / total));
+      // Selected with probability w / total: power / that, in double.
+      const double scale = total / weights[l];
+      light.power = Rgb(float(light.power.r * scale), float(light.power.g * scale),
+                        float(light.power.b * scale));
+      light.first = uint32_t(corners_.size());
+      std::vector<double> areas;
+      double area = 0;
+      for (uint32_t t : triangles[l]) {
+        const auto& tri = mesh.triangles[t];
+        const Vec3d a = Vec3d(mesh.positions[tri[0]]), b = Vec3d(mesh.positions[tri[1]]),
+                    c = Vec3d(mesh.positions[tri[2]]);
+        areas.push_back(0.5 * length(cross(b - a, c - a)));
+        area += areas.back();
+        corners_.push_back({mesh.positions[tri[0]], mesh.positions[tri[1]], mesh.positions[tri[2]]});
+      }
+      double running = 0;
+      for (double a : areas) triangle_cdf_.push_back(float((running += a) / area));
+      if (!triangle_cdf_.empty()) triangle_cdf_.back() = 1;
+      light.end = uint32_t(corners_.size());
+    }
+    if (!light_cdf_.empty()) light_cdf_.back() = 1;
+  }
+
+  bool empty() const { return lights_.empty(); }
+
+  struct Sample {
+    Vec3f point, normal;
+    Rgb power;  // the light's power / its selection probability
+  };
+
+  Sample sample(Rng& rng) const {
+    const Light& light = lights_[pick(light_cdf_.data(), light_cdf_.size(), rng.uniform())];
+    const uint32_t t =
+        light.first + pick(triangle_cdf_.data() + light.first, light.end - light.first, rng.uniform());
+    const auto& c = corners_[t];
+    // Uniform by area: the square-root warp of the unit square.
+    const float su = std::sqrt(rng.uniform()), v = rng.uniform();
+    const float b0 = 1 - su, b1 = v * su;
+    const Vec3f point = c[0] * b0 + c[1] * b1 + c[2] * (1 - b0 - b1);
+    return {point, light.normal, light.power};
+  }
+
+ private:
+  struct Light {
+    Rgb power;
+    Vec3f normal;
+    uint32_t first = 0, end = 0;  // into corners_ and triangle_cdf_
+  };
+
+  // The first entry whose cumulative value exceeds u (zero-width entries are
+  // never chosen).
+  static uint32_t pick(const float* cdf, size_t n, float u) {
+    const float* it = std::upper_bound(cdf, cdf + n, u);
+    return uint32_t(std::min<size_t>(size_t(it - cdf), n - 1));
+  }
+
+  std::vector<Light> lights_;
+  std::vector<float> light_cdf_;
+  std::vector<std::array<Vec3f, 3>> corners_;
+  std::vector<float> triangle_cdf_;
+};
+
+// A cosine-distributed unit direction about the unit normal n (Malley's
+// method in the branchless basis of Duff et al. 2017).
+Vec3f cosine_direction(const Vec3f& n, Rng& rng) {
+  const float sign = std::copysign(1.0f, n.z);
+  const float a = -1.0f / (sign + n.z);
+  const float b = n.x * n.y * a;
+  const Vec3f t1(1.0f + sign * n.x * n.x * a, sign * b, -sign * n.x);
+  const Vec3f t2(b, sign + n.y * n.y * a, -n.y);
+  const float u1 = rng.uniform(), phi = kTwoPi * rng.uniform();
+  const float r = std::sqrt(u1);
+  const float z = std::sqrt(1.0f - u1);  // u1 < 1: never tangent
+  return t1 * (r * std::cos(phi)) + t2 * (r * std::sin(phi)) + n * z;
+}
+
+enum class Outcome : uint8_t { absorbed, escaped, depth_capped };
+
+// Where a path's photons end in its batch's vector, and how it went.
+struct PathEnd {
+  uint64_t photon_end = 0;
+  uint32_t rays = 0;
+  Outcome outcome = Outcome::absorbed;
+};
+
+struct Batch {
+  std::vector<Photon> photons;  // unnormalised power
+  std::vector<PathEnd> paths;
+};
+
+struct Tracer {
+  const Mesh& mesh;
+  const EmbreeScene& scene;
+  const TraceParams& params;
+  LightSampler lights;
+  std::vector<Rgb> albedo;  // per polygon
+  float offset;
+
+  Tracer(const Mesh& m, const EmbreeScene& s, const TraceParams& p)
+      : mesh(m), scene(s), params(p), lights(m) {
+    albedo.reserve(mesh.polygon_count());
+    for (uint32_t i = 0; i < mesh.polygon_count(); ++i) albedo.push_back(mesh.material_of(i).albedo);
+    offset = kRayOffset * float(length(mesh.bbox_max - mesh.bbox_min));
+  }
+
+  PathEnd trace_path(uint64_t index, std::vector<Photon>& out) const {
+    Rng rng(params.seed, index);
+    const LightSampler::Sample light = lights.sample(rng);
+    Rgb power = light.power;
+    Vec3f direction = cosine_direction(light.normal, rng);
+    Vec3f origin = light.point + light.normal * offset;
+    const bool store_direct = params.map == PhotonMap::global;
+    PathEnd end;
+    for (int bounce = 0;; ++bounce) {
+      ++end.rays;
+      const std::optional<Hit> hit = scene.intersect(origin, direction);
+      if (!hit) {
+        end.outcome = Outcome::escaped;
+        break;
+      }
+      if (bounce > 0 || store_direct) out.push_back({hit->point, power, direction, hit->polygon});
+      const Rgb& rho = albedo[hit->polygon];
+      const float p = rho.max_component();
+      if (!(rng.uniform() < p)) break;  // absorbed
+      if (bounce == params.max_depth) {
+        end.outcome = Outcome::depth_capped;
+        break;
+      }
+      power = power * Rgb(rho.r / p, rho.g / p, rho.b / p);
+      // Off the side it arrived at.
+      const Vec3f side = dot(direction, hit->normal) < 0 ? hit->normal : -hit->normal;
+      direction = cosine_direction(side, rng);
+      origin = hit->point + side * offset;
+    }
+    end.photon_end = out.size();
+    return end;
+  }
+
+  void trace_batch(uint64_t first_path, uint32_t paths, double expected_rate, Batch& batch) const {
+    batch.photons.reserve(size_t(expected_rate * 1.25 * paths) + 16);
+    batch.paths.resize(paths);
+    for (uint32_t i = 0; i < paths; ++i) batch.paths[i] = trace_path(first_path + i, batch.photons);
+  }
+};
+
+}  // namespace
+
+const char* photon_map_name(PhotonMap map) {
+  return map == PhotonMap::global ? "global" : "indirect";
+}
+
+PhotonMap parse_photon_map(const std::string& name) {
+  if (name == "indirect") return PhotonMap::indirect;
+  if (name == "global") return PhotonMap::global;
+  throw UsageError("--map '" + name + "': expected indirect or global");
+}
+
+void validate(const TraceParams& params) {
+  if (params.photons == 0) throw UsageError("--photons must be at least 1");
+  if (params.max_depth < 0)
+    throw UsageError("--max-depth must be >= 0, got " + std::to_string(params.max_depth));
+  if (params.batch == 0) throw UsageError("--batch must be at least 1");
+  if (params.max_depth == 0 && params.map == PhotonMap::indirect)
+    throw UsageError(
+        "--max-depth 0 allows no bounce, so the indirect map would stay empty (use --map global "
+        "or --max-depth >= 1)");
+}
+
+TraceResult trace_photons(const Mesh& mesh, const EmbreeScene& scene, const TraceParams& params) {
+  validate(params);
+  Stopwatch clock;
+  const Tracer tracer(mesh, scene, params);
+  if (tracer.lights.empty())
+    throw InputError("no emitting polygon: photons need an area light (check_traceable)");
+
+  TraceResult result;
+  TraceStats& stats = result.stats;
+  // A path stores at most max_depth + 1 photons, so this is enough.
+  result.photons.reserve(params.photons + size_t(params.max_depth) + 1);
+  const size_t threads = size_t(std::max(1, tbb::this_task_arena::max_concurrency()));
+  const size_t batch = params.batch;
+  Progress progress("trace", params.photons, "photons");
+
+  uint64_t next_path = 0;
+  bool done = false;
+  std::vector<Batch> round;
+  while (!done) {
+    if (stats.stored == 0 && stats.emitted >= kMaxBarrenPaths)
+      throw InputError("no photon stored after " + std::to_string(stats.emitted) +
+                       " paths: do the lights face any surface?" +
+                       (params.map == PhotonMap::indirect
+                            ? " (--map indirect needs a bounce; --map global keeps direct hits)"
+                            : ""));
+    // Round size: the paths the rate seen so far says are needed (first, as
+    // if each path stored one photon; while none is stored, doubling).
+    const uint64_t needed = params.photons - stats.stored;
+    const double rate = stats.emitted ? double(stats.stored) / double(stats.emitted) : 0;
+    double paths = stats.emitted == 0 ? double(std::min<uint64_t>(needed, 4 * threads * batch))
+                   : stats.stored == 0 ? double(stats.emitted)
+                                       : double(needed) / rate * kRoundMargin;
+    size_t batches = size_t(std::ceil(std::min(paths, 1e15) / double(batch)));
+    batches = std::clamp(batches, threads, kRoundBatchesPerThread * threads);
+
+    round.assign(batches, Batch{});
+    const double expected_rate = stats.emitted ? rate : 1.0;
+    tbb::parallel_for(size_t(0), batches, [&](size_t b) {
+      tracer.trace_batch(next_path + b * batch, params.batch, expected_rate, round[b]);
+      progress.add(round[b].photons.size());
+    });
+    next_path += batches * batch;
+
+    // Merge in batch order, up to the first path that completes the count.
+    for (Batch& b : round) {
+      size_t take_paths = b.paths.size();
+      size_t take_photons = b.photons.size();
+      if (stats.stored + take_photons >= params.photons) {
+        take_paths = 0;
+        while (stats.stored + b.paths[take_paths].photon_end < params.photons) ++take_paths;
+        take_photons = b.paths[take_paths++].photon_end;
+        done = true;
+      }
+      for (size_t i = 0; i < take_paths; ++i) {
+        const PathEnd& p = b.paths[i];
+        stats.rays += p.rays;
+        stats.escaped += p.outcome == Outcome::escaped;
+        stats.depth_capped += p.outcome == Outcome::depth_capped;
+      }
+      stats.emitted += take_paths;
+      stats.stored += take_photons;
+      result.photons.insert(result.photons.end(), b.photons.begin(),
+                            b.photons.begin() + long(take_photons));
+      if (done) break;
+    }
+  }
+  round.clear();
+  progress.finish();
+
+  // Power normalisation, now that emitted is known; stored power in double.
+  const double scale = 1.0 / double(stats.emitted);
+  double sum[3] = {0, 0, 0};
+  for (Photon& p : result.photons) {
+    p.power = Rgb(float(p.power.r * scale), float(p.power.g * scale), float(p.power.b * scale));
+    sum[0] += p.power.r, sum[1] += p.power.g, sum[2] += p.power.b;
+  }
+  stats.stored_power = Rgb(float(sum[0]), float(sum[1]), float(sum[2]));
+  stats.emitted_power = emitted_power(mesh);
+  stats.seconds = clock.seconds();
+  return result;
+}
+
+}  // namespace pmlab
