@@ -52,6 +52,8 @@ target_link_libraries(pmlab PRIVATE pmlab_core CLI11::CLI11 nlohmann_json::nlohm
 find_package(benchmark REQUIRED)
 add_executable(pmlab-bench experiments/index_bench.cpp)
 target_link_libraries(pmlab-bench PRIVATE pmlab_core benchmark::benchmark)
+add_executable(pmlab-trace-bench experiments/trace_bench.cpp)
+target_link_libraries(pmlab-trace-bench PRIVATE pmlab_core benchmark::benchmark)
 
 if(PMLAB_TESTS)
   enable_testing()

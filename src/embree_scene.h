@@ -38,6 +38,11 @@ class EmbreeScene {
   bool occluded(const Vec3f& origin, const Vec3f& direction, float tnear = 0,
                 float tfar = INFINITY) const;
 
+  // The committed Embree scene (geometry 0: Mesh::triangles in order, so
+  // primID indexes Mesh::triangle_polygon), for code that calls Embree
+  // directly, such as the bare random walk of the tracing benchmark.
+  RTCScene handle() const { return scene_; }
+
  private:
   void attach_triangles();
   void check(const char* what);  // constructor only: releases and throws

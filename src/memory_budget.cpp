@@ -18,7 +18,8 @@ size_t available_memory_bytes() {
     std::istringstream s(line);
     std::string key, unit;
     unsigned long long kib = 0;
-    if (s >> key >> kib >> unit && key == "MemAvailable:" && unit == "kB") return size_t(kib) * 1024;
+    if (s >> key >> kib >> unit && key == "MemAvailable:" && unit == "kB")
+      return size_t(kib) * 1024;
   }
   const long pages = sysconf(_SC_PHYS_PAGES), page = sysconf(_SC_PAGE_SIZE);
   if (pages > 0 && page > 0) return size_t(pages) * size_t(page);
@@ -33,7 +34,10 @@ std::string format_bytes(double bytes) {
   if (u == 0)
     std::snprintf(buf, sizeof buf, "%.0f B", bytes);
   else
-    std::snprintf(buf, sizeof buf, bytes < 10 ? "%.2f %s" : bytes < 100 ? "%.1f %s" : "%.0f %s",
+    std::snprintf(buf, sizeof buf,
+                  bytes < 10    ? "%.2f %s"
+                  : bytes < 100 ? "%.1f %s"
+                                : "%.0f %s",
                   bytes, units[u]);
   return buf;
 }

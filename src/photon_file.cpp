@@ -11,7 +11,8 @@
 namespace pmlab {
 
 // Records are written as the Photon struct is in memory.
-static_assert(__BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__, "photon files assume a little-endian host");
+static_assert(__BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__,
+              "photon files assume a little-endian host");
 static_assert(sizeof(Photon) == 40 && offsetof(Photon, power) == 12 &&
                   offsetof(Photon, direction) == 24 && offsetof(Photon, polygon) == 36,
               "record layout 1");

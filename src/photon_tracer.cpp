@@ -1,15 +1,17 @@
 #include "photon_tracer.h"
 
-#include <tbb/parallel_for.h>
+#include <tbb/parallel_pipeline.h>
 #include <tbb/task_arena.h>
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <cmath>
 
 #include "error.h"
 #include "progress.h"
 #include "rng.h"
+#include "sampling.h"
 #include "scene.h"
 #include "stopwatch.h"
 
@@ -17,14 +19,13 @@ namespace pmlab {
 
 namespace {
 
-constexpr float kTwoPi = 6.28318530717958647692f;
-
-// A round holds at most this many batches per thread: rounds end in a
-// barrier, and the photons of a round are held twice until they are merged.
-constexpr size_t kRoundBatchesPerThread = 64;
-// Rounds after the first aim this much beyond the expected need, so that one
-// more (small) round is rarely needed.
-constexpr double kRoundMargin = 1.01;
+// Batches in flight per thread: enough that no thread waits while the
+// in-order merge runs, few enough that little is traced past the end.
+constexpr size_t kBatchesPerThread = 2;
+// The input stage stops issuing when the batches in flight should bring this
+// many batches' worth of photons beyond the count; a shortfall costs one more
+// short pipeline, an excess is traced for nothing.
+constexpr double kIssueMargin = 0.25;
 
 // Lights chosen by power, points by area: the emitting polygons with their
 // triangles.
@@ -70,7 +71,8 @@ class LightSampler {
                     c = Vec3d(mesh.positions[tri[2]]);
         areas.push_back(0.5 * length(cross(b - a, c - a)));
         area += areas.back();
-        corners_.push_back({mesh.positions[tri[0]], mesh.positions[tri[1]], mesh.positions[tri[2]]});
+        corners_.push_back(
+            {mesh.positions[tri[0]], mesh.positions[tri[1]], mesh.positions[tri[2]]});
       }
       double running = 0;
       for (double a : areas) triangle_cdf_.push_back(float((running += a) / area));
@@ -89,14 +91,10 @@ class LightSampler {
 
   Sample sample(Rng& rng) const {
     const Light& light = lights_[pick(light_cdf_.data(), light_cdf_.size(), rng.uniform())];
-    const uint32_t t =
-        light.first + pick(triangle_cdf_.data() + light.first, light.end - light.first, rng.uniform());
+    const uint32_t t = light.first + pick(triangle_cdf_.data() + light.first,
+                                          light.end - light.first, rng.uniform());
     const auto& c = corners_[t];
-    // Uniform by area: the square-root warp of the unit square.
-    const float su = std::sqrt(rng.uniform()), v = rng.uniform();
-    const float b0 = 1 - su, b1 = v * su;
-    const Vec3f point = c[0] * b0 + c[1] * b1 + c[2] * (1 - b0 - b1);
-    return {point, light.normal, light.power};
+    return {uniform_on_triangle(c[0], c[1], c[2], rng), light.normal, light.power};
   }
 
  private:
@@ -119,20 +117,6 @@ class LightSampler {
   std::vector<float> triangle_cdf_;
 };
 
-// A cosine-distributed unit direction about the unit normal n (Malley's
-// method in the branchless basis of Duff et al. 2017).
-Vec3f cosine_direction(const Vec3f& n, Rng& rng) {
-  const float sign = std::copysign(1.0f, n.z);
-  const float a = -1.0f / (sign + n.z);
-  const float b = n.x * n.y * a;
-  const Vec3f t1(1.0f + sign * n.x * n.x * a, sign * b, -sign * n.x);
-  const Vec3f t2(b, sign + n.y * n.y * a, -n.y);
-  const float u1 = rng.uniform(), phi = kTwoPi * rng.uniform();
-  const float r = std::sqrt(u1);
-  const float z = std::sqrt(1.0f - u1);  // u1 < 1: never tangent
-  return t1 * (r * std::cos(phi)) + t2 * (r * std::sin(phi)) + n * z;
-}
-
 enum class Outcome : uint8_t { absorbed, escaped, depth_capped };
 
 // Where a path's photons end in its batch's vector, and how it went.
@@ -142,7 +126,9 @@ struct PathEnd {
   Outcome outcome = Outcome::absorbed;
 };
 
+// One batch of paths in flight; its vectors are reused from batch to batch.
 struct Batch {
+  uint64_t first_path = 0;
   std::vector<Photon> photons;  // unnormalised power
   std::vector<PathEnd> paths;
 };
@@ -158,7 +144,8 @@ struct Tracer {
   Tracer(const Mesh& m, const EmbreeScene& s, const TraceParams& p)
       : mesh(m), scene(s), params(p), lights(m) {
     albedo.reserve(mesh.polygon_count());
-    for (uint32_t i = 0; i < mesh.polygon_count(); ++i) albedo.push_back(mesh.material_of(i).albedo);
+    for (uint32_t i = 0; i < mesh.polygon_count(); ++i)
+      albedo.push_back(mesh.material_of(i).albedo);
     offset = kRayOffset * float(length(mesh.bbox_max - mesh.bbox_min));
   }
 
@@ -195,10 +182,11 @@ struct Tracer {
     return end;
   }
 
-  void trace_batch(uint64_t first_path, uint32_t paths, double expected_rate, Batch& batch) const {
-    batch.photons.reserve(size_t(expected_rate * 1.25 * paths) + 16);
-    batch.paths.resize(paths);
-    for (uint32_t i = 0; i < paths; ++i) batch.paths[i] = trace_path(first_path + i, batch.photons);
+  void trace_batch(Batch& batch) const {
+    batch.photons.clear();
+    batch.paths.resize(params.batch);
+    for (uint32_t i = 0; i < params.batch; ++i)
+      batch.paths[i] = trace_path(batch.first_path + i, batch.photons);
   }
 };
 
@@ -237,61 +225,84 @@ TraceResult trace_photons(const Mesh& mesh, const EmbreeScene& scene, const Trac
   // A path stores at most max_depth + 1 photons, so this is enough.
   result.photons.reserve(params.photons + size_t(params.max_depth) + 1);
   const size_t threads = size_t(std::max(1, tbb::this_task_arena::max_concurrency()));
-  const size_t batch = params.batch;
+  const size_t tokens = std::max<size_t>(2, kBatchesPerThread * threads);
+  const double batch = params.batch;
+  // Tokens leave the in-order merge in the order they entered, at most
+  // `tokens` at a time, so token k can use slot k % tokens.
+  std::vector<Batch> slots(tokens);
   Progress progress("trace", params.photons, "photons");
 
-  uint64_t next_path = 0;
-  bool done = false;
-  std::vector<Batch> round;
+  // Written by the merge, read by the input stage to size what it issues.
+  std::atomic<uint64_t> merged_stored{0}, merged_paths{0}, merged_batches{0};
+  std::atomic<bool> done{false};
+  bool barren = false;
+  uint64_t issued = 0;  // batches; the input stage's own
+
+  auto issue = [&](tbb::flow_control& flow) -> Batch* {
+    const uint64_t stored = merged_stored, paths = merged_paths;
+    if (done || (stored == 0 && paths >= kMaxBarrenPaths)) {
+      barren = !done;
+      flow.stop();
+      return nullptr;
+    }
+    // Enough in flight to finish, by the rate seen so far? Then stop this
+    // pipeline; if the guess falls short the loop below starts another.
+    if (stored > 0) {
+      const double rate = double(stored) / double(paths);
+      const double in_flight = double(issued - merged_batches) * batch * rate;
+      if (double(stored) + in_flight >= double(params.photons) + kIssueMargin * batch * rate) {
+        flow.stop();
+        return nullptr;
+      }
+    }
+    Batch* b = &slots[issued % tokens];
+    b->first_path = issued * params.batch;
+    ++issued;
+    return b;
+  };
+  auto trace = [&](Batch* b) {
+    tracer.trace_batch(*b);
+    return b;
+  };
+  // In batch order, up to the first path that completes the count.
+  auto merge = [&](Batch* b) {
+    if (done) return;
+    size_t take_paths = b->paths.size();
+    size_t take_photons = b->photons.size();
+    if (stats.stored + take_photons >= params.photons) {
+      take_paths = 0;
+      while (stats.stored + b->paths[take_paths].photon_end < params.photons) ++take_paths;
+      take_photons = size_t(b->paths[take_paths++].photon_end);
+      done = true;
+    }
+    for (size_t i = 0; i < take_paths; ++i) {
+      const PathEnd& p = b->paths[i];
+      stats.rays += p.rays;
+      stats.escaped += p.outcome == Outcome::escaped;
+      stats.depth_capped += p.outcome == Outcome::depth_capped;
+    }
+    stats.emitted += take_paths;
+    stats.stored += take_photons;
+    result.photons.insert(result.photons.end(), b->photons.begin(),
+                          b->photons.begin() + long(take_photons));
+    progress.add(take_photons);
+    merged_paths = stats.emitted;
+    merged_stored = stats.stored;
+    ++merged_batches;
+  };
+
   while (!done) {
-    if (stats.stored == 0 && stats.emitted >= kMaxBarrenPaths)
+    tbb::parallel_pipeline(
+        tokens, tbb::make_filter<void, Batch*>(tbb::filter_mode::serial_in_order, issue) &
+                    tbb::make_filter<Batch*, Batch*>(tbb::filter_mode::parallel, trace) &
+                    tbb::make_filter<Batch*, void>(tbb::filter_mode::serial_in_order, merge));
+    if (barren)
       throw InputError("no photon stored after " + std::to_string(stats.emitted) +
                        " paths: do the lights face any surface?" +
                        (params.map == PhotonMap::indirect
                             ? " (--map indirect needs a bounce; --map global keeps direct hits)"
                             : ""));
-    // Round size: the paths the rate seen so far says are needed (first, as
-    // if each path stored one photon; while none is stored, doubling).
-    const uint64_t needed = params.photons - stats.stored;
-    const double rate = stats.emitted ? double(stats.stored) / double(stats.emitted) : 0;
-    double paths = stats.emitted == 0 ? double(std::min<uint64_t>(needed, 4 * threads * batch))
-                   : stats.stored == 0 ? double(stats.emitted)
-                                       : double(needed) / rate * kRoundMargin;
-    size_t batches = size_t(std::ceil(std::min(paths, 1e15) / double(batch)));
-    batches = std::clamp(batches, threads, kRoundBatchesPerThread * threads);
-
-    round.assign(batches, Batch{});
-    const double expected_rate = stats.emitted ? rate : 1.0;
-    tbb::parallel_for(size_t(0), batches, [&](size_t b) {
-      tracer.trace_batch(next_path + b * batch, params.batch, expected_rate, round[b]);
-      progress.add(round[b].photons.size());
-    });
-    next_path += batches * batch;
-
-    // Merge in batch order, up to the first path that completes the count.
-    for (Batch& b : round) {
-      size_t take_paths = b.paths.size();
-      size_t take_photons = b.photons.size();
-      if (stats.stored + take_photons >= params.photons) {
-        take_paths = 0;
-        while (stats.stored + b.paths[take_paths].photon_end < params.photons) ++take_paths;
-        take_photons = b.paths[take_paths++].photon_end;
-        done = true;
-      }
-      for (size_t i = 0; i < take_paths; ++i) {
-        const PathEnd& p = b.paths[i];
-        stats.rays += p.rays;
-        stats.escaped += p.outcome == Outcome::escaped;
-        stats.depth_capped += p.outcome == Outcome::depth_capped;
-      }
-      stats.emitted += take_paths;
-      stats.stored += take_photons;
-      result.photons.insert(result.photons.end(), b.photons.begin(),
-                            b.photons.begin() + long(take_photons));
-      if (done) break;
-    }
   }
-  round.clear();
   progress.finish();
 
   // Power normalisation, now that emitted is known; stored power in double.

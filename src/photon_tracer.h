@@ -45,7 +45,7 @@ struct TraceParams {
   size_t photons = 100000;  // stored photons wanted (at least 1)
   uint64_t seed = 1;
   PhotonMap map = PhotonMap::indirect;
-  int max_depth = 100;  // diffuse bounces before a path is cut (>= 0; >= 1 for indirect)
+  int max_depth = 100;    // diffuse bounces before a path is cut (>= 0; >= 1 for indirect)
   uint32_t batch = 1024;  // paths per batch (>= 1); changes the speed, not the photons
 };
 

@@ -20,7 +20,9 @@ Json rate(double count, double seconds) {
   return seconds > 0 ? Json(count / seconds) : Json(nullptr);
 }
 
-std::ostream& operator<<(std::ostream& os, PhotonMap map) { return os << photon_map_name(map); }
+std::ostream& operator<<(std::ostream& os, PhotonMap map) {
+  return os << photon_map_name(map);
+}
 
 // UsageError when a flag given on the command line disagrees with the file.
 template <typename T>
@@ -94,9 +96,9 @@ void add_photon_args(CLI::App& cmd, PhotonArgs& args) {
   args.seed_flag = cmd.add_option("--seed", p.seed, "Random seed of the photon paths")
                        ->check(CLI::NonNegativeNumber);
   args.map_flag = cmd.add_option_function<std::string>(
-                          "--map", [&p](const std::string& name) { p.map = parse_photon_map(name); },
-                          "indirect: photons after at least one diffuse bounce; global: direct "
-                          "hits too")
+                         "--map", [&p](const std::string& name) { p.map = parse_photon_map(name); },
+                         "indirect: photons after at least one diffuse bounce; global: direct "
+                         "hits too")
                       ->check(CLI::IsMember({"indirect", "global"}))
                       ->default_str(photon_map_name(p.map));
   args.max_depth_flag =
