@@ -8,8 +8,12 @@
 //                               bounces, roulette on the largest albedo
 //                               component, no power, no storage, no per-path
 //                               streams or counts beyond rays: paths/s, rays/s
-// Rates are per second of wall time (UseRealTime). The issue asks for the
-// tracer's path rate at >= 0.5 x the bare walk's in the same scene.
+// Rates are per second of wall time (UseRealTime); the CPU column is the
+// whole process's (all threads). The issue asks for the tracer's path rate
+// at >= 0.5 x the bare walk's in the same scene. On a shared machine run
+//   pmlab-trace-bench --benchmark_repetitions=7
+//     --benchmark_enable_random_interleaving=true --benchmark_report_aggregates_only=true
+// and compare medians.
 // Flags besides Google Benchmark's: --photons=N, --scene=SPEC (repeatable;
 // default cornell and room).
 #include <benchmark/benchmark.h>
@@ -189,6 +193,7 @@ int main(int argc, char** argv) {
           ->Arg(1)
           ->Arg(2)
           ->UseRealTime()
+          ->MeasureProcessCPUTime()
           ->Unit(benchmark::kMillisecond);
   }
   benchmark::Initialize(&argc, argv);

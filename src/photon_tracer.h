@@ -15,11 +15,15 @@
 // probability) / emitted, emitted being the number of paths traced, so the
 // stored powers estimate the flux arriving on the surfaces.
 //
-// Determinism: path i draws from its own stream Rng(seed, i); paths run in
-// batches of `batch`, batches in parallel in rounds; photons are kept in path
-// order and tracing stops after the first path at which at least `photons`
-// are stored. The photons, emitted and every count are therefore the same
-// whatever the thread count, the round sizes and `batch`.
+// Determinism: path i draws from its own stream Rng(seed, i). Paths run in
+// batches of `batch` through a TBB pipeline: batches are traced in parallel
+// (a few per thread in flight, their buffers reused) and merged in batch
+// order, and tracing stops after the first path at which at least `photons`
+// are stored. The input stage stops issuing batches when those in flight
+// should complete the count at the stored-per-path rate seen so far (another
+// pipeline follows if they fall short), so little is traced past the end.
+// The photons, emitted and every count are therefore the same whatever the
+// thread count, the timing and `batch`.
 //
 // Self-intersection: a ray leaves a surface from the hit point moved by
 // kRayOffset * (bounding-box diagonal) along the normal of the side it
