@@ -5,9 +5,12 @@
 
 #include <tbb/global_control.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <memory>
 
+#include "builtin_scenes.h"
 #include "error.h"
 #include "photon_tracer.h"
 #include "polygon_soup.h"
@@ -164,6 +167,37 @@ TEST(PhotonTracer, FurnaceGlobalMapAlsoStoresDirectHits) {
   EXPECT_NEAR(mean(r.stats.stored_power), phi / (1 - 0.5), 0.005 * phi);
   // A closed box: every path stores its direct hit, and rays = photons.
   EXPECT_EQ(r.stats.rays, r.stats.stored);
+}
+
+TEST(PhotonTracer, LightsAreChosenInProportionToTheirPower) {
+  // The furnace cube, black, lit only by x_min (radiance 1) and x_max (3):
+  // a quarter of the direct hits travel towards +x, and each carries the
+  // total power / emitted whichever light it left.
+  BuiltinScene cube = make_builtin("furnace");
+  PolygonSoup& soup = cube.soup;
+  soup.materials[0].albedo = Rgb(0);
+  soup.materials[0].emission = Rgb(0);
+  Material dim, bright;
+  dim.name = "dim", dim.albedo = Rgb(0), dim.emission = Rgb(1);
+  bright.name = "bright", bright.albedo = Rgb(0), bright.emission = Rgb(3);
+  soup.materials.push_back(dim);
+  soup.materials.push_back(bright);
+  soup.material[0] = 1;  // x_min
+  soup.material[1] = 2;  // x_max
+  Mesh mesh = build_mesh(soup);
+  EmbreeScene embree(mesh);
+  TraceParams p = params_for(40000, 1, PhotonMap::global);
+  p.max_depth = 0;
+  TraceResult r = trace_photons(mesh, embree, p);
+  EXPECT_EQ(r.stats.stored, r.stats.emitted);  // closed: one direct hit per path
+  size_t towards_plus_x = 0;
+  for (const Photon& ph : r.photons) towards_plus_x += ph.direction.x > 0;
+  // Binomial: sd = sqrt(0.25 * 0.75 / 40000) = 0.0022.
+  EXPECT_NEAR(double(towards_plus_x) / double(r.photons.size()), 0.25, 0.01);
+  const double phi = 4 * kPi;  // pi * area 1 * (1 + 3)
+  EXPECT_NEAR(mean(r.stats.emitted_power), phi, 1e-5 * phi);
+  EXPECT_NEAR(mean(r.stats.stored_power), phi, 1e-4 * phi);
+  EXPECT_FLOAT_EQ(r.photons.front().power.r, float(phi / double(r.stats.emitted)));
 }
 
 TEST(PhotonTracer, FurnacePhotonsLieOnTheirPolygonsAndArriveAtTheFront) {
