@@ -127,7 +127,9 @@ struct PathEnd {
 };
 
 // One batch of paths in flight; its vectors are reused from batch to batch.
-struct Batch {
+// A cache line each: two threads filling neighbouring slots would otherwise
+// share the line that holds their vectors' end pointers.
+struct alignas(64) Batch {
   uint64_t first_path = 0;
   std::vector<Photon> photons;  // unnormalised power
   std::vector<PathEnd> paths;
