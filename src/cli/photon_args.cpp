@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <iomanip>
 #include <sstream>
 
 #include "error.h"
@@ -151,8 +152,8 @@ std::string trace_summary(const TraceStats& s) {
     << s.escaped << " escaped, " << s.depth_capped << " cut by --max-depth) in " << s.seconds
     << " s";
   if (s.seconds > 0)
-    o << ": " << double(s.stored) / s.seconds << " photons/s, " << double(s.rays) / s.seconds
-      << " rays/s";
+    o << ": " << std::setprecision(3) << double(s.stored) / s.seconds / 1e6 << " M photons/s, "
+      << double(s.rays) / s.seconds / 1e6 << " M rays/s" << std::setprecision(6);
   o << "; emitted power (" << s.emitted_power.r << ", " << s.emitted_power.g << ", "
     << s.emitted_power.b << ") W, stored (" << s.stored_power.r << ", " << s.stored_power.g << ", "
     << s.stored_power.b << ") W";
