@@ -55,6 +55,8 @@ add_executable(pmlab-bench experiments/index_bench.cpp)
 target_link_libraries(pmlab-bench PRIVATE pmlab_core benchmark::benchmark)
 add_executable(pmlab-trace-bench experiments/trace_bench.cpp)
 target_link_libraries(pmlab-trace-bench PRIVATE pmlab_core benchmark::benchmark)
+add_executable(pmlab-pipeline-bench experiments/pipeline_bench.cpp)
+target_link_libraries(pmlab-pipeline-bench PRIVATE pmlab_core benchmark::benchmark)
 
 if(PMLAB_TESTS)
   enable_testing()

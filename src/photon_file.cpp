@@ -98,7 +98,7 @@ void write_photon_file(std::ostream& out, const Mesh& mesh, const TraceParams& p
   h.put<uint32_t>(kVersion, kPhotonFileVersion);
   h.put<uint64_t>(kSceneHash, scene_hash(mesh));
   h.put<uint64_t>(kSeed, params.seed);
-  h.put<uint32_t>(kMap, params.map == PhotonMap::global ? 1 : 0);
+  h.put<uint32_t>(kMap, params.map == MapKind::global ? 1 : 0);
   h.put<int32_t>(kMaxDepth, params.max_depth);
   h.put<uint32_t>(kBatch, params.batch);
   h.put<uint64_t>(kRequested, params.photons);
@@ -166,7 +166,7 @@ TraceResult read_photon_file(const std::string& path, const Mesh& mesh, TracePar
     throw fail("corrupt photon file header (map " + std::to_string(map) + ", max_depth " +
                std::to_string(params.max_depth) + ", batch " + std::to_string(params.batch) +
                ", photons " + std::to_string(params.photons) + ")");
-  params.map = map == 1 ? PhotonMap::global : PhotonMap::indirect;
+  params.map = map == 1 ? MapKind::global : MapKind::indirect;
 
   TraceResult result;
   TraceStats& s = result.stats;

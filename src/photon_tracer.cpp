@@ -157,7 +157,7 @@ struct Tracer {
     Rgb power = light.power;
     Vec3f direction = cosine_direction(light.normal, rng);
     Vec3f origin = light.point + light.normal * offset;
-    const bool store_direct = params.map == PhotonMap::global;
+    const bool store_direct = params.map == MapKind::global;
     PathEnd end;
     for (int bounce = 0;; ++bounce) {
       ++end.rays;
@@ -194,13 +194,13 @@ struct Tracer {
 
 }  // namespace
 
-const char* photon_map_name(PhotonMap map) {
-  return map == PhotonMap::global ? "global" : "indirect";
+const char* map_kind_name(MapKind map) {
+  return map == MapKind::global ? "global" : "indirect";
 }
 
-PhotonMap parse_photon_map(const std::string& name) {
-  if (name == "indirect") return PhotonMap::indirect;
-  if (name == "global") return PhotonMap::global;
+MapKind parse_map_kind(const std::string& name) {
+  if (name == "indirect") return MapKind::indirect;
+  if (name == "global") return MapKind::global;
   throw UsageError("--map '" + name + "': expected indirect or global");
 }
 
@@ -209,7 +209,7 @@ void validate(const TraceParams& params) {
   if (params.max_depth < 0)
     throw UsageError("--max-depth must be >= 0, got " + std::to_string(params.max_depth));
   if (params.batch == 0) throw UsageError("--batch must be at least 1");
-  if (params.max_depth == 0 && params.map == PhotonMap::indirect)
+  if (params.max_depth == 0 && params.map == MapKind::indirect)
     throw UsageError(
         "--max-depth 0 allows no bounce, so the indirect map would stay empty (use --map global "
         "or --max-depth >= 1)");
@@ -301,7 +301,7 @@ TraceResult trace_photons(const Mesh& mesh, const EmbreeScene& scene, const Trac
     if (barren)
       throw InputError("no photon stored after " + std::to_string(stats.emitted) +
                        " paths: do the lights face any surface?" +
-                       (params.map == PhotonMap::indirect
+                       (params.map == MapKind::indirect
                             ? " (--map indirect needs a bounce; --map global keeps direct hits)"
                             : ""));
   }

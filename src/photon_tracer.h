@@ -5,7 +5,7 @@
 // Paths: a light is chosen with probability proportional to its power (the
 // sum of its RGB channels), a point uniformly by area on it, a direction
 // cosine-distributed about its front (Newell) normal. At each hit the photon
-// is stored (after at least one diffuse bounce; PhotonMap::global also keeps
+// is stored (after at least one diffuse bounce; MapKind::global also keeps
 // the first hit), then survives with probability p = the largest albedo
 // component, its power scaled by albedo / p, and bounces cosine-distributed
 // off the side it arrived at. A path that survives max_depth bounces is cut
@@ -42,13 +42,13 @@
 
 namespace pmlab {
 
-enum class PhotonMap { indirect, global };
+enum class MapKind { indirect, global };
 
 // Field names are the CLI flags (--photons, --seed, --map, --max-depth, --batch).
 struct TraceParams {
   size_t photons = 100000;  // stored photons wanted (at least 1)
   uint64_t seed = 1;
-  PhotonMap map = PhotonMap::indirect;
+  MapKind map = MapKind::indirect;
   int max_depth = 100;    // diffuse bounces before a path is cut (>= 0; >= 1 for indirect)
   uint32_t batch = 1024;  // paths per batch (>= 1); changes the speed, not the photons
 };
@@ -73,9 +73,9 @@ struct TraceResult {
 // bounding-box diagonal.
 constexpr float kRayOffset = 1e-5f;
 
-// "indirect" / "global"; parse_photon_map throws UsageError naming --map.
-const char* photon_map_name(PhotonMap map);
-PhotonMap parse_photon_map(const std::string& name);
+// "indirect" / "global"; parse_map_kind throws UsageError naming --map.
+const char* map_kind_name(MapKind map);
+MapKind parse_map_kind(const std::string& name);
 
 // Throws UsageError naming the flag for photons = 0, max_depth < 0, batch = 0,
 // or max_depth = 0 with the indirect map (nothing could be stored).

@@ -28,7 +28,7 @@ const Traced& cornell() {
     Traced t{load_scene("cornell"), {}, {}};
     t.params.photons = 3000;
     t.params.seed = 42;
-    t.params.map = PhotonMap::global;
+    t.params.map = MapKind::global;
     t.params.max_depth = 7;
     t.params.batch = 256;
     EmbreeScene embree(t.scene.mesh);

@@ -31,7 +31,7 @@ TraceResult trace(const Scene& scene, const TraceParams& params, size_t threads 
   return trace_photons(scene.mesh, embree, params);
 }
 
-TraceParams params_for(size_t photons, uint64_t seed = 1, PhotonMap map = PhotonMap::indirect) {
+TraceParams params_for(size_t photons, uint64_t seed = 1, MapKind map = MapKind::indirect) {
   TraceParams p;
   p.photons = photons;
   p.seed = seed;
@@ -162,7 +162,7 @@ TEST(PhotonTracer, FurnaceStoredIndirectPowerIsPhiRhoOverOneMinusRho) {
 
 TEST(PhotonTracer, FurnaceGlobalMapAlsoStoresDirectHits) {
   Scene scene = load_scene("furnace:le=1,rho=0.5");
-  TraceResult r = trace(scene, params_for(600000, 1, PhotonMap::global));
+  TraceResult r = trace(scene, params_for(600000, 1, MapKind::global));
   const double phi = 6 * kPi;
   EXPECT_NEAR(mean(r.stats.stored_power), phi / (1 - 0.5), 0.005 * phi);
   // A closed box: every path stores its direct hit, and rays = photons.
@@ -186,7 +186,7 @@ TEST(PhotonTracer, LightsAreChosenInProportionToTheirPower) {
   soup.material[1] = 2;  // x_max
   Mesh mesh = build_mesh(soup);
   EmbreeScene embree(mesh);
-  TraceParams p = params_for(40000, 1, PhotonMap::global);
+  TraceParams p = params_for(40000, 1, MapKind::global);
   p.max_depth = 0;
   TraceResult r = trace_photons(mesh, embree, p);
   EXPECT_EQ(r.stats.stored, r.stats.emitted);  // closed: one direct hit per path
@@ -203,7 +203,7 @@ TEST(PhotonTracer, LightsAreChosenInProportionToTheirPower) {
 TEST(PhotonTracer, FurnacePhotonsLieOnTheirPolygonsAndArriveAtTheFront) {
   Scene scene = load_scene("furnace:le=1,rho=0.7");
   const Mesh& mesh = scene.mesh;
-  TraceResult r = trace(scene, params_for(50000, 3, PhotonMap::global));
+  TraceResult r = trace(scene, params_for(50000, 3, MapKind::global));
   const double diagonal = length(mesh.bbox_max - mesh.bbox_min);
   for (const Photon& p : r.photons) {
     ASSERT_LT(p.polygon, mesh.polygon_count());
@@ -235,7 +235,7 @@ TEST(PhotonTracer, AlbedoOneEndsThroughTheDepthCap) {
 TEST(PhotonTracer, CornellDirectHitsComeDownFromTheLightOntoFrontSides) {
   Scene scene = load_scene("cornell");
   const Mesh& mesh = scene.mesh;
-  TraceParams p = params_for(20000, 1, PhotonMap::global);
+  TraceParams p = params_for(20000, 1, MapKind::global);
   p.max_depth = 0;  // direct hits only
   TraceResult r = trace(scene, p);
   const TraceStats& s = r.stats;
@@ -309,8 +309,8 @@ TEST(PhotonTracer, BadParametersAreUsageErrors) {
   p = {};
   p.batch = 0;
   expect_usage(p, "--batch");
-  EXPECT_EQ(parse_photon_map("global"), PhotonMap::global);
-  EXPECT_THROW(parse_photon_map("direct"), UsageError);
+  EXPECT_EQ(parse_map_kind("global"), MapKind::global);
+  EXPECT_THROW(parse_map_kind("direct"), UsageError);
 }
 
 TEST(PhotonTracer, LightFacingAwayFromEverythingIsAnInputError) {
@@ -334,7 +334,7 @@ TEST(PhotonTracer, LightFacingAwayFromEverythingIsAnInputError) {
   Mesh mesh = build_mesh(soup);
   ASSERT_GT(mesh.normals[0].y, 0);
   EmbreeScene embree(mesh);
-  TraceParams p = params_for(10, 1, PhotonMap::global);
+  TraceParams p = params_for(10, 1, MapKind::global);
   try {
     trace_photons(mesh, embree, p);
     ADD_FAILURE() << "no error";

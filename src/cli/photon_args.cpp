@@ -21,8 +21,8 @@ Json rate(double count, double seconds) {
   return seconds > 0 ? Json(count / seconds) : Json(nullptr);
 }
 
-std::ostream& operator<<(std::ostream& os, PhotonMap map) {
-  return os << photon_map_name(map);
+std::ostream& operator<<(std::ostream& os, MapKind map) {
+  return os << map_kind_name(map);
 }
 
 // UsageError when a flag given on the command line disagrees with the file.
@@ -97,11 +97,11 @@ void add_photon_args(CLI::App& cmd, PhotonArgs& args) {
   args.seed_flag = cmd.add_option("--seed", p.seed, "Random seed of the photon paths")
                        ->check(CLI::NonNegativeNumber);
   args.map_flag = cmd.add_option_function<std::string>(
-                         "--map", [&p](const std::string& name) { p.map = parse_photon_map(name); },
+                         "--map", [&p](const std::string& name) { p.map = parse_map_kind(name); },
                          "indirect: photons after at least one diffuse bounce; global: direct "
                          "hits too")
                       ->check(CLI::IsMember({"indirect", "global"}))
-                      ->default_str(photon_map_name(p.map));
+                      ->default_str(map_kind_name(p.map));
   args.max_depth_flag =
       cmd.add_option("--max-depth", p.max_depth, "Diffuse bounces before a path is cut");
   cmd.add_option("--batch", p.batch,

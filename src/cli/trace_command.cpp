@@ -47,7 +47,7 @@ void run(const SceneArgs& scene_args, const PhotonArgs& photon_args, const Trace
   j["scene"] = scene.source;
   j["photons"] = params.photons;
   j["seed"] = params.seed;
-  j["map"] = photon_map_name(params.map);
+  j["map"] = map_kind_name(params.map);
   j["max_depth"] = params.max_depth;
   j["batch"] = params.batch;
   j["photons_in"] = photon_args.photons_in.empty() ? Json(nullptr) : Json(photon_args.photons_in);
@@ -56,7 +56,7 @@ void run(const SceneArgs& scene_args, const PhotonArgs& photon_args, const Trace
   j["time_s"] = {{"load", load_s}, {"trace", trace_s}, {"total", total.seconds()}};
 
   std::ostream& text = out.json ? std::cerr : std::cout;
-  text << "trace: " << scene.source << ", " << photon_map_name(params.map)
+  text << "trace: " << scene.source << ", " << map_kind_name(params.map)
        << " map: " << trace_summary(result.stats) << "\n";
   if (file) text << "trace: wrote " << args.out << "\n";
   if (out.json) print_json(j);

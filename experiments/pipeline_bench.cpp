@@ -1,0 +1,154 @@
+// pmlab-pipeline-bench: the photon-map stages on a built-in scene, per thread
+// count, so that their parallel speedups can be read off one run.
+//   Balance/<scene>/<mode>/<index>/photons:N/threads:T     build the photon maps
+//   Precompute/<scene>/<mode>/<index>/photons:N/threads:T  Christensen's precomputation
+// Counters: maps, largest (photons in the largest map), bytes_per_photon (index
+// and payload of the maps), and for Precompute the precomputed photons.
+// Flags besides Google Benchmark's: --scene=S (default room; repeatable),
+// --photons=N (default 1e6), --index=SPEC (default jensen; repeatable),
+// --alpha=DEG (default 30). The photons are traced once per scene, with every
+// core, seed 1. For medians of interleaved runs:
+//   build/pmlab-pipeline-bench --benchmark_repetitions=5
+//       --benchmark_enable_random_interleaving=true --benchmark_report_aggregates_only=true
+#include <benchmark/benchmark.h>
+#include <tbb/global_control.h>
+
+#include <cstring>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "edge_table.h"
+#include "embree_scene.h"
+#include "irradiance.h"
+#include "partition.h"
+#include "photon_map_set.h"
+#include "photon_tracer.h"
+#include "precompute.h"
+#include "scene.h"
+
+namespace {
+
+using namespace pmlab;
+
+struct Traced {
+  Scene scene;
+  std::vector<Photon> photons;
+  Partition partition;
+  float max_dist = 0;
+};
+
+size_t g_photons = 1000000;
+double g_alpha = 30;
+
+const Traced& traced(const std::string& spec) {
+  static std::map<std::string, std::unique_ptr<Traced>> cache;
+  auto& t = cache[spec];
+  if (!t) {
+    t = std::make_unique<Traced>();
+    t->scene = load_scene(spec);
+    EmbreeScene embree(t->scene.mesh);
+    TraceParams tp;
+    tp.photons = g_photons;
+    t->photons = trace_photons(t->scene.mesh, embree, tp).photons;
+    PartitionParams pp;
+    pp.alpha_deg = g_alpha;
+    t->partition = partition_polygons(t->scene.mesh, build_edge_table(t->scene.mesh), pp);
+    t->max_dist = float(0.05 * length(t->scene.mesh.bbox_max - t->scene.mesh.bbox_min));
+  }
+  return *t;
+}
+
+std::unique_ptr<PhotonMapSet> make_maps(const Traced& t, MapMode mode, const std::string& index) {
+  MapSetParams p;
+  p.mode = mode;
+  p.index = index;
+  return std::make_unique<PhotonMapSet>(t.photons, t.partition.map_of_polygon, t.partition.maps, p);
+}
+
+void map_counters(benchmark::State& state, const PhotonMapSet& maps) {
+  size_t largest = 0;
+  for (size_t m = 0; m < maps.maps(); ++m) largest = std::max(largest, maps.map(m).size());
+  state.counters["maps"] = double(maps.maps());
+  state.counters["largest"] = double(largest);
+  state.counters["bytes_per_photon"] =
+      double(maps.index_bytes() + maps.payload_bytes()) / double(maps.photons());
+}
+
+void balance(benchmark::State& state, std::string scene, MapMode mode, std::string index) {
+  const Traced& t = traced(scene);
+  tbb::global_control threads(tbb::global_control::max_allowed_parallelism,
+                              size_t(state.range(1)));
+  std::unique_ptr<PhotonMapSet> maps;
+  for (auto _ : state) {
+    maps = make_maps(t, mode, index);
+    benchmark::DoNotOptimize(maps.get());
+    state.PauseTiming();
+    map_counters(state, *maps);
+    maps.reset();
+    state.ResumeTiming();
+  }
+  state.SetItemsProcessed(state.iterations() * int64_t(t.photons.size()));
+}
+
+void precompute(benchmark::State& state, std::string scene, MapMode mode, std::string index) {
+  const Traced& t = traced(scene);
+  std::unique_ptr<PhotonMapSet> maps = make_maps(t, mode, index);
+  EstimateParams ep;
+  ep.max_dist = t.max_dist;
+  IrradianceEstimator estimator(*maps, ep);
+  tbb::global_control threads(tbb::global_control::max_allowed_parallelism,
+                              size_t(state.range(1)));
+  size_t count = 0;
+  for (auto _ : state) {
+    PrecomputedIrradiance pre(estimator, t.scene.mesh, PrecomputeParams{});
+    count = pre.count();
+    benchmark::DoNotOptimize(&pre);
+  }
+  map_counters(state, *maps);
+  state.counters["precomputed"] = double(count);
+  state.SetItemsProcessed(state.iterations() * int64_t(count));
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::vector<std::string> scenes, indexes;
+  std::vector<char*> rest = {argv[0]};
+  for (int i = 1; i < argc; ++i) {
+    auto value = [&](const char* flag) -> const char* {
+      size_t n = std::strlen(flag);
+      return std::strncmp(argv[i], flag, n) == 0 ? argv[i] + n : nullptr;
+    };
+    if (const char* v = value("--scene="))
+      scenes.push_back(v);
+    else if (const char* v = value("--index="))
+      indexes.push_back(v);
+    else if (const char* v = value("--photons="))
+      g_photons = size_t(std::stod(v));
+    else if (const char* v = value("--alpha="))
+      g_alpha = std::stod(v);
+    else
+      rest.push_back(argv[i]);
+  }
+  if (scenes.empty()) scenes = {"room"};
+  if (indexes.empty()) indexes = {"jensen"};
+  int n = int(rest.size());
+  benchmark::Initialize(&n, rest.data());
+  for (const std::string& scene : scenes)
+    for (MapMode mode : {MapMode::single, MapMode::topology})
+      for (const std::string& index : indexes)
+        for (const char* stage : {"Balance", "Precompute"}) {
+          std::string name = std::string(stage) + "/" + scene + "/" + map_mode_name(mode) + "/" + index;
+          auto* b = benchmark::RegisterBenchmark(name.c_str(), stage[0] == 'B' ? balance : precompute,
+                                                 scene, mode, index);
+          b->ArgNames({"photons", "threads"})
+              ->Args({int64_t(g_photons), 1})
+              ->Args({int64_t(g_photons), 2})
+              ->Unit(benchmark::kMillisecond)
+              ->UseRealTime();
+        }
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+}

@@ -1,0 +1,123 @@
+// pmlab irradiance: the indirect irradiance at surface query points from the
+// photon maps (Jensen's estimate), or with --precompute from the nearest
+// precomputed photon (Christensen). Output: the query columns plus
+// e_r,e_g,e_b,n_found,r2; with --precompute n_found is 1 when a precomputed
+// photon answered (0 otherwise) and r2 its squared distance.
+#include <tbb/enumerable_thread_specific.h>
+#include <tbb/parallel_for.h>
+
+#include <cstdio>
+#include <iostream>
+#include <optional>
+
+#include "atomic_file.h"
+#include "cli_common.h"
+#include "pipeline.h"
+#include "points_csv.h"
+#include "progress.h"
+#include "stopwatch.h"
+#include "surface_queries.h"
+
+namespace pmlab::cli {
+
+namespace {
+
+struct IrradianceArgs {
+  PipelineArgs pipeline;
+  std::string queries, out;
+  bool precompute = false;
+};
+
+std::string number(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.9g", v);
+  return buf;
+}
+
+void run(IrradianceArgs& a, const OutputArgs& out) {
+  Stopwatch total;
+  ThreadLimit limit(out.threads);
+  std::unique_ptr<Pipeline> p = load_stage(a.pipeline);
+  AtomicFile file(a.out);  // an unwritable path fails before the work
+  Stopwatch read;
+  SurfaceQueryFile queries = read_surface_queries(a.queries, p->scene.mesh, *p->embree);
+  p->time_s["load"] = p->time_s["load"].get<double>() + read.seconds();
+  run_photon_stages(*p, a.pipeline, a.precompute);
+
+  Stopwatch estimate;
+  const size_t n = queries.queries.size();
+  std::vector<Estimate> results(n);
+  struct Local {
+    EstimateScratch scratch;
+    QueryStats stats;
+  };
+  tbb::enumerable_thread_specific<Local> locals;
+  Progress progress("irradiance", n, "queries");
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 64), [&](const tbb::blocked_range<size_t>& r) {
+    Local& local = locals.local();
+    for (size_t i = r.begin(); i != r.end(); ++i) {
+      const SurfaceQuery& q = queries.queries[i];
+      if (p->precomputed) {
+        PrecomputedLookup l = p->precomputed->lookup(q, local.scratch.found, local.stats);
+        results[i] = {l.irradiance, l.found ? 1u : 0u, l.dist2};
+      } else {
+        results[i] = p->estimator->estimate(q, local.scratch, local.stats);
+      }
+    }
+    progress.add(r.size());
+  });
+  progress.finish();
+  QueryStats stats;
+  for (const Local& l : locals) stats += l.stats;
+  p->time_s["estimate"] = estimate.seconds();
+
+  std::ostream& os = file.stream();
+  for (const std::string& c : queries.columns) os << csv_field(c) << ",";
+  os << "e_r,e_g,e_b,n_found,r2\n";
+  for (size_t i = 0; i < n; ++i) {
+    for (const std::string& f : queries.rows[i]) os << csv_field(f) << ",";
+    const Estimate& e = results[i];
+    os << number(e.irradiance.r) << "," << number(e.irradiance.g) << "," << number(e.irradiance.b)
+       << "," << e.n_found << "," << number(e.r2) << "\n";
+  }
+  file.commit();
+
+  Json j;
+  j["command"] = "irradiance";
+  j["threads"] = limit.threads();
+  j.update(pipeline_json(*p, a.pipeline));
+  j["queries"] = n;
+  j["precomputed"] = a.precompute;
+  j["nodes_per_query"] = double(stats.nodes_visited) / double(std::max<uint64_t>(stats.queries, 1));
+  j["estimate_us_per_query"] = 1e6 * p->time_s["estimate"].get<double>() / double(n);
+  p->time_s["total"] = total.seconds();
+  j["time_s"] = p->time_s;
+  if (out.json) {
+    std::cerr << pipeline_summary(*p);
+    return print_json(j);
+  }
+  std::cout << pipeline_summary(*p) << n << " queries -> " << a.out << " in "
+            << p->time_s["estimate"].get<double>() << " s\n";
+}
+
+}  // namespace
+
+void add_irradiance_command(CLI::App& app) {
+  auto args = std::make_shared<IrradianceArgs>();
+  auto out = std::make_shared<OutputArgs>();
+  CLI::App* cmd = app.add_subcommand(
+      "irradiance", "Indirect irradiance at surface points from the photon maps");
+  add_pipeline_args(*cmd, args->pipeline);
+  cmd->add_flag("--precompute", args->precompute,
+                "Answer from the precomputed irradiance (Christensen) instead of estimating");
+  cmd->add_option("--queries", args->queries,
+                  "Surface query CSV: x,y,z,nx,ny,nz,face (face -1: found along -n); extra "
+                  "columns are carried through")
+      ->required();
+  cmd->add_option("--out", args->out, "Irradiance CSV: the query columns + e_r,e_g,e_b,n_found,r2")
+      ->required();
+  add_output_args(*cmd, *out);
+  cmd->callback([args, out] { run(*args, *out); });
+}
+
+}  // namespace pmlab::cli

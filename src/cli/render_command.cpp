@@ -1,0 +1,126 @@
+// pmlab render: an image of the scene lit directly by shadow rays and
+// indirectly by the photon maps (precomputed irradiance by default), or the
+// partition (--show partitions) and the polygons' edges (--show wireframe).
+#include <tbb/enumerable_thread_specific.h>
+
+#include <algorithm>
+#include <cctype>
+#include <iostream>
+
+#include "atomic_file.h"
+#include "camera.h"
+#include "cli_common.h"
+#include "error.h"
+#include "image.h"
+#include "pipeline.h"
+#include "render.h"
+#include "stopwatch.h"
+
+namespace pmlab::cli {
+
+namespace {
+
+struct RenderArgs {
+  PipelineArgs pipeline;
+  RenderParams render;
+  std::string show = "shaded", camera, out;
+  bool precompute = true;
+};
+
+// A scene without a camera is seen from in front (+z) of its bounding box.
+Camera default_camera(const Scene& scene) {
+  if (scene.camera) return *scene.camera;
+  const Mesh& m = scene.mesh;
+  Camera c;
+  c.look = (m.bbox_min + m.bbox_max) * 0.5;
+  c.eye = c.look + Vec3d(0, 0, 1.2 * length(m.bbox_max - m.bbox_min));
+  return c;
+}
+
+void check_extension(const std::string& path) {
+  std::string ext = path.size() >= 4 ? path.substr(path.size() - 4) : "";
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+  if (ext != ".png" && ext != ".pfm")
+    throw UsageError("--out: '" + path + "' must end in .png or .pfm");
+}
+
+void run(RenderArgs& a, const OutputArgs& out) {
+  Stopwatch total;
+  ThreadLimit limit(out.threads);
+  a.render.show = parse_show(a.show);
+  a.render.seed = a.pipeline.photons.params.seed;  // one --seed for the photons and the pixels
+  check_render_params(a.render);
+  check_extension(a.out);
+  { AtomicFile probe(a.out); }  // an unwritable path fails before the work
+  std::unique_ptr<Pipeline> p = load_stage(a.pipeline);
+  Camera camera = default_camera(p->scene);
+  if (!a.camera.empty()) camera = parse_camera(a.camera, camera);
+  const bool shaded = a.render.show != Show::partitions;
+  run_photon_stages(*p, a.pipeline, shaded && a.precompute);
+
+  tbb::enumerable_thread_specific<EstimateScratch> scratch;
+  const Pipeline& pl = *p;
+  IrradianceLookup indirect = [&](const SurfacePoint& x) {
+    EstimateScratch& s = scratch.local();
+    QueryStats stats;
+    SurfaceQuery q{x.position, x.normal, x.polygon};
+    if (pl.precomputed) return pl.precomputed->lookup(q, s.found, stats).irradiance;
+    return pl.estimator->estimate(q, s, stats).irradiance;
+  };
+  Stopwatch render;
+  Image image = pmlab::render(p->scene.mesh, *p->embree, camera, a.render, indirect,
+                              p->maps->map_of_polygon());
+  p->time_s["render"] = render.seconds();
+  write_image(a.out, image, image_exposure(a.render));
+
+  Json j;
+  j["command"] = "render";
+  j["threads"] = limit.threads();
+  j.update(pipeline_json(*p, a.pipeline));
+  j["width"] = a.render.width;
+  j["height"] = a.render.height;
+  j["samples"] = a.render.samples;
+  j["light_samples"] = a.render.light_samples;
+  j["final_gather"] = a.render.final_gather;
+  j["show"] = show_name(a.render.show);
+  j["indirect"] = shaded ? (p->precomputed ? "precomputed" : "estimate") : "none";
+  j["out"] = a.out;
+  p->time_s["total"] = total.seconds();
+  j["time_s"] = p->time_s;
+  if (out.json) {
+    std::cerr << pipeline_summary(*p);
+    return print_json(j);
+  }
+  std::cout << pipeline_summary(*p) << a.render.width << " x " << a.render.height << " -> "
+            << a.out << " in " << p->time_s["render"].get<double>() << " s\n";
+}
+
+}  // namespace
+
+void add_render_command(CLI::App& app) {
+  auto args = std::make_shared<RenderArgs>();
+  auto out = std::make_shared<OutputArgs>();
+  CLI::App* cmd = app.add_subcommand(
+      "render", "An image: direct light by shadow rays, indirect from the photon maps");
+  add_pipeline_args(*cmd, args->pipeline);
+  RenderParams& r = args->render;
+  cmd->add_option("--width", r.width, "Image width in pixels");
+  cmd->add_option("--height", r.height, "Image height in pixels");
+  cmd->add_option("--samples", r.samples, "Jittered camera rays per pixel");
+  cmd->add_option("--light-samples", r.light_samples, "Shadow rays per camera hit");
+  cmd->add_option("--final-gather", r.final_gather,
+                  "Gather rays per camera hit (0: the irradiance lookup at the hit)");
+  cmd->add_option("--exposure", r.exposure, "PNG: scale the radiance by this before sRGB");
+  cmd->add_option("--show", args->show,
+                  "shaded, partitions (every polygon in its photon map's colour) or wireframe "
+                  "(shaded, with the polygons' edges)");
+  cmd->add_option("--camera", args->camera,
+                  "eye=x,y,z;look=x,y,z;up=x,y,z;fov=deg (any subset; the rest from the scene)");
+  cmd->add_flag("--precompute,!--no-precompute", args->precompute,
+                "Indirect light from the precomputed irradiance (else an estimate per lookup)");
+  cmd->add_option("--out", args->out, "Image file: .png (sRGB) or .pfm (linear)")->required();
+  add_output_args(*cmd, *out);
+  cmd->callback([args, out] { run(*args, *out); });
+}
+
+}  // namespace pmlab::cli
