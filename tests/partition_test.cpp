@@ -716,6 +716,32 @@ TEST(PartitionCli, FacesFile) {
   EXPECT_EQ(std::distance(fs::directory_iterator(dir), fs::directory_iterator()), 1);
 }
 
+TEST(PartitionCli, PhotonsPerMap) {
+  RunResult r = run_pmlab({"partition", "--scene", "cornell", "--photons", "20000", "--json"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  nlohmann::json j = nlohmann::json::parse(r.out);
+  ASSERT_EQ(j["photons_per_map"].size(), 16u);
+  uint64_t sum = 0;
+  for (const auto& n : j["photons_per_map"]) sum += n.get<uint64_t>();
+  EXPECT_EQ(sum, j["stored"].get<uint64_t>());
+  EXPECT_GE(sum, 20000u);
+  EXPECT_TRUE(j["time_s"]["trace"].is_number());
+  // The floor (map 0) is lit.
+  EXPECT_GT(j["photons_per_map"][0].get<uint64_t>(), 0u);
+
+  // A scene that cannot be traced fails, and leaves no faces file.
+  const std::string dir = test::fresh_dir("partition_photons");
+  const std::string out = dir + "/faces.csv";
+  r = run_pmlab({"partition", "--scene", "cornell", "--albedo-scale", "3", "--photons", "1000",
+                 "--out", out});
+  EXPECT_EQ(r.exit_code, 1) << r.err;
+  EXPECT_EQ(std::distance(fs::directory_iterator(dir), fs::directory_iterator()), 0);
+  // Without --photons there is no photon figure.
+  r = run_pmlab({"partition", "--scene", "cornell", "--json"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_FALSE(nlohmann::json::parse(r.out).contains("photons_per_map"));
+}
+
 TEST(PartitionCli, WarnsAboutInconsistentWinding) {
   // Two quads sharing the edge 2-5, the second wound the other way.
   const std::string flip = test::write_file(

@@ -1,5 +1,6 @@
 // pmlab partition: the paper's topology partition of a scene's polygons into
-// photon maps, its figures, and optionally the polygon -> map table.
+// photon maps, its figures, optionally the polygon -> map table, and with
+// --photons (or --photons-in) how many photons each map would hold.
 //
 // time_s.partition covers building the edge table and the partition itself.
 #include <iomanip>
@@ -8,7 +9,9 @@
 
 #include "atomic_file.h"
 #include "cli_common.h"
+#include "embree_scene.h"
 #include "partition.h"
+#include "photon_args.h"
 #include "stopwatch.h"
 
 namespace pmlab::cli {
@@ -17,7 +20,11 @@ namespace {
 
 struct PartitionArgs {
   PartitionParams params;
+  PhotonArgs photons;
   std::string out;
+  bool wants_photons() const {
+    return !photons.photons_in.empty() || (photons.photons_flag && photons.photons_flag->count());
+  }
 };
 
 // The figures of a partition; the envelope (command, threads, time_s) and
@@ -53,7 +60,7 @@ std::vector<std::string> winding_warnings(const PartitionParams& params, const P
 
 void print_summary(std::ostream& os, const Json& j) {
   for (const auto& [key, value] : j.items()) {
-    if (key == "command" || key == "time_s") continue;
+    if (key == "command" || key == "time_s" || key == "photons_per_map") continue;
     os << std::left << std::setw(24) << key
        << (value.is_string() ? value.get<std::string>() : value.dump()) << "\n";
   }
@@ -78,16 +85,26 @@ void run(const SceneArgs& scene_args, const PartitionArgs& a, const OutputArgs& 
   const double partition_s = watch.seconds();
   print_warnings(winding_warnings(a.params, partition));
 
-  if (file) {
-    write_faces_csv(file->stream(), partition);
-    file->commit();
-  }
-
   Json j;
   j["command"] = "partition";
   j["threads"] = limit.threads();
   j.update(partition_json(scene, a.params, partition));
-  j["time_s"] = {{"load", load_s}, {"partition", partition_s}, {"total", total.seconds()}};
+  Json time_s = {{"load", load_s}, {"partition", partition_s}};
+  if (a.wants_photons()) {
+    Stopwatch trace;
+    EmbreeScene embree(scene.mesh);
+    const TraceResult traced = obtain_photons(scene, embree, a.photons, 0);
+    time_s["trace"] = trace.seconds();
+    j["emitted"] = traced.stats.emitted;
+    j["stored"] = traced.stats.stored;
+    j["photons_per_map"] = photons_per_map(partition, traced.photons);
+  }
+  if (file) {  // last: a failed trace leaves no file
+    write_faces_csv(file->stream(), partition);
+    file->commit();
+  }
+  time_s["total"] = total.seconds();
+  j["time_s"] = time_s;
   print_summary(out.json ? std::cerr : std::cout, j);
   if (out.json) print_json(j);
 }
@@ -115,6 +132,7 @@ void add_partition_command(CLI::App& app) {
                   "With --seams: how close edges must lie, as a fraction of the bounding-box "
                   "diagonal");
   cmd->add_option("--out", args->out, "Write the faces CSV (polygon,map) here");
+  add_photon_args(*cmd, args->photons);
   add_output_args(*cmd, *out);
   cmd->callback([scene_args, args, out] { run(*scene_args, *args, *out); });
 }
