@@ -8,7 +8,10 @@
 #include <stdexcept>
 
 #include "error.h"
+#include "light_sampler.h"
 #include "progress.h"
+#include "rng.h"
+#include "sampling.h"
 
 namespace pmlab {
 
@@ -21,134 +24,22 @@ constexpr double kRayOffset = 1e-4;
 constexpr int kMaxSide = 16384;
 constexpr long kMaxPixels = 1L << 26;
 
-// A small PCG32 stream per pixel, seeded through splitmix64 from (seed, pixel)
-// so that neighbouring pixels get unrelated streams.
-uint64_t splitmix64(uint64_t& x) {
-  uint64_t z = (x += 0x9e3779b97f4a7c15ULL);
-  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
-  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
-  return z ^ (z >> 31);
+// Irradiance at x (normal n, unit) from one light sample, shadow ray included.
+Rgb direct_sample(const LightSampler& lights, const EmbreeScene& scene, const Vec3f& x,
+                  const Vec3f& n, float offset, Rng& rng) {
+  const LightSample light = lights.sample(rng);
+  Vec3f to_light = light.point - x;
+  float d2 = length_squared(to_light);
+  if (!(d2 > 0)) return {};
+  Vec3f wi = to_light / std::sqrt(d2);
+  float cos_x = dot(n, wi), cos_y = -dot(light.normal, wi);  // one-sided light
+  if (cos_x <= 0 || cos_y <= 0) return {};
+  Vec3f from = x + n * offset, to = light.point + light.normal * offset;
+  Vec3f path = to - from;
+  float dist = length(path);
+  if (dist > 0 && scene.occluded(from, path / dist, 0, dist)) return {};
+  return light.radiance * (cos_x * cos_y / d2 * light.inv_pdf);
 }
-
-class Rng {
- public:
-  Rng(uint64_t seed, uint64_t stream) {
-    uint64_t s = seed ^ (stream * 0xd1342543de82ef95ULL);
-    inc_ = (splitmix64(s) << 1) | 1;
-    state_ = splitmix64(s) + inc_;
-    next();
-  }
-  uint32_t next() {
-    uint64_t old = state_;
-    state_ = old * 6364136223846793005ULL + inc_;
-    uint32_t xorshifted = uint32_t(((old >> 18) ^ old) >> 27);
-    uint32_t rot = uint32_t(old >> 59);
-    return (xorshifted >> rot) | (xorshifted << ((32 - rot) & 31));
-  }
-  float uniform() { return float(next() >> 8) * 0x1p-24f; }  // [0, 1)
-
- private:
-  uint64_t state_, inc_;
-};
-
-// A unit vector distributed by cos(theta) around the unit normal n.
-Vec3f cosine_direction(const Vec3f& n, Rng& rng) {
-  float u1 = rng.uniform(), u2 = rng.uniform();
-  float r = std::sqrt(u1), phi = 2 * kPi * u2;
-  // Orthonormal basis (Duff et al. 2017).
-  float sign = std::copysign(1.0f, n.z);
-  float a = -1 / (sign + n.z), b = n.x * n.y * a;
-  Vec3f t(1 + sign * n.x * n.x * a, sign * b, -sign * n.x);
-  Vec3f s(b, sign + n.y * n.y * a, -n.y);
-  return normalize(t * (r * std::cos(phi)) + s * (r * std::sin(phi)) +
-                   n * std::sqrt(std::max(0.0f, 1 - u1)));
-}
-
-// The emitting polygons, picked by power (sum of channels), and a point on
-// one uniformly by area over its triangles.
-class LightSampler {
- public:
-  explicit LightSampler(const Mesh& mesh) : mesh_(mesh) {
-    std::vector<std::vector<uint32_t>> tris(mesh.polygon_count());
-    for (size_t t = 0; t < mesh.triangles.size(); ++t)
-      tris[mesh.triangle_polygon[t]].push_back(uint32_t(t));
-    double total = 0;
-    for (uint32_t p = 0; p < mesh.polygon_count(); ++p) {
-      const Rgb& le = mesh.material_of(p).emission;
-      double radiance = double(le.r) + le.g + le.b;
-      if (!(radiance > 0) || tris[p].empty()) continue;
-      Light light;
-      light.polygon = p;
-      light.radiance = le;
-      light.normal = Vec3f(mesh.normals[p]);
-      light.first = uint32_t(triangles_.size());
-      for (uint32_t t : tris[p]) {
-        const auto& tri = mesh.triangles[t];
-        Vec3d a(mesh.positions[tri[0]]), b(mesh.positions[tri[1]]), c(mesh.positions[tri[2]]);
-        light.area += 0.5 * length(cross(b - a, c - a));
-        triangles_.push_back(t);
-        triangle_cdf_.push_back(light.area);
-      }
-      light.count = uint32_t(triangles_.size()) - light.first;
-      if (!(light.area > 0)) {
-        triangles_.resize(light.first), triangle_cdf_.resize(light.first);
-        continue;
-      }
-      total += radiance * light.area;
-      lights_.push_back(light);
-      light_cdf_.push_back(total);
-    }
-    for (size_t i = 0; i < lights_.size(); ++i) {
-      double weight = light_cdf_[i] - (i ? light_cdf_[i - 1] : 0);
-      lights_[i].area_over_pdf = float(lights_[i].area * total / weight);
-    }
-  }
-
-  bool empty() const { return lights_.empty(); }
-
-  // Irradiance at x (normal n, unit) from one light sample, shadow ray included.
-  Rgb sample(const EmbreeScene& scene, const Vec3f& x, const Vec3f& n, float offset,
-             Rng& rng) const {
-    double u = rng.uniform() * light_cdf_.back();
-    size_t li = std::upper_bound(light_cdf_.begin(), light_cdf_.end(), u) - light_cdf_.begin();
-    const Light& light = lights_[std::min(li, lights_.size() - 1)];
-    auto begin = triangle_cdf_.begin() + light.first, end = begin + light.count;
-    size_t ti = std::upper_bound(begin, end, rng.uniform() * light.area) - begin;
-    const auto& tri =
-        mesh_.triangles[triangles_[light.first + std::min<size_t>(ti, light.count - 1)]];
-    float su = std::sqrt(rng.uniform()), v = rng.uniform();
-    float b0 = 1 - su, b1 = v * su;
-    Vec3f y = mesh_.positions[tri[0]] * b0 + mesh_.positions[tri[1]] * b1 +
-              mesh_.positions[tri[2]] * (1 - b0 - b1);
-
-    Vec3f to_light = y - x;
-    float d2 = length_squared(to_light);
-    if (!(d2 > 0)) return {};
-    Vec3f wi = to_light / std::sqrt(d2);
-    float cos_x = dot(n, wi), cos_y = -dot(light.normal, wi);  // one-sided light
-    if (cos_x <= 0 || cos_y <= 0) return {};
-    Vec3f from = x + n * offset, to = y + light.normal * offset;
-    Vec3f path = to - from;
-    float dist = length(path);
-    if (dist > 0 && scene.occluded(from, path / dist, 0, dist)) return {};
-    return light.radiance * (cos_x * cos_y / d2 * light.area_over_pdf);
-  }
-
- private:
-  struct Light {
-    uint32_t polygon = 0;
-    Rgb radiance;
-    Vec3f normal;
-    double area = 0;
-    uint32_t first = 0, count = 0;  // into triangles_ and triangle_cdf_
-    float area_over_pdf = 0;        // 1 / pdf of a point: area * total power / its power
-  };
-  const Mesh& mesh_;
-  std::vector<Light> lights_;
-  std::vector<double> light_cdf_;  // cumulative power
-  std::vector<uint32_t> triangles_;
-  std::vector<double> triangle_cdf_;  // cumulative area within each light
-};
 
 // Whether the ray from the eye along `dir` passes within half a pixel of an
 // edge of `polygon` (the hit point x is on it): the angle between the ray and
@@ -194,7 +85,7 @@ struct Renderer {
   Rgb direct(const Vec3f& x, const Vec3f& n, int count, Rng& rng) const {
     if (lights.empty() || count <= 0) return {};
     Rgb sum;
-    for (int i = 0; i < count; ++i) sum += lights.sample(scene, x, n, offset, rng);
+    for (int i = 0; i < count; ++i) sum += direct_sample(lights, scene, x, n, offset, rng);
     return sum * (1.0f / count);
   }
 
