@@ -85,11 +85,15 @@ PhotonMapSet::PhotonMapSet(const std::vector<Photon>& photons,
           map_of_partition[part] = shared;
         }
       }
-      auto_.reason = std::to_string(auto_.own_maps) + " partitions hold at least " +
-                     std::to_string(params.min_photons) + " photons and get their own map; " +
-                     std::to_string(auto_.shared_partitions) + " smaller ones (" +
-                     percent(double(small), double(total)) +
-                     " of the photons) share one map with the single-map filters";
+      const bool one = auto_.own_maps == 1, one_small = auto_.shared_partitions == 1;
+      auto_.reason = std::to_string(auto_.own_maps) + (one ? " partition holds" : " partitions hold") +
+                     " at least " + std::to_string(params.min_photons) + " photons and " +
+                     (one ? "gets its own map" : "get their own maps");
+      if (auto_.shared_partitions > 0)
+        auto_.reason += "; " + std::to_string(auto_.shared_partitions) +
+                        (one_small ? " smaller one (" : " smaller ones (") +
+                        percent(double(small), double(total)) + " of the photons) " +
+                        (one_small ? "goes to" : "share") + " one map with the single-map filters";
     }
   }
   if (mode == MapMode::single) {
