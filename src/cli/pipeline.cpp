@@ -9,6 +9,19 @@
 
 namespace pmlab::cli {
 
+namespace {
+
+// CLI11 2.1 reads "-1" into an unsigned option as 2^64 - 1 (--k -1 would
+// search every photon, --stride -1 precompute almost none): refuse a sign.
+const CLI::Validator kUnsigned(
+    [](std::string& text) {
+      return !text.empty() && text[0] == '-' ? "must be a whole number >= 0, got " + text
+                                             : std::string();
+    },
+    "");
+
+}  // namespace
+
 void add_pipeline_args(CLI::App& cmd, PipelineArgs& a) {
   add_scene_args(cmd, a.scene);
   add_photon_args(cmd, a.photons);
@@ -25,9 +38,11 @@ void add_pipeline_args(CLI::App& cmd, PipelineArgs& a) {
   cmd.add_option("--seam-tolerance", a.partition.seam_tolerance,
                  "--seams: overlap tolerance, a fraction of the bounding-box diagonal");
   cmd.add_option("--min-photons", a.maps.min_photons,
-                 "auto: a partition with fewer photons goes to the shared map");
+                 "auto: a partition with fewer photons goes to the shared map")
+      ->check(kUnsigned);
   cmd.add_option("--index", a.maps.index, "Index back end of every map (see pmlab knn --help)");
-  cmd.add_option("--k", a.estimate.k, "Photons per estimate");
+  cmd.add_option("--k", a.estimate.k, "Photons per estimate")
+      ->check(kUnsigned);
   a.max_dist_flag = cmd.add_option("--max-dist", a.estimate.max_dist,
                                    "Search radius in scene units (default: 5 % of the scene's "
                                    "bounding-box diagonal)")
@@ -38,9 +53,11 @@ void add_pipeline_args(CLI::App& cmd, PipelineArgs& a) {
   cmd.add_option("--disc", a.estimate.disc,
                  "Shared maps: drop photons farther than this fraction of r from the tangent plane");
   cmd.add_option("--min-count", a.estimate.min_count,
-                 "Estimates from fewer contributing photons are zero");
+                 "Estimates from fewer contributing photons are zero")
+      ->check(kUnsigned);
   cmd.add_option("--stride", a.precompute.stride,
-                 "Precompute the irradiance at every stride-th photon (tracer order)");
+                 "Precompute the irradiance at every stride-th photon (tracer order)")
+      ->check(kUnsigned);
   cmd.add_option("--normal-cos", a.precompute.normal_cos,
                  "Shared maps: a precomputed photon answers a lookup when n . n_query >= this");
 }
@@ -51,8 +68,12 @@ std::unique_ptr<Pipeline> load_stage(PipelineArgs& a) {
   check_partition_params(a.partition);
   validate(a.precompute);
   make_index(a.maps.index);  // an unknown back end fails before the work
+  if (a.photons.photons_in.empty()) validate(a.photons.params);
+  // Every estimate flag now; the default --max-dist waits for the scene's size.
   const bool max_dist_given = a.max_dist_flag && a.max_dist_flag->count() > 0;
-  if (max_dist_given) validate(a.estimate);
+  EstimateParams estimate = a.estimate;
+  if (!max_dist_given) estimate.max_dist = 1;
+  validate(estimate);
 
   auto p = std::make_unique<Pipeline>();
   Stopwatch load;

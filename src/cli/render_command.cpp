@@ -51,10 +51,11 @@ void run(RenderArgs& a, const OutputArgs& out) {
   a.render.seed = a.pipeline.photons.params.seed;  // one --seed for the photons and the pixels
   check_render_params(a.render);
   check_extension(a.out);
-  { AtomicFile probe(a.out); }  // an unwritable path fails before the work
   std::unique_ptr<Pipeline> p = load_stage(a.pipeline);
   Camera camera = default_camera(p->scene);
   if (!a.camera.empty()) camera = parse_camera(a.camera, camera);
+  // After every usage check (exit 2 first), before the work.
+  { AtomicFile probe(a.out); }  // an unwritable path fails here
   const bool shaded = a.render.show != Show::partitions;
   run_photon_stages(*p, a.pipeline, shaded && a.precompute);
 
