@@ -64,8 +64,7 @@ std::string furnace_queries() {
         p[(axis + 2) % 3] = 0.6 * (j / 4.0 - 0.5);
         n[axis] = sign;
         s << (row == 7 ? "\"face, x_min\"" : kFaceNames[f]) << "," << p[0] << "," << p[1] << ","
-          << p[2] << "," << n[0] << "," << n[1] << "," << n[2] << "," << (row % 2 ? -1 : f)
-          << "\n";
+          << p[2] << "," << n[0] << "," << n[1] << "," << n[2] << "," << (row % 2 ? -1 : f) << "\n";
       }
   }
   return s.str();
@@ -185,8 +184,8 @@ TEST(IrradianceCli, FurnaceTopologyGivesTheAnalyticIrradiance) {
     const Row& row = o.rows[i];
     const int f = int(i / 25);
     EXPECT_EQ(row.fields[0], i == 7 ? "face, x_min" : kFaceNames[f]) << i;  // carried through
-    EXPECT_EQ(row.fields[7], std::to_string(f)) << i;                     // -1 resolved
-    EXPECT_EQ(row.e[0], row.e[1]) << i;  // a grey scene
+    EXPECT_EQ(row.fields[7], std::to_string(f)) << i;                       // -1 resolved
+    EXPECT_EQ(row.e[0], row.e[1]) << i;                                     // a grey scene
     EXPECT_EQ(row.e[1], row.e[2]) << i;
     EXPECT_EQ(row.n_found, 200) << i;  // interior: k photons within the radius, all in front
     EXPECT_GT(row.r2, 0) << i;
@@ -199,9 +198,9 @@ TEST(IrradianceCli, FurnaceTopologyGivesTheAnalyticIrradiance) {
 
   // Christensen's precomputation: close values, and its own phase and figures.
   const std::string pre_out = dir + "/P.csv";
-  RunResult p = irradiance({"--scene", "furnace", "--photons", "200000", "--maps", "topology",
-                            "--k", "200", "--precompute", "--queries", queries, "--out", pre_out,
-                            "--json"});
+  RunResult p =
+      irradiance({"--scene", "furnace", "--photons", "200000", "--maps", "topology", "--k", "200",
+                  "--precompute", "--queries", queries, "--out", pre_out, "--json"});
   ASSERT_EQ(p.exit_code, 0) << p.err;
   nlohmann::json jp = nlohmann::json::parse(p.out);
   std::vector<std::string> phases = kPhases;
@@ -247,7 +246,8 @@ TEST(IrradianceCli, SingleAutoAndHull) {
   for (const Case& c : cases) {
     SCOPED_TRACE(c.flags[1] + (c.flags.size() > 2 ? " " + c.flags[2] + " " + c.flags[3] : ""));
     const std::string out = dir + "/E.csv";
-    Args args{"--scene", "furnace", "--photons", "1e5", "--queries", queries, "--out", out, "--json"};
+    Args args{"--scene", "furnace", "--photons", "1e5",   "--queries",
+              queries,   "--out",   out,         "--json"};
     args.insert(args.end(), c.flags.begin(), c.flags.end());
     RunResult r = irradiance(args);
     ASSERT_EQ(r.exit_code, 0) << r.err;
@@ -281,10 +281,10 @@ TEST(IrradianceCli, PhotonsInGivesTheSameIrradianceAsTracing) {
                 .exit_code,
             0);
   for (const char* precompute : {"", "--precompute"}) {
-    Args traced{"--scene", "furnace", "--photons", "30000", "--seed", "7",
-                "--queries", queries,  "--out",     dir + "/traced.csv"};
-    Args reused{"--scene", "furnace", "--photons-in", photons,
-                "--queries", queries, "--out", dir + "/reused.csv", "--json"};
+    Args traced{"--scene", "furnace",   "--photons", "30000", "--seed",
+                "7",       "--queries", queries,     "--out", dir + "/traced.csv"};
+    Args reused{"--scene", "furnace", "--photons-in",      photons, "--queries",
+                queries,   "--out",   dir + "/reused.csv", "--json"};
     if (*precompute) traced.push_back(precompute), reused.push_back(precompute);
     ASSERT_EQ(irradiance(traced).exit_code, 0);
     RunResult r = irradiance(reused);
@@ -311,8 +311,8 @@ TEST(IrradianceCli, OneAndTwoThreadsWriteTheSameFile) {
     std::string files[2];
     for (int t = 1; t <= 2; ++t) {
       const std::string out = dir + "/E" + std::to_string(t) + ".csv";
-      Args args{"--scene", "cornell", "--photons", "40000", "--seed", "5", "--threads",
-                std::to_string(t), "--queries", queries, "--out", out};
+      Args args{"--scene",   "cornell",         "--photons", "40000", "--seed", "5",
+                "--threads", std::to_string(t), "--queries", queries, "--out",  out};
       args.insert(args.end(), mode.begin(), mode.end());
       RunResult r = irradiance(args);
       ASSERT_EQ(r.exit_code, 0) << r.err;
@@ -344,13 +344,16 @@ TEST(IrradianceCli, UsageErrorsExitTwoBeforeAnyWork) {
   expect_failure(run({"--k", "-1"}), 2, "--k: must be a whole number >= 0, got -1");
   expect_failure(run({"--k", "1.5"}), 2, "--k");
   expect_failure(run({"--alpha", "-1"}), 2, "--alpha must be an angle in [0, 180] degrees, got -1");
-  expect_failure(run({"--alpha", "181"}), 2, "--alpha must be an angle in [0, 180] degrees, got 181");
-  expect_failure(run({"--alpha", "nan"}), 2, "--alpha must be an angle in [0, 180] degrees, got nan");
+  expect_failure(run({"--alpha", "181"}), 2,
+                 "--alpha must be an angle in [0, 180] degrees, got 181");
+  expect_failure(run({"--alpha", "nan"}), 2,
+                 "--alpha must be an angle in [0, 180] degrees, got nan");
   expect_failure(run({"--max-dist", "0"}), 2, "--max-dist must be a positive distance");
   expect_failure(run({"--max-dist", "-0.1"}), 2, "--max-dist must be a positive distance");
   expect_failure(run({"--max-dist", "nan"}), 2, "--max-dist must be a positive distance");
   expect_failure(run({"--max-dist", "inf"}), 2, "--max-dist must be a positive distance");
-  expect_failure(run({"--area", "square"}), 2, "--area: unknown method 'square' (known: disc, hull)");
+  expect_failure(run({"--area", "square"}), 2,
+                 "--area: unknown method 'square' (known: disc, hull)");
   expect_failure(run({"--stride", "0"}), 2, "--stride must be at least 1");
   expect_failure(run({"--stride", "-4"}), 2, "--stride: must be a whole number >= 0");
   expect_failure(run({"--normal-cos", "2"}), 2, "--normal-cos must be in [-1, 1]");
@@ -447,17 +450,17 @@ TEST(IrradianceCli, InputErrorsExitOneAndLeaveNoFile) {
   expect_failure(irradiance({"--scene", "furnace", "--photons", "2e4", "--queries", good, "--out",
                              dir + "/no/such/dir/E.csv"}),
                  1, dir + "/no/such/dir/E.csv: cannot write");
-  expect_failure(irradiance({"--scene", "furnace", "--photons", "2e4", "--queries", good, "--out",
-                             dir}),
-                 1, dir + ": is a directory");
+  expect_failure(
+      irradiance({"--scene", "furnace", "--photons", "2e4", "--queries", good, "--out", dir}), 1,
+      dir + ": is a directory");
   EXPECT_EQ(stray_files(dir), "");
 
   // An existing output is left as it was.
   const std::string keep = dir + "/keep.csv";
   std::ofstream(keep) << "old";
-  expect_failure(irradiance({"--scene", "furnace", "--photons", "2e4", "--queries", far, "--out",
-                             keep}),
-                 1, "the point lies");
+  expect_failure(
+      irradiance({"--scene", "furnace", "--photons", "2e4", "--queries", far, "--out", keep}), 1,
+      "the point lies");
   EXPECT_EQ(test::read_file(keep), "old");
   EXPECT_EQ(stray_files(dir), "keep.csv ");
 }

@@ -70,8 +70,8 @@ TEST(SurfaceQueries, ReadsRowsIntoTheMeshFrameAndKeepsExtraColumns) {
   ASSERT_EQ(f.queries.size(), 3u);
   ASSERT_EQ(f.rows.size(), 3u);
   // Fields as written, the face of -1 resolved to the polygon the ray found.
-  EXPECT_EQ(f.rows[0], (std::vector<std::string>{"left, middle", "100.5", "100.5", "10", "0", "0",
-                                                 "2", "0"}));
+  EXPECT_EQ(f.rows[0],
+            (std::vector<std::string>{"left, middle", "100.5", "100.5", "10", "0", "0", "2", "0"}));
   EXPECT_EQ(f.rows[1][7], "1");
   EXPECT_EQ(f.queries[1].polygon, 1u);
   EXPECT_EQ(f.queries[2].polygon, 0u);
@@ -102,8 +102,7 @@ TEST(SurfaceQueries, DistanceToPolygon) {
 TEST(SurfaceQueries, BadRowsNameFileAndLine) {
   Squares sq;
   const std::string ok = "100.5,100.5,10,0,0,1,0\n";
-  auto expect = [&](const std::string& name, const std::string& text,
-                    const std::string& message) {
+  auto expect = [&](const std::string& name, const std::string& text, const std::string& message) {
     std::string e = query_error(sq, name, text);
     EXPECT_NE(e.find(message), std::string::npos) << name << ": " << e;
     EXPECT_NE(e.find(name), std::string::npos) << name << ": " << e;
@@ -125,8 +124,7 @@ TEST(SurfaceQueries, BadRowsNameFileAndLine) {
   expect("degenerate.csv", std::string(kHeader) + "101,100.5,11,0,1,0,2\n",
          "degenerate.csv:2: face 2 is a degenerate polygon");
   // On the plane of square 0 but beside it, and above it.
-  expect("far.csv", kHeader + ok + "101.5,100.5,10,0,0,1,0\n",
-         "far.csv:3: the point lies 0.5");
+  expect("far.csv", kHeader + ok + "101.5,100.5,10,0,0,1,0\n", "far.csv:3: the point lies 0.5");
   expect("above.csv", std::string(kHeader) + "100.5,100.5,10.01,0,0,1,0\n",
          "above.csv:2: the point lies 0.01");
   // Between the squares, and half a unit above square 1 (the short ray
@@ -161,10 +159,10 @@ TEST(SurfaceQueries, BuiltinFaceIndicesFollowTheDocumentedOrder) {
   // cornell: 0 floor (y = 0), 1 ceiling, 3 green wall (x = 0); furnace: 2 y_min.
   Scene cornell = load_scene("cornell");
   EmbreeScene cornell_bvh(cornell.mesh);
-  const std::string path = write_file("surface-queries/cornell.csv",
-                                      std::string(kHeader) + "278,0,279,0,1,0,-1\n"
-                                                             "278,548.8,279,0,-1,0,-1\n"
-                                                             "0,274,279,1,0,0,-1\n");
+  const std::string path = write_file("surface-queries/cornell.csv", std::string(kHeader) +
+                                                                         "278,0,279,0,1,0,-1\n"
+                                                                         "278,548.8,279,0,-1,0,-1\n"
+                                                                         "0,274,279,1,0,0,-1\n");
   SurfaceQueryFile f = read_surface_queries(path, cornell.mesh, cornell_bvh);
   ASSERT_EQ(f.queries.size(), 3u);
   EXPECT_EQ(f.queries[0].polygon, 0u);
@@ -173,8 +171,8 @@ TEST(SurfaceQueries, BuiltinFaceIndicesFollowTheDocumentedOrder) {
 
   Scene furnace = load_scene("furnace");
   EmbreeScene furnace_bvh(furnace.mesh);
-  const std::string fpath = write_file("surface-queries/furnace.csv",
-                                       std::string(kHeader) + "0.1,-0.5,0.2,0,1,0,-1\n");
+  const std::string fpath =
+      write_file("surface-queries/furnace.csv", std::string(kHeader) + "0.1,-0.5,0.2,0,1,0,-1\n");
   EXPECT_EQ(read_surface_queries(fpath, furnace.mesh, furnace_bvh).queries[0].polygon, 2u);
 }
 

@@ -41,8 +41,7 @@ void add_pipeline_args(CLI::App& cmd, PipelineArgs& a) {
                  "auto: a partition with fewer photons goes to the shared map")
       ->check(kUnsigned);
   cmd.add_option("--index", a.maps.index, "Index back end of every map (see pmlab knn --help)");
-  cmd.add_option("--k", a.estimate.k, "Photons per estimate")
-      ->check(kUnsigned);
+  cmd.add_option("--k", a.estimate.k, "Photons per estimate")->check(kUnsigned);
   a.max_dist_flag = cmd.add_option("--max-dist", a.estimate.max_dist,
                                    "Search radius in scene units (default: 5 % of the scene's "
                                    "bounding-box diagonal)")
@@ -50,8 +49,9 @@ void add_pipeline_args(CLI::App& cmd, PipelineArgs& a) {
   cmd.add_option("--area", a.area,
                  "disc (pi r^2, r the k-th distance) or hull (convex hull of the photons on the "
                  "tangent plane, the hull's own photons not counted)");
-  cmd.add_option("--disc", a.estimate.disc,
-                 "Shared maps: drop photons farther than this fraction of r from the tangent plane");
+  cmd.add_option(
+      "--disc", a.estimate.disc,
+      "Shared maps: drop photons farther than this fraction of r from the tangent plane");
   cmd.add_option("--min-count", a.estimate.min_count,
                  "Estimates from fewer contributing photons are zero")
       ->check(kUnsigned);
@@ -150,20 +150,20 @@ Json pipeline_json(const Pipeline& p, const PipelineArgs& a) {
   j["area"] = area_method_name(a.estimate.area);
   j["trace"] = trace_json(p.traced.stats);
   const size_t n = maps.photons();
-  j["bytes_per_photon"] = {{"index", per_photon(double(maps.index_bytes()), n)},
-                           {"payload", per_photon(double(maps.payload_bytes()), n)},
-                           {"total", per_photon(double(maps.index_bytes() + maps.payload_bytes()), n)}};
+  j["bytes_per_photon"] = {
+      {"index", per_photon(double(maps.index_bytes()), n)},
+      {"payload", per_photon(double(maps.payload_bytes()), n)},
+      {"total", per_photon(double(maps.index_bytes() + maps.payload_bytes()), n)}};
   if (p.precomputed) {
     const PrecomputedIrradiance& pre = *p.precomputed;
-    j["precompute"] = {
-        {"stride", a.precompute.stride},
-        {"photons", pre.count()},
-        {"payload_bytes_per_photon",
-         {{"single", PrecomputedIrradiance::payload_bytes(true)},
-          {"topology", PrecomputedIrradiance::payload_bytes(false)}}},
-        {"bytes_per_photon",
-         {{"index", per_photon(double(pre.index_bytes()), pre.count())},
-          {"payload", per_photon(double(pre.payload_bytes()), pre.count())}}}};
+    j["precompute"] = {{"stride", a.precompute.stride},
+                       {"photons", pre.count()},
+                       {"payload_bytes_per_photon",
+                        {{"single", PrecomputedIrradiance::payload_bytes(true)},
+                         {"topology", PrecomputedIrradiance::payload_bytes(false)}}},
+                       {"bytes_per_photon",
+                        {{"index", per_photon(double(pre.index_bytes()), pre.count())},
+                         {"payload", per_photon(double(pre.payload_bytes()), pre.count())}}}};
   }
   return j;
 }

@@ -39,7 +39,8 @@ Camera default_camera(const Scene& scene) {
 
 void check_extension(const std::string& path) {
   std::string ext = path.size() >= 4 ? path.substr(path.size() - 4) : "";
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+  std::transform(ext.begin(), ext.end(), ext.begin(),
+                 [](unsigned char c) { return std::tolower(c); });
   if (ext != ".png" && ext != ".pfm")
     throw UsageError("--out: '" + path + "' must end in .png or .pfm");
 }
@@ -92,8 +93,8 @@ void run(RenderArgs& a, const OutputArgs& out) {
     std::cerr << pipeline_summary(*p);
     return print_json(j);
   }
-  std::cout << pipeline_summary(*p) << a.render.width << " x " << a.render.height << " -> "
-            << a.out << " in " << p->time_s["render"].get<double>() << " s\n";
+  std::cout << pipeline_summary(*p) << a.render.width << " x " << a.render.height << " -> " << a.out
+            << " in " << p->time_s["render"].get<double>() << " s\n";
 }
 
 }  // namespace
