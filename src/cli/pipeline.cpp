@@ -9,6 +9,19 @@
 
 namespace pmlab::cli {
 
+namespace {
+
+// CLI11 2.1 reads "-1" into an unsigned option as 2^64 - 1 (--k -1 would
+// search every photon, --stride -1 precompute almost none): refuse a sign.
+const CLI::Validator kUnsigned(
+    [](std::string& text) {
+      return !text.empty() && text[0] == '-' ? "must be a whole number >= 0, got " + text
+                                             : std::string();
+    },
+    "");
+
+}  // namespace
+
 void add_pipeline_args(CLI::App& cmd, PipelineArgs& a) {
   add_scene_args(cmd, a.scene);
   add_photon_args(cmd, a.photons);
@@ -25,9 +38,10 @@ void add_pipeline_args(CLI::App& cmd, PipelineArgs& a) {
   cmd.add_option("--seam-tolerance", a.partition.seam_tolerance,
                  "--seams: overlap tolerance, a fraction of the bounding-box diagonal");
   cmd.add_option("--min-photons", a.maps.min_photons,
-                 "auto: a partition with fewer photons goes to the shared map");
+                 "auto: a partition with fewer photons goes to the shared map")
+      ->check(kUnsigned);
   cmd.add_option("--index", a.maps.index, "Index back end of every map (see pmlab knn --help)");
-  cmd.add_option("--k", a.estimate.k, "Photons per estimate");
+  cmd.add_option("--k", a.estimate.k, "Photons per estimate")->check(kUnsigned);
   a.max_dist_flag = cmd.add_option("--max-dist", a.estimate.max_dist,
                                    "Search radius in scene units (default: 5 % of the scene's "
                                    "bounding-box diagonal)")
@@ -35,12 +49,15 @@ void add_pipeline_args(CLI::App& cmd, PipelineArgs& a) {
   cmd.add_option("--area", a.area,
                  "disc (pi r^2, r the k-th distance) or hull (convex hull of the photons on the "
                  "tangent plane, the hull's own photons not counted)");
-  cmd.add_option("--disc", a.estimate.disc,
-                 "Shared maps: drop photons farther than this fraction of r from the tangent plane");
+  cmd.add_option(
+      "--disc", a.estimate.disc,
+      "Shared maps: drop photons farther than this fraction of r from the tangent plane");
   cmd.add_option("--min-count", a.estimate.min_count,
-                 "Estimates from fewer contributing photons are zero");
+                 "Estimates from fewer contributing photons are zero")
+      ->check(kUnsigned);
   cmd.add_option("--stride", a.precompute.stride,
-                 "Precompute the irradiance at every stride-th photon (tracer order)");
+                 "Precompute the irradiance at every stride-th photon (tracer order)")
+      ->check(kUnsigned);
   cmd.add_option("--normal-cos", a.precompute.normal_cos,
                  "Shared maps: a precomputed photon answers a lookup when n . n_query >= this");
 }
@@ -51,8 +68,12 @@ std::unique_ptr<Pipeline> load_stage(PipelineArgs& a) {
   check_partition_params(a.partition);
   validate(a.precompute);
   make_index(a.maps.index);  // an unknown back end fails before the work
+  if (a.photons.photons_in.empty()) validate(a.photons.params);
+  // Every estimate flag now; the default --max-dist waits for the scene's size.
   const bool max_dist_given = a.max_dist_flag && a.max_dist_flag->count() > 0;
-  if (max_dist_given) validate(a.estimate);
+  EstimateParams estimate = a.estimate;
+  if (!max_dist_given) estimate.max_dist = 1;
+  validate(estimate);
 
   auto p = std::make_unique<Pipeline>();
   Stopwatch load;
@@ -129,20 +150,20 @@ Json pipeline_json(const Pipeline& p, const PipelineArgs& a) {
   j["area"] = area_method_name(a.estimate.area);
   j["trace"] = trace_json(p.traced.stats);
   const size_t n = maps.photons();
-  j["bytes_per_photon"] = {{"index", per_photon(double(maps.index_bytes()), n)},
-                           {"payload", per_photon(double(maps.payload_bytes()), n)},
-                           {"total", per_photon(double(maps.index_bytes() + maps.payload_bytes()), n)}};
+  j["bytes_per_photon"] = {
+      {"index", per_photon(double(maps.index_bytes()), n)},
+      {"payload", per_photon(double(maps.payload_bytes()), n)},
+      {"total", per_photon(double(maps.index_bytes() + maps.payload_bytes()), n)}};
   if (p.precomputed) {
     const PrecomputedIrradiance& pre = *p.precomputed;
-    j["precompute"] = {
-        {"stride", a.precompute.stride},
-        {"photons", pre.count()},
-        {"payload_bytes_per_photon",
-         {{"single", PrecomputedIrradiance::payload_bytes(true)},
-          {"topology", PrecomputedIrradiance::payload_bytes(false)}}},
-        {"bytes_per_photon",
-         {{"index", per_photon(double(pre.index_bytes()), pre.count())},
-          {"payload", per_photon(double(pre.payload_bytes()), pre.count())}}}};
+    j["precompute"] = {{"stride", a.precompute.stride},
+                       {"photons", pre.count()},
+                       {"payload_bytes_per_photon",
+                        {{"single", PrecomputedIrradiance::payload_bytes(true)},
+                         {"topology", PrecomputedIrradiance::payload_bytes(false)}}},
+                       {"bytes_per_photon",
+                        {{"index", per_photon(double(pre.index_bytes()), pre.count())},
+                         {"payload", per_photon(double(pre.payload_bytes()), pre.count())}}}};
   }
   return j;
 }

@@ -39,7 +39,8 @@ Camera default_camera(const Scene& scene) {
 
 void check_extension(const std::string& path) {
   std::string ext = path.size() >= 4 ? path.substr(path.size() - 4) : "";
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+  std::transform(ext.begin(), ext.end(), ext.begin(),
+                 [](unsigned char c) { return std::tolower(c); });
   if (ext != ".png" && ext != ".pfm")
     throw UsageError("--out: '" + path + "' must end in .png or .pfm");
 }
@@ -51,10 +52,11 @@ void run(RenderArgs& a, const OutputArgs& out) {
   a.render.seed = a.pipeline.photons.params.seed;  // one --seed for the photons and the pixels
   check_render_params(a.render);
   check_extension(a.out);
-  { AtomicFile probe(a.out); }  // an unwritable path fails before the work
   std::unique_ptr<Pipeline> p = load_stage(a.pipeline);
   Camera camera = default_camera(p->scene);
   if (!a.camera.empty()) camera = parse_camera(a.camera, camera);
+  // After every usage check (exit 2 first), before the work.
+  { AtomicFile probe(a.out); }  // an unwritable path fails here
   const bool shaded = a.render.show != Show::partitions;
   run_photon_stages(*p, a.pipeline, shaded && a.precompute);
 
@@ -91,8 +93,8 @@ void run(RenderArgs& a, const OutputArgs& out) {
     std::cerr << pipeline_summary(*p);
     return print_json(j);
   }
-  std::cout << pipeline_summary(*p) << a.render.width << " x " << a.render.height << " -> "
-            << a.out << " in " << p->time_s["render"].get<double>() << " s\n";
+  std::cout << pipeline_summary(*p) << a.render.width << " x " << a.render.height << " -> " << a.out
+            << " in " << p->time_s["render"].get<double>() << " s\n";
 }
 
 }  // namespace
