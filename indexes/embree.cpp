@@ -27,6 +27,7 @@
 
 #include "embree_scene.h"
 #include "error.h"
+#include "morton.h"
 #include "knn_heap.h"
 
 namespace pmlab {
@@ -61,37 +62,13 @@ struct Slot {
   uint32_t row;
 };
 
-// Spreads the low 21 bits of x to every third bit.
-uint64_t spread_bits(uint64_t x) {
-  x &= 0x1fffff;
-  x = (x | x << 32) & 0x1f00000000ffffull;
-  x = (x | x << 16) & 0x1f0000ff0000ffull;
-  x = (x | x << 8) & 0x100f00f00f00f00full;
-  x = (x | x << 4) & 0x10c30c30c30c30c3ull;
-  x = (x | x << 2) & 0x1249249249249249ull;
-  return x;
-}
-
 // The points Embree can hold, in Morton order over their bounding box.
 std::vector<Slot> morton_sorted(std::vector<Slot> slots) {
-  if (slots.empty()) return slots;
-  Vec3f lo = slots[0].p, hi = slots[0].p;
-  for (const Slot& s : slots) lo = min(lo, s.p), hi = max(hi, s.p);
-  Vec3d scale;
-  for (int a = 0; a < 3; ++a)
-    scale[a] = hi[a] > lo[a] ? 2097151.0 / (double(hi[a]) - double(lo[a])) : 0.0;
-  std::vector<std::pair<uint64_t, uint32_t>> keys(slots.size());
-  tbb::parallel_for(size_t(0), slots.size(), [&](size_t i) {
-    uint64_t code = 0;
-    for (int a = 0; a < 3; ++a) {
-      double c = std::min(2097151.0, (double(slots[i].p[a]) - double(lo[a])) * scale[a]);
-      code |= spread_bits(uint64_t(c)) << a;
-    }
-    keys[i] = {code, uint32_t(i)};
-  });
-  tbb::parallel_sort(keys.begin(), keys.end());
+  std::vector<Vec3f> points(slots.size());
+  for (size_t i = 0; i < slots.size(); ++i) points[i] = slots[i].p;
   std::vector<Slot> sorted(slots.size());
-  for (size_t i = 0; i < keys.size(); ++i) sorted[i] = slots[keys[i].second];
+  const std::vector<uint32_t> order = morton_order(points.data(), points.size());
+  for (size_t i = 0; i < order.size(); ++i) sorted[i] = slots[order[i]];
   return sorted;
 }
 

@@ -1,5 +1,8 @@
 #include "photon_map_set.h"
 
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
 #include <cstdio>
 
 #include "build_indexes.h"
@@ -120,31 +123,52 @@ PhotonMapSet::PhotonMapSet(const std::vector<Photon>& photons,
 }
 
 void PhotonMapSet::gather(const std::vector<Photon>& photons, const std::vector<uint8_t>& wanted) {
-  std::vector<size_t> count(maps_.size(), 0);
-  for (const Photon& p : photons) {
+  // A parallel counting sort, chunk by chunk: count each chunk's photons per
+  // map, give each (chunk, map) its range in chunk order, scatter. Every map
+  // keeps the tracer's order, whatever the chunks. Few chunks when there are
+  // many maps, so that the count table stays small.
+  const size_t n = photons.size(), maps = maps_.size();
+  const size_t chunks =
+      std::max<size_t>(1, std::min({n / 65536, size_t(64), (size_t(1) << 22) / std::max<size_t>(maps, 1)}));
+  auto chunk_begin = [&](size_t c) { return n * c / chunks; };
+  auto map_of = [&](const Photon& p) {
     int m = p.polygon < map_of_polygon_.size() ? map_of_polygon_[p.polygon] : -1;
-    if (m >= 0 && wanted[size_t(m)]) ++count[size_t(m)];
-  }
-  for (size_t m = 0; m < maps_.size(); ++m) {
+    return m >= 0 && wanted[size_t(m)] ? m : -1;
+  };
+  std::vector<uint32_t> next(chunks * maps, 0);  // counts, then each range's next row
+  tbb::parallel_for(size_t(0), chunks, [&](size_t c) {
+    uint32_t* count = &next[c * maps];
+    for (size_t i = chunk_begin(c); i < chunk_begin(c + 1); ++i)
+      if (int m = map_of(photons[i]); m >= 0) ++count[m];
+  });
+  for (size_t m = 0; m < maps; ++m) {
     if (!wanted[m]) continue;
+    uint32_t total = 0;
+    for (size_t c = 0; c < chunks; ++c) {
+      uint32_t k = next[c * maps + m];
+      next[c * maps + m] = total;
+      total += k;
+    }
     PhotonMap& map = maps_[m];
     map.index.reset();  // it may reference the positions about to be replaced
-    map.positions.clear(), map.power.clear(), map.direction.clear(), map.photon.clear(),
-        map.polygon.clear();
-    map.positions.reserve(count[m]), map.power.reserve(count[m]);
-    map.direction.reserve(count[m]), map.photon.reserve(count[m]), map.polygon.reserve(count[m]);
+    map.positions.resize(total), map.power.resize(total), map.direction.resize(total);
+    map.photon.resize(total), map.polygon.resize(total);
   }
-  for (size_t i = 0; i < photons.size(); ++i) {
-    const Photon& p = photons[i];
-    int m = p.polygon < map_of_polygon_.size() ? map_of_polygon_[p.polygon] : -1;
-    if (m < 0 || !wanted[size_t(m)]) continue;
-    PhotonMap& map = maps_[size_t(m)];
-    map.positions.push_back(p.position);
-    map.power.push_back(p.power);
-    map.direction.push_back(p.direction);
-    map.photon.push_back(uint32_t(i));
-    map.polygon.push_back(p.polygon);
-  }
+  tbb::parallel_for(size_t(0), chunks, [&](size_t c) {
+    uint32_t* row = &next[c * maps];
+    for (size_t i = chunk_begin(c); i < chunk_begin(c + 1); ++i) {
+      const Photon& p = photons[i];
+      int m = map_of(p);
+      if (m < 0) continue;
+      PhotonMap& map = maps_[size_t(m)];
+      const uint32_t r = row[m]++;
+      map.positions[r] = p.position;
+      map.power[r] = p.power;
+      map.direction[r] = p.direction;
+      map.photon[r] = uint32_t(i);
+      map.polygon[r] = p.polygon;
+    }
+  });
 }
 
 void PhotonMapSet::build(const std::vector<uint32_t>& which) {

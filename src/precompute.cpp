@@ -7,6 +7,7 @@
 
 #include "build_indexes.h"
 #include "error.h"
+#include "morton.h"
 #include "registry.h"
 
 namespace pmlab {
@@ -36,20 +37,25 @@ PrecomputedIrradiance::PrecomputedIrradiance(const IrradianceEstimator& estimato
       r2max_(estimator.params().max_dist * estimator.params().max_dist),
       pre_(maps_.maps()) {
   validate(params_);
-  // Every stride-th photon of the tracer's order, as (map, row), so that one
-  // parallel loop spreads the estimates over the cores whatever the maps' sizes.
+  // Every stride-th photon of the tracer's order, as (map, row, slot), so
+  // that one parallel loop spreads the estimates over the cores whatever the
+  // maps' sizes. The slots keep tracer order; the estimates run in Morton
+  // order, so that consecutive searches share the tree's cache lines.
   struct Task {
     uint32_t map, row, slot;
   };
   std::vector<Task> tasks;
   for (uint32_t m = 0; m < maps_.maps(); ++m) {
     const PhotonMap& map = maps_.map(m);
-    uint32_t slot = 0;
+    std::vector<uint32_t> rows;
+    std::vector<Vec3f> points;
     for (uint32_t row = 0; row < map.size(); ++row)
-      if (map.photon[row] % params_.stride == 0) tasks.push_back({m, row, slot++});
-    pre_[m].positions.resize(slot);
-    pre_[m].irradiance.resize(slot);
-    if (map.shared) pre_[m].normal.resize(slot);
+      if (map.photon[row] % params_.stride == 0) rows.push_back(row), points.push_back(map.positions[row]);
+    for (uint32_t slot : morton_order(points.data(), points.size()))
+      tasks.push_back({m, rows[slot], slot});
+    pre_[m].positions.resize(rows.size());
+    pre_[m].irradiance.resize(rows.size());
+    if (map.shared) pre_[m].normal.resize(rows.size());
   }
 
   struct Local {

@@ -199,9 +199,11 @@ TEST(Irradiance, ApproximateBackEndIsCloseAtItsChecks) {
   MapSetParams p;
   PhotonMapSet exact(c.photons, c.partition, 6, p);
   double e = mean_estimate(IrradianceEstimator(exact, ep), c.mesh, 0.6f);
-  // FLANN stops after `checks` leaves: at k = 200 here, checks = 256 leaves
-  // r far too large (about 0.2 of the irradiance), 1024 gives 0.998.
-  p.index = "flann-kdtree:trees=4,checks=1024";
+  // FLANN stops after `checks` leaves and its trees are random (a new
+  // shuffle every build): at k = 200 here, trees=4,checks=256 leaves r far
+  // too large (about 0.2 of the irradiance), checks=1024 gives 0.98-1.0 from
+  // build to build, trees=8,checks=2048 1.000.
+  p.index = "flann-kdtree:trees=8,checks=2048";
   PhotonMapSet approx(c.photons, c.partition, 6, p);
   double a = mean_estimate(IrradianceEstimator(approx, ep), c.mesh, 0.6f);
   // Missing a near photon for a farther one widens r: biased low, by under 1 %.

@@ -12,6 +12,7 @@
 #include "embree_scene.h"
 #include "partition.h"
 #include "photon_args.h"
+#include "pipeline.h"
 #include "stopwatch.h"
 
 namespace pmlab::cli {
@@ -119,18 +120,7 @@ void add_partition_command(CLI::App& app) {
       "partition",
       "Split the polygons into photon maps across edges bent by at most --alpha degrees");
   add_scene_args(*cmd, *scene_args);
-  PartitionParams& p = args->params;
-  cmd->add_option("--alpha", p.alpha_deg,
-                  "Crease angle in degrees, [0, 180]: neighbours whose normals differ by at most "
-                  "this share a map");
-  cmd->add_flag("--seams", p.seams,
-                "Also join neighbours whose boundary edges overlap along a line without sharing "
-                "vertices (T-junctions, unwelded seams)");
-  cmd->add_flag("--unoriented", p.unoriented,
-                "Compare |n1 . n2|: neighbours wound the other way still join");
-  cmd->add_option("--seam-tolerance", p.seam_tolerance,
-                  "With --seams: how close edges must lie, as a fraction of the bounding-box "
-                  "diagonal");
+  add_partition_args(*cmd, args->params);
   cmd->add_option("--out", args->out, "Write the faces CSV (polygon,map) here");
   add_photon_args(*cmd, args->photons);
   add_output_args(*cmd, *out);

@@ -22,21 +22,27 @@ const CLI::Validator kUnsigned(
 
 }  // namespace
 
+void add_partition_args(CLI::App& cmd, PartitionParams& p) {
+  cmd.add_option("--alpha", p.alpha_deg,
+                 "Crease angle in degrees, [0, 180]: neighbours whose normals differ by at most "
+                 "this share a map (ignored by --maps single)");
+  cmd.add_flag("--seams", p.seams,
+               "Also join neighbours whose boundary edges overlap along a line without sharing "
+               "vertices (T-junctions, unwelded seams)");
+  cmd.add_flag("--unoriented", p.unoriented,
+               "Compare |n1 . n2|: neighbours wound the other way still join");
+  cmd.add_option("--seam-tolerance", p.seam_tolerance,
+                 "With --seams: how close edges must lie, as a fraction of the bounding-box "
+                 "diagonal");
+}
+
 void add_pipeline_args(CLI::App& cmd, PipelineArgs& a) {
   add_scene_args(cmd, a.scene);
   add_photon_args(cmd, a.photons);
   cmd.add_option("--maps", a.mode,
                  "single (one map), topology (one per partition, the paper) or auto (own maps "
                  "only for partitions of at least --min-photons)");
-  cmd.add_option("--alpha", a.partition.alpha_deg,
-                 "Crease angle in degrees: polygons meeting at most this sharply share a map "
-                 "(ignored by --maps single)");
-  cmd.add_flag("--seams", a.partition.seams,
-               "Also connect coplanar neighbours whose edges overlap without sharing vertices");
-  cmd.add_flag("--unoriented", a.partition.unoriented,
-               "Compare |n1 . n2|: neighbours wound the other way still connect");
-  cmd.add_option("--seam-tolerance", a.partition.seam_tolerance,
-                 "--seams: overlap tolerance, a fraction of the bounding-box diagonal");
+  add_partition_args(cmd, a.partition);
   cmd.add_option("--min-photons", a.maps.min_photons,
                  "auto: a partition with fewer photons goes to the shared map")
       ->check(kUnsigned);

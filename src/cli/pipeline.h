@@ -31,6 +31,9 @@ struct PipelineArgs {
   PrecomputeParams precompute;
 };
 
+// The partitioner's flags (pmlab partition has them too).
+void add_partition_args(CLI::App& cmd, PartitionParams& params);
+
 // Adds the flags of every stage, defaults shown by --help.
 void add_pipeline_args(CLI::App& cmd, PipelineArgs& args);
 
