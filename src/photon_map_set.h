@@ -56,8 +56,9 @@ struct AutoChoice {
 
 class PhotonMapSet {
  public:
-  // map_of_partition: a partition id per polygon (-1: none), `partitions`
-  // ids in all; single mode ignores it.
+  // partition_of_polygon: a partition id per polygon (-1: none, such as a
+  // degenerate polygon), `partitions` ids in all; single mode uses only the
+  // -1s. InputError for a photon on a polygon out of range.
   PhotonMapSet(const std::vector<Photon>& photons, const std::vector<int32_t>& partition_of_polygon,
                uint32_t partitions, const MapSetParams& params);
 

@@ -8,6 +8,7 @@
 #include "build_indexes.h"
 #include "error.h"
 #include "morton.h"
+#include "progress.h"
 #include "registry.h"
 
 namespace pmlab {
@@ -63,6 +64,7 @@ PrecomputedIrradiance::PrecomputedIrradiance(const IrradianceEstimator& estimato
     QueryStats stats;
   };
   tbb::enumerable_thread_specific<Local> locals;
+  Progress progress("precompute", tasks.size(), "photons");
   tbb::parallel_for(tbb::blocked_range<size_t>(0, tasks.size(), 256),
                     [&](const tbb::blocked_range<size_t>& range) {
                       Local& local = locals.local();
@@ -78,7 +80,9 @@ PrecomputedIrradiance::PrecomputedIrradiance(const IrradianceEstimator& estimato
                             estimator.estimate(q, local.scratch, local.stats).irradiance;
                         if (map.shared) pre.normal[t.slot] = q.normal;
                       }
+                      progress.add(range.size());
                     });
+  progress.finish();
   for (const Local& local : locals) estimate_stats_ += local.stats;
 
   std::vector<IndexBuild> builds;
