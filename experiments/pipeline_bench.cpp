@@ -2,6 +2,12 @@
 // count, so that their parallel speedups can be read off one run.
 //   Balance/<scene>/<mode>/<index>/photons:N/threads:T     build the photon maps
 //   Precompute/<scene>/<mode>/<index>/photons:N/threads:T  Christensen's precomputation
+//   Rebuild/room/<partial|all>/<index>/photons:N/threads:T  the paper's animation point:
+//       the room's crate (polygons 6-10) moves 0.5 m along x between frames, its
+//       photons with it; `partial` rebuilds only the crate's maps
+//       (PhotonMapSet::update), `all` builds every map again. Counter
+//       `identical` is 1 when both give bit-identical estimates at 2,000
+//       surface points, `rebuilt` the maps rebuilt.
 // Counters: maps, largest (photons in the largest map), bytes_per_photon (index
 // and payload of the maps), and for Precompute the precomputed photons.
 // Flags besides Google Benchmark's: --scene=S (default room; repeatable),
@@ -111,6 +117,74 @@ void precompute(benchmark::State& state, std::string scene, MapMode mode, std::s
   state.SetItemsProcessed(state.iterations() * int64_t(count));
 }
 
+// The room's crate, polygons 6-10 (src/builtin_scenes.cpp), moved by 0.5 m in x.
+constexpr uint32_t kCrateFirst = 6, kCrateLast = 10;
+
+std::vector<Photon> moved_crate(const std::vector<Photon>& photons) {
+  std::vector<Photon> moved = photons;
+  for (Photon& p : moved)
+    if (p.polygon >= kCrateFirst && p.polygon <= kCrateLast) p.position.x += 0.5f;
+  return moved;
+}
+
+std::vector<uint32_t> crate_polygons() {
+  std::vector<uint32_t> v;
+  for (uint32_t p = kCrateFirst; p <= kCrateLast; ++p) v.push_back(p);
+  return v;
+}
+
+// Whether the two map sets give bit-identical estimates at photons of frame 2.
+bool identical_estimates(const PhotonMapSet& a, const PhotonMapSet& b,
+                         const std::vector<Photon>& photons, const Mesh& mesh, float max_dist) {
+  EstimateParams ep;
+  ep.max_dist = max_dist;
+  IrradianceEstimator ea(a, ep), eb(b, ep);
+  EstimateScratch s;
+  QueryStats st;
+  for (size_t i = 0; i < photons.size(); i += std::max<size_t>(1, photons.size() / 2000)) {
+    const Photon& p = photons[i];
+    SurfaceQuery q{p.position, Vec3f(mesh.normals[p.polygon]), p.polygon};
+    if (ea.estimate(q, s, st).irradiance != eb.estimate(q, s, st).irradiance) return false;
+  }
+  return true;
+}
+
+void rebuild(benchmark::State& state, bool partial, std::string index) {
+  const Traced& t = traced("room");
+  const std::vector<Photon> frame2 = moved_crate(t.photons);
+  tbb::global_control threads(tbb::global_control::max_allowed_parallelism,
+                              size_t(state.range(1)));
+  size_t rebuilt = 0;
+  bool identical = true;
+  if (partial) {  // once: the partial rebuild answers as maps built from scratch
+    std::unique_ptr<PhotonMapSet> maps = make_maps(t, MapMode::topology, index);
+    maps->update(frame2, crate_polygons());
+    MapSetParams p;
+    p.index = index;
+    PhotonMapSet fresh(frame2, t.partition.map_of_polygon, t.partition.maps, p);
+    identical = identical_estimates(*maps, fresh, frame2, t.scene.mesh, t.max_dist);
+  }
+  for (auto _ : state) {
+    state.PauseTiming();
+    std::unique_ptr<PhotonMapSet> maps = make_maps(t, MapMode::topology, index);
+    state.ResumeTiming();
+    if (partial) {
+      rebuilt = maps->update(frame2, crate_polygons()).size();
+    } else {
+      MapSetParams p;
+      p.index = index;
+      maps = std::make_unique<PhotonMapSet>(frame2, t.partition.map_of_polygon, t.partition.maps, p);
+      rebuilt = maps->maps();
+    }
+    benchmark::DoNotOptimize(maps.get());
+    state.PauseTiming();
+    maps.reset();
+    state.ResumeTiming();
+  }
+  state.counters["rebuilt"] = double(rebuilt);
+  state.counters["identical"] = identical ? 1 : 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -149,6 +223,16 @@ int main(int argc, char** argv) {
               ->Unit(benchmark::kMillisecond)
               ->UseRealTime();
         }
+  for (const std::string& index : indexes)
+    for (bool partial : {true, false}) {
+      std::string name = std::string("Rebuild/room/") + (partial ? "partial" : "all") + "/" + index;
+      benchmark::RegisterBenchmark(name.c_str(), rebuild, partial, index)
+          ->ArgNames({"photons", "threads"})
+          ->Args({int64_t(g_photons), 1})
+          ->Iterations(20)  // each needs an untimed build of every map first
+          ->Unit(benchmark::kMillisecond)
+          ->UseRealTime();
+    }
   benchmark::RunSpecifiedBenchmarks();
   benchmark::Shutdown();
 }

@@ -59,7 +59,27 @@ def fig9_10(d):
     return "\n".join(s)
 
 
-SECTIONS = [("fig3_4.csv", fig3_4), ("fig9_10.csv", fig9_10)]
+def rebuild(d):
+    r = {x["rebuild"]: x for x in rows(os.path.join(d, "rebuild.csv"))}
+    part, full = r["partial"], r["all"]
+    ratio = float(full["time_median_s"]) / float(part["time_median_s"])
+    same = part["identical"] == "1"
+    s = ["## Rebuilding only what moved\n",
+         "The paper's animation point: when an object moves, only the photon maps of its "
+         "polygons need balancing again. Here the `room`'s crate (polygons 6-10) moves 0.5 m "
+         f"between frames, its photons with it ({part['photons']} photons, `jensen`, topology "
+         "maps at alpha 30), and `PhotonMapSet::update` rebuilds its maps; against building "
+         "every map again (medians of 5 runs, `pmlab-pipeline-bench --benchmark_filter=Rebuild`).\n",
+         table(["rebuild", "maps rebuilt", "time (ms)"],
+               [[x["rebuild"], x["maps_rebuilt"], f"{1e3 * float(x['time_median_s']):.3g}"]
+                for x in (part, full)]),
+         f"The partial rebuild is {ratio:.1f} x faster and its estimates are "
+         + ("bit-identical to the full rebuild's at 2,000 surface points: the claim holds.\n"
+            if same else "NOT identical to the full rebuild's: a bug.\n")]
+    return "\n".join(s)
+
+
+SECTIONS = [("fig3_4.csv", fig3_4), ("fig9_10.csv", fig9_10), ("rebuild.csv", rebuild)]
 
 
 def main():
