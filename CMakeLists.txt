@@ -46,6 +46,30 @@ target_link_libraries(pmlab_core
   PRIVATE tinyobjloader::tinyobjloader tomlplusplus::tomlplusplus nanoflann::nanoflann
           flann::flann_cpp_s PkgConfig::LZ4 PkgConfig::STB)
 
+# The build's own description, for the environment columns of sweep rows
+# (src/environment.h), fixed at configure time.
+string(TOUPPER "${CMAKE_BUILD_TYPE}" PMLAB_BUILD_TYPE_UPPER)
+set(PMLAB_FLAGS_STRING "${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_${PMLAB_BUILD_TYPE_UPPER}}")
+find_package(Git QUIET)
+set(PMLAB_GIT_REVISION "unknown")
+if(GIT_FOUND)
+  execute_process(COMMAND ${GIT_EXECUTABLE} rev-parse --short=12 HEAD
+                  WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}
+                  OUTPUT_VARIABLE PMLAB_GIT_HEAD OUTPUT_STRIP_TRAILING_WHITESPACE
+                  RESULT_VARIABLE PMLAB_GIT_RC ERROR_QUIET)
+  if(PMLAB_GIT_RC EQUAL 0)
+    set(PMLAB_GIT_REVISION "${PMLAB_GIT_HEAD}")
+    execute_process(COMMAND ${GIT_EXECUTABLE} status --porcelain --untracked-files=no
+                    WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}
+                    OUTPUT_VARIABLE PMLAB_GIT_STATUS OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+    if(NOT PMLAB_GIT_STATUS STREQUAL "")
+      set(PMLAB_GIT_REVISION "${PMLAB_GIT_REVISION}-dirty")
+    endif()
+  endif()
+endif()
+set_source_files_properties(src/environment.cpp PROPERTIES COMPILE_DEFINITIONS
+  "PMLAB_COMPILER=\"${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER_VERSION}\";PMLAB_FLAGS=\"${PMLAB_FLAGS_STRING}\";PMLAB_BUILD_TYPE=\"${CMAKE_BUILD_TYPE}\";PMLAB_GIT_REVISION=\"${PMLAB_GIT_REVISION}\"")
+
 file(GLOB PMLAB_CLI_SOURCES CONFIGURE_DEPENDS src/cli/*.cpp)
 add_executable(pmlab ${PMLAB_CLI_SOURCES})
 target_link_libraries(pmlab PRIVATE pmlab_core CLI11::CLI11 nlohmann_json::nlohmann_json)

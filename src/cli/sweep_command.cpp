@@ -1,0 +1,118 @@
+// pmlab sweep CONFIG.toml: runs a parameter grid (src/sweep_config.h
+// documents the config, the kinds and the CSV columns) and appends one CSV
+// row per point.
+//
+// --dry-run's estimate is each kind's simple cost model (SweepKind::
+// estimate_seconds), not a calibration: it tells minutes from hours. A grid
+// estimated above kLongSweepSeconds gets a warning with the estimate.
+#include <filesystem>
+#include <iomanip>
+#include <iostream>
+#include <sstream>
+
+#include "cli_common.h"
+#include "environment.h"
+#include "error.h"
+#include "progress.h"
+#include "stopwatch.h"
+#include "sweep.h"
+
+namespace pmlab::cli {
+
+namespace {
+
+constexpr double kLongSweepSeconds = 3600;
+
+struct SweepArgs {
+  std::string config, out, shard = "0/1";
+  bool resume = false, dry_run = false;
+};
+
+std::string duration(double s) {
+  std::ostringstream o;
+  o << std::fixed << std::setprecision(s < 10 ? 2 : 0);
+  if (s < 120)
+    o << s << " s";
+  else if (s < 7200)
+    o << s / 60 << " min";
+  else
+    o << s / 3600 << " h";
+  return o.str();
+}
+
+void run(const SweepArgs& a, const OutputArgs& out) {
+  Stopwatch total;
+  SweepOptions options;
+  parse_shard(a.shard, options.shard, options.shards);
+  options.resume = a.resume;
+  options.threads_default = out.threads;
+  const SweepConfig config = load_sweep_config(a.config);
+  std::unique_ptr<SweepKind> kind = make_sweep_kind(config.kind);
+  options.out_dir = a.out.empty() ? "results/sweeps/" + config.name : a.out;
+
+  const std::vector<BuildGroup> groups = expand_grid(config, options.threads_default);
+  double estimate = 0;
+  size_t in_shard = 0;
+  for (const BuildGroup& g : groups)
+    for (const GridPoint& p : g.points) {
+      kind->validate(p.params);
+      if (p.index % options.shards != options.shard) continue;
+      ++in_shard;
+      const double s = kind->estimate_seconds(p.params);
+      estimate += s;
+      if (a.dry_run) std::cout << p.index << ": " << p.params.describe() << "\n";
+    }
+  if (estimate > kLongSweepSeconds)
+    std::cerr << "sweep: warning: " << config.name << " is estimated at " << duration(estimate)
+              << " for " << in_shard << " points (--dry-run lists them; --shard splits them)\n";
+  if (a.dry_run) {
+    std::cout << in_shard << " points of " << grid_size(config) << ", estimated "
+              << duration(estimate) << " (a cost model, not a measurement)\n";
+    return;
+  }
+
+  const Environment env = environment();
+  Progress progress("sweep", in_shard, "points");
+  options.on_point = [&] { progress.add(1); };
+  const SweepSummary s = run_sweep(config, *kind, options, env);
+  progress.finish();
+  if (out.json) {
+    Json j;
+    j["command"] = "sweep";
+    j["threads"] = env.threads;
+    j["name"] = config.name;
+    j["kind"] = config.kind;
+    j["points"] = s.points;
+    j["in_shard"] = s.in_shard;
+    j["run"] = s.run;
+    j["skipped"] = s.skipped;
+    j["builds"] = s.builds;
+    j["csv"] = s.csv;
+    j["time_s"] = {{"total", total.seconds()}, {"measured", s.kind_s}};
+    j["harness_s"] = s.total_s - s.kind_s;
+    return print_json(j);
+  }
+  std::cerr << "sweep " << config.name << ": " << s.run << " points run, " << s.skipped
+            << " skipped (already in the CSV), " << s.builds << " builds, "
+            << duration(total.seconds()) << "\n"
+            << s.csv << "\n";
+}
+
+}  // namespace
+
+void add_sweep_command(CLI::App& app) {
+  auto args = std::make_shared<SweepArgs>();
+  auto out = std::make_shared<OutputArgs>();
+  CLI::App* cmd =
+      app.add_subcommand("sweep", "Run a parameter grid from a TOML config: one CSV row per point");
+  cmd->add_option("config", args->config, "The sweep config (.toml)")->required();
+  cmd->add_option("--out", args->out, "Output directory (default: results/sweeps/<name>/)");
+  cmd->add_flag("--resume", args->resume, "Skip the points already in the CSV");
+  cmd->add_flag("--dry-run", args->dry_run,
+                "Print the points and an estimated time; run and write nothing");
+  cmd->add_option("--shard", args->shard, "i/n: run the points whose number % n == i (0-based)");
+  add_output_args(*cmd, *out);
+  cmd->callback([args, out] { run(*args, *out); });
+}
+
+}  // namespace pmlab::cli

@@ -1,0 +1,165 @@
+// Sweep configs: a TOML file naming an experiment kind, its fixed parameters
+// and a grid of varied ones, expanded into the points `pmlab sweep` runs.
+//
+// clang-format off
+// ## Sweep configs (pmlab sweep CONFIG.toml)
+//
+//   name = "fig7"             # required: names the outputs (letters, digits, - _ .)
+//   kind = "index"            # required: "index" (point-set benchmarks) or "scene" (the photon pipeline)
+//   repetitions = 5           # optional, default 3: every timing is measured this often
+//   description = "..."       # optional
+//   [fixed]                   # parameters that do not vary: key = value
+//   points = "random:1000000"
+//   [build]                   # build axes: key = [values] (or one value); one build per combination
+//   index = ["jensen", "nanoflann:leaf=10"]
+//   maps = [1, 10, 100, 1000]
+//   [query]                   # query axes: every build answers every combination of these
+//   k = [50, 500]
+//
+// Every key must be a parameter of the kind (below); a key appears in one
+// table only; a query parameter may be in [fixed] or [query] but not in
+// [build], a build parameter in [fixed] or [build] but not in [query];
+// arrays are non-empty; values have the parameter's type (an integer is a
+// number too; an integer parameter also takes "random:N"; a parameter
+// without a default takes "none"). Unset parameters take their defaults.
+// `repetitions` is also a build parameter, so it can be an axis.
+// `threads` defaults to pmlab sweep's --threads (all cores when 0); the CSV
+// shows the count used.
+//
+// Grid order: build points outer, query points inner; within each table the
+// axes in file order, the last axis varying fastest. Points are numbered
+// from 0 in this order; --shard i/n runs the points whose number % n == i.
+//
+// Kind `index` (M maps of random points, as the paper's Figure 7):
+//   build: repetitions, points (N, or "random:N"; default 100000), maps (M, default 1: map m
+//     holds N/M points, the first N%M one more, uniform in its own unit cube), index (registry
+//     spec, default "jensen"), threads, seed (default 1)
+//   query: index_query (query parameters of the back end in spec form, e.g. "flann-kdtree:checks=64";
+//     default "none"), queries (default 1000), spread ("all": query i in map i % M, uniform in its
+//     cube; "one": all in map 0; default "all"), k (default 50), max_dist (default none)
+//   timings: balance (building all M indexes with build_indexes, wall clock, per repetition),
+//     query (mean seconds per k-NN query, each query timed alone, queries in parallel over
+//     `threads`; median/min/max over the repetitions of that mean)
+//   figures: recall (approximate back ends against brute; empty for exact ones),
+//     nodes, distances (per query; empty when the back end hides them), memory_bytes (per point)
+//
+// Kind `scene` (the photon pipeline on a scene):
+//   build: repetitions, scene (default "cornell"), photons (20000), seed (1), maps
+//     (single|topology|auto, "topology"), alpha (30), seams (false), min_photons (1000), index
+//     ("jensen"), threads
+//   query: index_query ("none"), k (200), max_dist (default none: 5 % of the scene's diagonal),
+//     area (disc|hull), disc (0.1), precompute (false), stride (4), normal_cos (0.9),
+//     queries (1000: surface points uniform by area over the non-emitting polygons, fixed seed,
+//     front normals)
+//   timings: trace (traced once per scene/photons/seed and reused by the points that share them:
+//     its one time is the median, min and max), partition, balance (the map set's indexes),
+//     precompute (Christensen's, every stride-th photon; empty without precompute),
+//     estimate (mean seconds per query: the estimate, or the precomputed lookup)
+//   figures: rel_rmse (RMS of e_g minus the same photons' estimate with brute in the same maps
+//     mode, over the mean of the latter), rel_rmse_single (the same against brute in single mode:
+//     topology's difference from the usual method), mean_e (mean e_g), maps, largest_map,
+//     bytes_per_photon (index + payload of the maps)
+//
+// ## Outputs (DIR = --out, default results/sweeps/<name>/)
+//
+// DIR/<name>.json: the config as JSON, written (whole) before the first row.
+// DIR/<name>.csv: one row per point, each written whole and flushed. Columns, fixed per kind:
+// the kind's parameters in the order above, then <timing>_median_s, <timing>_min_s,
+// <timing>_max_s for each timing, then the figures, then the environment: cpu, l1d, l2, l3
+// (bytes, 0 unknown), cache_source, compiler, flags, git, date (UTC ISO 8601). An empty cell is
+// a figure that does not apply (null).
+// clang-format on
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace pmlab {
+
+enum class ParamType { integer, number, boolean, text };
+enum class ParamRole { build, query };
+
+struct ParamDef {
+  std::string name;
+  ParamType type;
+  ParamRole role;
+  std::string default_text;  // in config syntax; "none" when the parameter may be absent
+};
+
+struct ParamValue {
+  ParamType type = ParamType::text;
+  bool none = false;  // "none": no value (max_dist without a limit)
+  long long integer = 0;
+  double number = 0;  // also set for integers
+  bool boolean = false;
+  std::string str;   // text parameters
+  std::string text;  // the CSV form: decimal integer, shortest round-trip number, true/false, text
+};
+
+// A full parameter set: one value per definition, in the definitions' order.
+class Params {
+ public:
+  Params() = default;
+  Params(const std::vector<ParamDef>* defs, std::vector<ParamValue> values)
+      : defs_(defs), values_(std::move(values)) {}
+  const std::vector<ParamDef>& defs() const { return *defs_; }
+  const std::vector<ParamValue>& values() const { return values_; }
+  const ParamValue& get(const std::string& name) const;  // std::logic_error when unknown
+  void set(const std::string& name, ParamValue value);
+  long long integer(const std::string& name) const { return get(name).integer; }
+  double number(const std::string& name) const { return get(name).number; }
+  bool boolean(const std::string& name) const { return get(name).boolean; }
+  const std::string& str(const std::string& name) const { return get(name).str; }
+  bool none(const std::string& name) const { return get(name).none; }
+  // "name=text name=text ..." for --dry-run and messages.
+  std::string describe() const;
+
+ private:
+  const std::vector<ParamDef>* defs_ = nullptr;
+  std::vector<ParamValue> values_;
+};
+
+struct Axis {
+  std::string name;
+  std::vector<ParamValue> values;  // one for [fixed]
+  long line = 0;
+};
+
+struct SweepConfig {
+  std::string path;  // for messages
+  std::string name, kind, description;
+  long long repetitions = 3;
+  std::vector<Axis> fixed, build, query;  // in file order
+  std::string json;                       // the whole config as JSON
+};
+
+// Parses and checks a config against its kind's parameters (sweep.h).
+// UsageError "file:line: key: what" for bad content (a parse error, an
+// unknown kind listing the kinds, an unknown key listing the kind's
+// parameters, a wrong type, an empty array, a key in two tables, a build
+// parameter in [query] or the reverse); InputError when the file cannot be read.
+SweepConfig load_sweep_config(const std::string& path);
+SweepConfig parse_sweep_config(const std::string& text, const std::string& path);
+
+// One grid point: its number in grid order and every parameter.
+struct GridPoint {
+  size_t index = 0;
+  Params params;
+};
+// The points that share one build (the same build parameters).
+struct BuildGroup {
+  Params build;  // the full set, query parameters at their first values
+  std::vector<GridPoint> points;
+};
+
+// Expands the grid in the documented order. threads_default fills `threads`
+// when the config does not set it.
+std::vector<BuildGroup> expand_grid(const SweepConfig& config, int threads_default);
+size_t grid_size(const SweepConfig& config);
+
+// The value `text` (config syntax: 12, 0.5, true, a string) as a parameter
+// of `def`'s type; UsageError naming the parameter when it does not fit.
+ParamValue parse_param_value(const ParamDef& def, const std::string& text);
+
+}  // namespace pmlab
