@@ -29,6 +29,7 @@ std::string join(const std::vector<std::string>& names) {
 
 // The shortest decimal form that reads back to the same double.
 std::string number_text(double v) {
+  if (v == std::floor(v) && std::fabs(v) < 1e15) return std::to_string((long long)v);
   for (int precision = 1; precision <= 17; ++precision) {
     std::ostringstream s;
     s.precision(precision);
