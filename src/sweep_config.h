@@ -24,7 +24,8 @@
 // without a default takes "none"). Unset parameters take their defaults.
 // `repetitions` is also a build parameter, so it can be an axis.
 // `threads` defaults to pmlab sweep's --threads (all cores when 0); the CSV
-// shows the count used.
+// shows the count used, so a --resume with another --threads (or on a
+// machine with another core count) reruns the points that lack it.
 //
 // Grid order: build points outer, query points inner; within each table the
 // axes in file order, the last axis varying fastest. Points are numbered
@@ -57,7 +58,7 @@
 //     estimate (mean seconds per query: the estimate, or the precomputed lookup)
 //   figures: rel_rmse (RMS of e_g minus the same photons' estimate with brute in the same maps
 //     mode, over the mean of the latter), rel_rmse_single (the same against brute in single mode:
-//     topology's difference from the usual method), mean_e (mean e_g), maps, largest_map,
+//     topology's difference from the usual method), mean_e (mean e_g), map_count (photon maps built), largest_map (its photons),
 //     bytes_per_photon (index + payload of the maps)
 //
 // ## Outputs (DIR = --out, default results/sweeps/<name>/)

@@ -223,7 +223,8 @@ class SceneSweepBuild : public SweepBuild {
     const auto key = std::make_tuple(single, ep.k, ep.max_dist, ep.disc, int(ep.area),
                                      size_t(p.integer("queries")));
     auto it = refs_.find(key);
-    if (it == refs_.end()) it = refs_.emplace(key, estimates(IrradianceEstimator(*maps, ep), qs)).first;
+    if (it == refs_.end())
+      it = refs_.emplace(key, estimates(IrradianceEstimator(*maps, ep), qs)).first;
     return it->second;
   }
 
@@ -245,8 +246,8 @@ class SceneSweep : public SweepKind {
     return t;
   }
   const std::vector<std::string>& figures() const override {
-    static const std::vector<std::string> f = {"rel_rmse", "rel_rmse_single", "mean_e",
-                                               "maps",     "largest_map",     "bytes_per_photon"};
+    static const std::vector<std::string> f = {"rel_rmse",  "rel_rmse_single", "mean_e",
+                                               "map_count", "largest_map",     "bytes_per_photon"};
     return f;
   }
 
@@ -307,8 +308,7 @@ class SceneSweep : public SweepKind {
     const double per_query = 1e-6 + 40e-9 * double(p.integer("k")) * depth;
     double s = 1e-6 * n / threads + reps * 100e-9 * n * depth;
     s += reps * double(p.integer("queries")) * per_query / threads * 3;  // and the references
-    if (p.boolean("precompute"))
-      s += reps * n / double(p.integer("stride")) * per_query / threads;
+    if (p.boolean("precompute")) s += reps * n / double(p.integer("stride")) * per_query / threads;
     return s;
   }
 
@@ -321,15 +321,15 @@ class SceneSweep : public SweepKind {
 
 const std::vector<ParamDef>& scene_sweep_params() {
   static const std::vector<ParamDef> defs = {
-      {"repetitions", T::integer, B::build, "3"},  {"scene", T::text, B::build, "cornell"},
-      {"photons", T::integer, B::build, "20000"},  {"seed", T::integer, B::build, "1"},
-      {"maps", T::text, B::build, "topology"},     {"alpha", T::number, B::build, "30"},
-      {"seams", T::boolean, B::build, "false"},    {"min_photons", T::integer, B::build, "1000"},
-      {"index", T::text, B::build, "jensen"},      {"threads", T::integer, B::build, "0"},
-      {"index_query", T::text, B::query, "none"},  {"k", T::integer, B::query, "200"},
-      {"max_dist", T::number, B::query, "none"},   {"area", T::text, B::query, "disc"},
-      {"disc", T::number, B::query, "0.1"},        {"precompute", T::boolean, B::query, "false"},
-      {"stride", T::integer, B::query, "4"},       {"normal_cos", T::number, B::query, "0.9"},
+      {"repetitions", T::integer, B::build, "3"}, {"scene", T::text, B::build, "cornell"},
+      {"photons", T::integer, B::build, "20000"}, {"seed", T::integer, B::build, "1"},
+      {"maps", T::text, B::build, "topology"},    {"alpha", T::number, B::build, "30"},
+      {"seams", T::boolean, B::build, "false"},   {"min_photons", T::integer, B::build, "1000"},
+      {"index", T::text, B::build, "jensen"},     {"threads", T::integer, B::build, "0"},
+      {"index_query", T::text, B::query, "none"}, {"k", T::integer, B::query, "200"},
+      {"max_dist", T::number, B::query, "none"},  {"area", T::text, B::query, "disc"},
+      {"disc", T::number, B::query, "0.1"},       {"precompute", T::boolean, B::query, "false"},
+      {"stride", T::integer, B::query, "4"},      {"normal_cos", T::number, B::query, "0.9"},
       {"queries", T::integer, B::query, "1000"},
   };
   return defs;

@@ -95,4 +95,35 @@ RunResult run_pmlab(const std::vector<std::string>& args) {
   return r;
 }
 
+int spawn_pmlab(const std::vector<std::string>& args) {
+  static int counter = 0;
+  const std::string base = (fs::path(temp_dir()) / ("spawn" + std::to_string(counter++))).string();
+  std::vector<std::string> argv_s{PMLAB_BINARY};
+  argv_s.insert(argv_s.end(), args.begin(), args.end());
+  std::vector<char*> argv;
+  for (auto& a : argv_s) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addopen(&actions, 0, "/dev/null", O_RDONLY, 0);
+  posix_spawn_file_actions_addopen(&actions, 1, (base + ".out").c_str(),
+                                   O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_addopen(&actions, 2, (base + ".err").c_str(),
+                                   O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  pid_t pid = 0;
+  int rc = posix_spawn(&pid, argv[0], &actions, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&actions);
+  if (rc != 0) throw std::runtime_error("cannot start " + argv_s[0]);
+  return int(pid);
+}
+
+RunResult wait_pmlab(int pid) {
+  int status = 0;
+  waitpid(pid_t(pid), &status, 0);
+  RunResult r;
+  if (WIFEXITED(status)) r.exit_code = WEXITSTATUS(status);
+  if (WIFSIGNALED(status)) r.signal = WTERMSIG(status);
+  return r;
+}
+
 }  // namespace pmlab::test

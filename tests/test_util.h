@@ -31,4 +31,9 @@ struct RunResult {
 // Runs the pmlab binary with these arguments (no shell), capturing both streams.
 RunResult run_pmlab(const std::vector<std::string>& args);
 
+// Starts the pmlab binary in the background (stdout and stderr to files in
+// temp_dir()); returns its pid. wait_pmlab reaps it.
+int spawn_pmlab(const std::vector<std::string>& args);
+RunResult wait_pmlab(int pid);
+
 }  // namespace pmlab::test

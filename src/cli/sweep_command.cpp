@@ -5,10 +5,12 @@
 // --dry-run's estimate is each kind's simple cost model (SweepKind::
 // estimate_seconds), not a calibration: it tells minutes from hours. A grid
 // estimated above kLongSweepSeconds gets a warning with the estimate.
+#include <algorithm>
 #include <filesystem>
 #include <iomanip>
 #include <iostream>
 #include <sstream>
+#include <thread>
 
 #include "cli_common.h"
 #include "environment.h"
@@ -79,7 +81,8 @@ void run(const SweepArgs& a, const OutputArgs& out) {
   if (out.json) {
     Json j;
     j["command"] = "sweep";
-    j["threads"] = env.threads;
+    j["threads"] =
+        out.threads > 0 ? out.threads : int(std::max(1u, std::thread::hardware_concurrency()));
     j["name"] = config.name;
     j["kind"] = config.kind;
     j["points"] = s.points;

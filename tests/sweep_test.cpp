@@ -1,0 +1,246 @@
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <set>
+#include <sstream>
+
+#include "environment.h"
+#include "error.h"
+#include "points_csv.h"
+#include "sweep.h"
+#include "test_util.h"
+
+namespace pmlab {
+namespace {
+
+std::vector<std::string> lines(const std::string& text) {
+  std::vector<std::string> out;
+  std::istringstream s(text);
+  for (std::string l; std::getline(s, l);) out.push_back(l);
+  return out;
+}
+
+SweepConfig index_config(const std::string& name, const std::string& extra = "") {
+  return parse_sweep_config("name = \"" + name +
+                                "\"\nkind = \"index\"\nrepetitions = 2\n[fixed]\npoints = 1000\n"
+                                "queries = 20\nthreads = 1\n[build]\nindex = [\"jensen\", "
+                                "\"flann-kdtree:trees=1\"]\nmaps = [1, 4]\n[query]\nk = [1, 8]\n" +
+                                extra,
+                            name + ".toml");
+}
+
+SweepSummary run(const SweepConfig& c, const std::string& dir, bool resume = false,
+                 size_t shard = 0, size_t shards = 1) {
+  auto kind = make_sweep_kind(c.kind);
+  SweepOptions o;
+  o.out_dir = dir;
+  o.resume = resume;
+  o.shard = shard;
+  o.shards = shards;
+  return run_sweep(c, *kind, o, environment());
+}
+
+TEST(Sweep, IndexKindColumnsAreStable) {
+  auto kind = make_sweep_kind("index");
+  std::string header;
+  for (const std::string& c : sweep_columns(*kind)) header += (header.empty() ? "" : ",") + c;
+  EXPECT_EQ(header,
+            "repetitions,points,maps,index,threads,seed,index_query,queries,spread,k,max_dist,"
+            "balance_median_s,balance_min_s,balance_max_s,query_median_s,query_min_s,"
+            "query_max_s,recall,nodes,distances,memory_bytes,cpu,l1d,l2,l3,cache_source,"
+            "compiler,flags,git,date");
+}
+
+TEST(Sweep, SceneKindColumnsAreStable) {
+  auto kind = make_sweep_kind("scene");
+  std::string header;
+  for (const std::string& c : sweep_columns(*kind)) header += (header.empty() ? "" : ",") + c;
+  EXPECT_EQ(header,
+            "repetitions,scene,photons,seed,maps,alpha,seams,min_photons,index,threads,"
+            "index_query,k,max_dist,area,disc,precompute,stride,normal_cos,queries,"
+            "trace_median_s,trace_min_s,trace_max_s,partition_median_s,partition_min_s,"
+            "partition_max_s,balance_median_s,balance_min_s,balance_max_s,precompute_median_s,"
+            "precompute_min_s,precompute_max_s,estimate_median_s,estimate_min_s,estimate_max_s,"
+            "rel_rmse,rel_rmse_single,mean_e,map_count,largest_map,bytes_per_photon,cpu,l1d,l2,l3,"
+            "cache_source,compiler,flags,git,date");
+}
+
+TEST(Sweep, OneBuildServesEveryQueryPoint) {
+  const std::string dir = test::fresh_dir("sweep_builds");
+  SweepSummary s = run(index_config("b"), dir);
+  EXPECT_EQ(s.points, 8u);
+  EXPECT_EQ(s.run, 8u);
+  EXPECT_EQ(s.builds, 4u);  // 2 indexes x 2 map counts, each for both k
+  std::vector<std::string> rows = lines(test::read_file(dir + "/b.csv"));
+  ASSERT_EQ(rows.size(), 9u);
+  EXPECT_TRUE(std::filesystem::exists(dir + "/b.json"));
+  // jensen, maps 1, k 1: exact (no recall), per-point memory known.
+  EXPECT_EQ(rows[1].rfind("2,1000,1,jensen,1,1,none,20,all,1,\"\",", 0), 0u) << rows[1];
+  // flann-kdtree rows carry a recall in [0, 1].
+  CsvReader csv(dir + "/b.csv");
+  size_t recalls = 0;
+  while (csv.next()) {
+    if (csv.text(csv.column("index")).rfind("flann", 0) == 0) {
+      const double r = csv.number(csv.column("recall"));
+      EXPECT_GE(r, 0);
+      EXPECT_LE(r, 1);
+      ++recalls;
+    } else {
+      EXPECT_EQ(csv.text(csv.column("recall")), "");
+    }
+    EXPECT_GT(csv.number(csv.column("memory_bytes")), 0);
+    EXPECT_LE(csv.number(csv.column("balance_min_s")), csv.number(csv.column("balance_median_s")));
+    EXPECT_LE(csv.number(csv.column("query_median_s")), csv.number(csv.column("query_max_s")));
+  }
+  EXPECT_EQ(recalls, 4u);
+}
+
+TEST(Sweep, ShardsCoverEveryPointOnce) {
+  const SweepConfig c = index_config("sh");
+  std::multiset<std::string> all;
+  size_t builds = 0;
+  for (size_t i = 0; i < 3; ++i) {
+    const std::string dir = test::fresh_dir("shard" + std::to_string(i));
+    builds += run(c, dir, false, i, 3).builds;
+    std::vector<std::string> rows = lines(test::read_file(dir + "/sh.csv"));
+    for (size_t r = 1; r < rows.size(); ++r) all.insert(rows[r].substr(0, rows[r].find(",\"\",")));
+  }
+  EXPECT_EQ(all.size(), 8u);
+  EXPECT_EQ(std::set<std::string>(all.begin(), all.end()).size(), 8u);
+  EXPECT_GE(builds, 4u);
+}
+
+TEST(Sweep, ResumeRedoesACutRowAndSkipsTheRest) {
+  const std::string dir = test::fresh_dir("sweep_resume");
+  const SweepConfig c = index_config("r");
+  run(c, dir);
+  std::string text = test::read_file(dir + "/r.csv");
+  std::vector<std::string> rows = lines(text);
+  // Keep the header and 3 rows, then half of the 4th: as a kill would.
+  std::string cut = rows[0] + "\n" + rows[1] + "\n" + rows[2] + "\n" + rows[3] + "\n" +
+                    rows[4].substr(0, rows[4].size() / 2);
+  std::ofstream(dir + "/r.csv", std::ios::binary | std::ios::trunc) << cut;
+  EXPECT_THROW(run(c, dir), UsageError);  // rows there, no --resume
+  SweepSummary s = run(c, dir, true);
+  EXPECT_EQ(s.skipped, 3u);
+  EXPECT_EQ(s.run, 5u);
+  std::vector<std::string> after = lines(test::read_file(dir + "/r.csv"));
+  ASSERT_EQ(after.size(), 9u);
+  std::set<std::string> keys;
+  for (size_t r = 1; r < after.size(); ++r)
+    keys.insert(after[r].substr(0, after[r].find(",\"\",")));
+  EXPECT_EQ(keys.size(), 8u);
+}
+
+TEST(Sweep, ResumeRefusesAnotherHeader) {
+  const std::string dir = test::fresh_dir("sweep_header");
+  std::ofstream(dir + "/h.csv") << "a,b\n1,2\n";
+  EXPECT_THROW(run(index_config("h"), dir, true), UsageError);
+}
+
+TEST(Sweep, UnwritableOutIsAnInputError) {
+  const std::string file = test::write_file("not_a_dir", "x");
+  EXPECT_THROW(run(index_config("u"), file + "/sub"), InputError);
+}
+
+TEST(Sweep, BadPointValuesFailBeforeAnyWork) {
+  const std::string dir = test::fresh_dir("sweep_bad");
+  SweepConfig c = parse_sweep_config(
+      "name = \"x\"\nkind = \"index\"\n[fixed]\npoints = 10\n[build]\nmaps = [1, 20]\n", "x.toml");
+  try {
+    run(c, dir);
+    FAIL();
+  } catch (const UsageError& e) {
+    EXPECT_NE(std::string(e.what()).find("maps (20) must not exceed points"), std::string::npos);
+  }
+  EXPECT_FALSE(std::filesystem::exists(dir + "/x.csv"));
+}
+
+TEST(Sweep, SceneKindMeasuresThePipeline) {
+  const std::string dir = test::fresh_dir("sweep_scene");
+  SweepConfig c = parse_sweep_config(
+      "name = \"s\"\nkind = \"scene\"\nrepetitions = 1\n[fixed]\nphotons = 20000\nqueries = 50\n"
+      "threads = 2\n[build]\nmaps = [\"single\", \"topology\"]\n[query]\nk = [50]\n"
+      "precompute = [false, true]\n",
+      "s.toml");
+  SweepSummary s = run(c, dir);
+  EXPECT_EQ(s.builds, 2u);
+  EXPECT_EQ(s.run, 4u);
+  CsvReader csv(dir + "/s.csv");
+  int row = 0;
+  while (csv.next()) {
+    const bool pre = csv.text(csv.column("precompute")) == "true";
+    const bool single = csv.text(csv.column("maps")) == "single";
+    // Jensen is exact: the same answer as brute, to rounding.
+    if (!pre) {
+      EXPECT_LT(csv.number(csv.column("rel_rmse")), 1e-5) << row;
+    }
+    if (single && !pre) {
+      EXPECT_LT(csv.number(csv.column("rel_rmse_single")), 1e-5);
+    }
+    EXPECT_EQ(csv.text(csv.column("precompute_median_s")).empty(), !pre);
+    EXPECT_GT(csv.number(csv.column("mean_e")), 0);
+    EXPECT_EQ(csv.number(csv.column("map_count")) == 1, single);  // Cornell: 16 at alpha 30
+    EXPECT_GT(csv.number(csv.column("bytes_per_photon")), 0);
+    EXPECT_GT(csv.number(csv.column("trace_median_s")), 0);
+    ++row;
+  }
+  EXPECT_EQ(row, 4);
+}
+
+TEST(Environment, FieldsAreFilled) {
+  Environment e = environment();
+  EXPECT_FALSE(e.cpu_model.empty());
+  EXPECT_FALSE(e.cache_source.empty());
+  EXPECT_FALSE(e.compiler.empty());
+  EXPECT_FALSE(e.git_revision.empty());
+  EXPECT_FALSE(e.build_type.empty());
+  EXPECT_EQ(e.date.size(), 20u);  // 2024-05-01T12:00:00Z
+  EXPECT_EQ(e.date.back(), 'Z');
+  EXPECT_GE(e.threads, 1);
+}
+
+TEST(Environment, PmlabCachesOverrides) {
+  ::setenv("PMLAB_CACHES", "L1d=32K,L2=2M,L3=16M", 1);
+  Environment e = environment();
+  ::unsetenv("PMLAB_CACHES");
+  EXPECT_EQ(e.l1d_bytes, 32u << 10);
+  EXPECT_EQ(e.l2_bytes, 2u << 20);
+  EXPECT_EQ(e.l3_bytes, 16u << 20);
+  EXPECT_EQ(e.cache_source, "PMLAB_CACHES");
+  ::setenv("PMLAB_CACHES", "L3=8M", 1);
+  e = environment();
+  ::unsetenv("PMLAB_CACHES");
+  EXPECT_EQ(e.l3_bytes, 8u << 20);
+  EXPECT_EQ(e.cache_source.rfind("PMLAB_CACHES, then ", 0), 0u);
+  EXPECT_THROW(parse_cache_sizes("L4=1M"), UsageError);
+  EXPECT_THROW(parse_cache_sizes("L2=lots"), UsageError);
+  EXPECT_EQ(parse_cache_sizes("l1=48k, L2 = 1M").l1d, 48u << 10);
+  EXPECT_EQ(format_bytes(48u << 10), "48K");
+  EXPECT_EQ(format_bytes(508u << 20), "508M");
+}
+
+// The issue's harness-cost figure: a grid of near-empty points (1 point,
+// 1 query), where what run_sweep adds (grid, CSV rows, key matching) is
+// all there is beside the kind's own work. Printed, not asserted: no timed tests.
+TEST(Sweep, HarnessCostOfNearEmptyPoints) {
+  const std::string dir = test::fresh_dir("sweep_harness");
+  SweepConfig c = parse_sweep_config(
+      "name = \"n\"\nkind = \"index\"\nrepetitions = 1\n[fixed]\npoints = 1\nqueries = 1\n"
+      "threads = 1\n[build]\nseed = [1, 2, 3, 4, 5, 6, 7, 8, 9, 10]\n[query]\n"
+      "k = [1, 2, 3, 4, 5, 6, 7, 8, 9, 10]\n",
+      "n.toml");
+  SweepSummary s = run(c, dir);
+  EXPECT_EQ(s.run, 100u);
+  const double harness = s.total_s - s.kind_s;
+  EXPECT_GE(harness, 0);
+  std::cout << "[ harness  ] " << s.run << " points: total " << s.total_s * 1e3 << " ms, kind "
+            << s.kind_s * 1e3 << " ms, harness " << harness / double(s.run) * 1e6
+            << " us per point\n";
+}
+
+}  // namespace
+}  // namespace pmlab
