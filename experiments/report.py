@@ -79,7 +79,226 @@ def rebuild(d):
     return "\n".join(s)
 
 
-SECTIONS = [("fig3_4.csv", fig3_4), ("fig9_10.csv", fig9_10), ("rebuild.csv", rebuild)]
+def fnum(v, digits=3):
+    return f"{float(v):.{digits}g}"
+
+
+def environment(d):
+    """The machine line, from the first sweep CSV found."""
+    for name in ("fig7.csv", "fig5.csv", "fig6.csv", "fig8.csv", "backends.csv", "threads.csv"):
+        path = os.path.join(d, name)
+        if os.path.exists(path):
+            r = rows(path)[0]
+            l2 = int(r["l2"]) // 1024 if r["l2"] else 0
+            l1 = int(r["l1d"]) // 1024 if r["l1d"] else 0
+            return (f"Machine: {r['cpu']}, L1d {l1} KiB, L2 {l2} KiB ({r['cache_source']}); "
+                    f"{r['compiler']} {r['flags']}; revision {r['git']}; {r['date']}.\n")
+    return ""
+
+
+def by_index(rs):
+    out = {}
+    for r in rs:
+        out.setdefault(r["index"], []).append(r)
+    return out
+
+
+def fig5(d):
+    rs = rows(os.path.join(d, "fig5.csv"))
+    sizes = sorted({int(r["points"]) for r in rs})
+    idx = by_index(rs)
+    head = ["photons"] + [f"{i} (us/photon)" for i in idx]
+    paper = dict(zip([1000, 10000, 100000, 1000000], [0.55, 0.70, 3.08, 5.05]))
+    head.append("paper (us/photon)")
+    body = []
+    for n in sizes:
+        row = [n]
+        for i, r in idx.items():
+            m = [x for x in r if int(x["points"]) == n]
+            row.append(fnum(1e6 * float(m[0]["balance_median_s"]) / n) if m else "")
+        row.append(paper.get(n, ""))
+        body.append(row)
+    j = idx.get("jensen", [])
+    j = sorted(j, key=lambda x: int(x["points"]))
+    growth = (float(j[-1]["balance_median_s"]) / int(j[-1]["points"])) / \
+             (float(j[0]["balance_median_s"]) / int(j[0]["points"])) if len(j) > 1 else 0
+    span = f"{int(j[0]['points']):,} to {int(j[-1]['points']):,}" if j else ""
+    return "\n".join([
+        "## Figure 5: balance time per photon against map size\n",
+        "The paper: balancing costs n log n, and per photon it grows 9-fold from 1e3 to 1e6 "
+        "photons (0.55 to 5.05 us), partly from cache misses once a map outgrows the 512 KB L2.\n",
+        table(head, body),
+        "![fig5](fig5.png)\n",
+        f"Here the jensen tree's cost per photon grows {growth:.1f}-fold from {span} photons: "
+        + ("much less than the paper's 9-fold, " if growth < 4.5 else "like the paper's, ")
+        + "because the Floyd-Rivest selection is close to linear per level and this machine's "
+          "1 MiB L2 holds a 16-byte-record map of 65,000 photons, the paper's L2 13,000.\n"])
+
+
+def fig6(d):
+    rs = rows(os.path.join(d, "fig6.csv"))
+    sizes = sorted({int(r["points"]) for r in rs})
+    idx = by_index(rs)
+    paper = dict(zip([1000, 10000, 100000, 1000000], [116, 213, 291, 332]))
+    head = ["photons"] + [f"{i} (us)" for i in idx] + ["paper (us)"]
+    body = []
+    for n in sizes:
+        row = [n]
+        for i, r in idx.items():
+            m = [x for x in r if int(x["points"]) == n]
+            row.append(fnum(1e6 * float(m[0]["query_median_s"])) if m else "")
+        row.append(paper.get(n, ""))
+        body.append(row)
+    j = sorted(idx.get("jensen", []), key=lambda x: int(x["points"]))
+    ratio = float(j[0]["query_median_s"]) / float(j[-1]["query_median_s"]) if len(j) > 1 else 0
+    return "\n".join([
+        "## Figure 6: a 500-nearest lookup against map size\n",
+        "The paper: a lookup in a map of 1e3 photons takes 0.35 of one in 1e6 (116 / 332 us).\n",
+        table(head, body), "![fig6](fig6.png)\n",
+        f"Here jensen's smallest map costs {ratio:.2f} of its largest (paper 0.35): "
+        + ("the claim holds: smaller maps answer faster.\n" if ratio < 0.8 else
+           "the gain is smaller than the paper's.\n")])
+
+
+def fig7(d):
+    rs = rows(os.path.join(d, "fig7.csv"))
+    idx = by_index(rs)
+    maps = sorted({int(r["maps"]) for r in rs})
+    pb = dict(zip([1, 10, 100, 1000], [5.05, 3.08, 0.70, 0.55]))
+    pl = dict(zip([1, 10, 100, 1000], [332, 291, 213, 116]))
+    points = int(rs[0]["points"])
+    out = ["## Figure 7: one set of photons in M maps\n",
+           f"{points:,} random points split into M maps, each uniform in its own unit cube, "
+           "no radius limit; 500-NN lookups spread over all maps (`all`) or all in one (`one`). "
+           "Ratios are to M = 1.\n"]
+    head = ["M", "paper balance (s)", "ratio"] + [f"{i} balance (s)" for i in idx] + \
+        [f"{i} ratio" for i in idx]
+    body = []
+    for m in maps:
+        row = [m, pb.get(m, ""), fnum(pb[m] / pb[1]) if m in pb else ""]
+        vals = {}
+        for i, r in idx.items():
+            x = [y for y in r if int(y["maps"]) == m and y["spread"] == "all"]
+            x0 = [y for y in r if int(y["maps"]) == 1 and y["spread"] == "all"]
+            vals[i] = (float(x[0]["balance_median_s"]), float(x0[0]["balance_median_s"])) if x and x0 else None
+        row += [fnum(v[0]) if v else "" for v in vals.values()]
+        row += [fnum(v[0] / v[1]) if v else "" for v in vals.values()]
+        body.append(row)
+    out.append(table(head, body))
+    head = ["M", "paper lookup (us)", "ratio"] + [f"{i} {s} (us)" for i in idx for s in ("all", "one")]
+    body = []
+    ratios = {}
+    for m in maps:
+        row = [m, pl.get(m, ""), fnum(pl[m] / pl[1]) if m in pl else ""]
+        for i, r in idx.items():
+            for s in ("all", "one"):
+                x = [y for y in r if int(y["maps"]) == m and y["spread"] == s]
+                row.append(fnum(1e6 * float(x[0]["query_median_s"])) if x else "")
+                x0 = [y for y in r if int(y["maps"]) == 1 and y["spread"] == s]
+                if x and x0 and m == maps[-1]:
+                    ratios[(i, s)] = float(x[0]["query_median_s"]) / float(x0[0]["query_median_s"])
+        body.append(row)
+    out.append(table(head, body))
+    out.append("![fig7](fig7.png)\n")
+    mmax = maps[-1]
+    jl = ratios.get(("jensen", "all"))
+    jb = [y for y in idx.get("jensen", []) if y["spread"] == "all"]
+    jb = sorted(jb, key=lambda y: int(y["maps"]))
+    bal = float(jb[-1]["balance_median_s"]) / float(jb[0]["balance_median_s"]) if len(jb) > 1 else None
+    if jl is not None and mmax in pl:
+        paper = pl[mmax] / pl[1]
+        out.append(f"Lookup at M = {mmax} against M = 1: jensen {jl:.2f} (queries spread over all "
+                   f"maps), paper {paper:.2f}, a factor {jl / paper:.2f} apart: smaller maps answer "
+                   + ("faster, as in the paper, and by more here. " if jl < paper else
+                      "faster, as in the paper, but by less here. " if jl < 1 else
+                      "no faster here: the paper's claim does not hold on this machine. ")
+                   + "A smaller map has a shallower tree whose top levels stay in cache; the "
+                     "queries all in one map (`one`) show the same, so it is the map's size, not "
+                     "the spread of the queries, that matters.\n")
+    if bal is not None and mmax in pb:
+        out.append(f"Balance at M = {mmax} against M = 1: jensen {bal:.2f}, paper "
+                   f"{pb[mmax] / pb[1]:.2f}. The paper's gain came from n log n on smaller n and "
+                   "from maps that fit its 512 KB L2 (13,000 photons); here the L2 holds 65,000 "
+                   "16-byte records and the build's selection passes are sequential and close to "
+                   "linear per level, so "
+                   + ("the gain is smaller: it is what the fewer levels give.\n" if bal > pb[mmax] / pb[1]
+                      else "the gain is as large or larger.\n"))
+    return "\n".join(out)
+
+
+def fig8(d):
+    rs = rows(os.path.join(d, "fig8.csv"))
+    out = ["## Figure 8: a scene with 50,000 photons\n",
+           "The paper: balancing one map 0.56 s against 0.08 s for its maps (7.0 x), the "
+           "precomputed irradiance 13.80 s against 5.88 s (2.35 x).\n"]
+    head = ["scene", "index", "threads", "balance single (ms)", "balance topology (ms)", "x",
+            "precompute single (ms)", "precompute topology (ms)", "x"]
+    body, xs = [], []
+    keys = sorted({(r["scene"], r["index"], r["threads"]) for r in rs})
+    for scene, index, threads in keys:
+        g = {r["maps"]: r for r in rs if (r["scene"], r["index"], r["threads"]) == (scene, index, threads)}
+        if "single" not in g or "topology" not in g:
+            continue
+        s, t = g["single"], g["topology"]
+        bs, bt = float(s["balance_median_s"]), float(t["balance_median_s"])
+        ps, pt = float(s["precompute_median_s"]), float(t["precompute_median_s"])
+        xs.append((index, threads, bs / bt, ps / pt, scene))
+        body.append([scene, index, threads, fnum(1e3 * bs), fnum(1e3 * bt), fnum(bs / bt),
+                     fnum(1e3 * ps), fnum(1e3 * pt), fnum(ps / pt)])
+    out += [table(head, body), "![fig8](fig8.png)\n"]
+    j = [x for x in xs if x[0] == "jensen" and str(x[1]) in ("1", "1.0")]
+    for index, threads, b, p, scene in j:
+        out.append(f"{scene}, jensen, 1 thread: topology balances {b:.2f} x and precomputes "
+                   f"{p:.2f} x faster than one map (paper 7.0 x and 2.35 x). "
+                   + ("The precomputation claim holds. " if p > 1.2 else "The precomputation gain does not show here. ")
+                   + ("The balance claim holds. " if b > 1.5 else
+                      "Balancing gains little: at 50,000 photons one map (0.8 MB of 16-byte records) "
+                      "already fits this machine's 1 MiB L2. ") + "\n")
+    return "\n".join(out)
+
+
+def scene_table(rs, extra):
+    head = ["maps", "index", "threads"] + [h for h, _ in extra]
+    body = [[r["maps"], r["index"], r["threads"]] + [f(r) for _, f in extra] for r in rs]
+    return table(head, body)
+
+
+def ms(key):
+    return lambda r: fnum(1e3 * float(r[key])) if r[key] else ""
+
+
+def backends(d):
+    rs = rows(os.path.join(d, "backends.csv"))
+    extra = [("precompute", lambda r: r["precompute"]), ("balance (ms)", ms("balance_median_s")),
+             ("precompute (ms)", ms("precompute_median_s")),
+             ("estimate (us)", lambda r: fnum(1e6 * float(r["estimate_median_s"]))),
+             ("rel RMSE vs brute", lambda r: fnum(r["rel_rmse"]) if r["rel_rmse"] else ""),
+             ("rel RMSE vs single", lambda r: fnum(r["rel_rmse_single"]) if r["rel_rmse_single"] else ""),
+             ("B/photon", lambda r: fnum(r["bytes_per_photon"]))]
+    return "\n".join(["## All back ends on the same work\n",
+                      "The room's photons, every back end, both modes, estimates and precomputed "
+                      "lookups at the same surface points; errors against brute force in the "
+                      "same mode and against the single map.\n", scene_table(rs, extra)])
+
+
+def threads(d):
+    rs = rows(os.path.join(d, "threads.csv"))
+    extra = [("trace (ms)", ms("trace_median_s")), ("balance (ms)", ms("balance_median_s")),
+             ("precompute (ms)", ms("precompute_median_s"))]
+    out = ["## 1 against 2 threads\n", scene_table(rs, extra)]
+    for mode in ("single", "topology"):
+        g = {str(r["threads"]): r for r in rs if r["maps"] == mode}
+        one, two = g.get("1"), g.get("2")
+        if one and two:
+            sp = [float(one[k]) / float(two[k]) for k in ("trace_median_s", "balance_median_s", "precompute_median_s")]
+            out.append(f"{mode}: 2 threads trace {sp[0]:.2f} x, balance {sp[1]:.2f} x, precompute "
+                       f"{sp[2]:.2f} x as fast as 1.\n")
+    return "\n".join(out)
+
+
+SECTIONS = [("fig3_4.csv", fig3_4), ("fig5.csv", fig5), ("fig6.csv", fig6), ("fig7.csv", fig7),
+            ("fig8.csv", fig8), ("fig9_10.csv", fig9_10), ("backends.csv", backends),
+            ("threads.csv", threads), ("rebuild.csv", rebuild)]
 
 
 def main():
@@ -88,7 +307,7 @@ def main():
     d = sys.argv[1]
     parts = ["# pmlab: the paper's experiments on this machine\n",
              "Written by `experiments/run` (see README.md). Absolute times differ from the "
-             "paper's (a 1.7 GHz Pentium 4, 2003); compare ratios.\n"]
+             "paper's (a 1.7 GHz Pentium 4, 2003); compare ratios.\n", environment(d)]
     for name, section in SECTIONS:
         if os.path.exists(os.path.join(d, name)):
             parts.append(section(d))

@@ -52,7 +52,7 @@
 //     area (disc|hull), disc (0.1), precompute (false), stride (4), normal_cos (0.9),
 //     queries (1000: surface points uniform by area over the non-emitting polygons, fixed seed,
 //     front normals)
-//   timings: trace (traced once per scene/photons/seed and reused by the points that share them:
+//   timings: trace (traced once per scene/photons/seed/threads, reused by the points that share them:
 //     its one time is the median, min and max), partition, balance (the map set's indexes),
 //     precompute (Christensen's, every stride-th photon; empty without precompute),
 //     estimate (mean seconds per query: the estimate, or the precomputed lookup)

@@ -278,7 +278,9 @@ class SceneSweep : public SweepKind {
   }
 
   std::unique_ptr<SweepBuild> build(const Params& p) override {
-    const auto key = std::make_tuple(p.str("scene"), p.integer("photons"), p.integer("seed"));
+    // Threads are part of the key, so that the trace time is that of the point's thread count.
+    const auto key = std::make_tuple(p.str("scene"), p.integer("photons"), p.integer("seed"),
+                                     p.integer("threads"));
     if (!traced_ || key != traced_key_) {
       traced_.reset();
       tbb::global_control threads(tbb::global_control::max_allowed_parallelism,
@@ -314,7 +316,7 @@ class SceneSweep : public SweepKind {
 
  private:
   std::unique_ptr<Traced> traced_;
-  std::tuple<std::string, long long, long long> traced_key_;
+  std::tuple<std::string, long long, long long, long long> traced_key_;
 };
 
 }  // namespace
