@@ -91,7 +91,8 @@ if(PMLAB_TESTS)
   target_link_libraries(pmlab_tests PRIVATE pmlab_core GTest::gtest_main nlohmann_json::nlohmann_json)
   target_compile_definitions(pmlab_tests PRIVATE
     PMLAB_BINARY="$<TARGET_FILE:pmlab>"
-    PMLAB_SHARED_DIR="${CMAKE_CURRENT_SOURCE_DIR}/../shared")
+    PMLAB_SHARED_DIR="${CMAKE_CURRENT_SOURCE_DIR}/../shared"
+    PMLAB_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
   add_dependencies(pmlab_tests pmlab)
   gtest_discover_tests(pmlab_tests DISCOVERY_TIMEOUT 60)
 endif()

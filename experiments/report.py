@@ -160,6 +160,20 @@ def fig6(d):
            "the gain is smaller than the paper's.\n")])
 
 
+def cache_sentence(ratios, idx, mmax):
+    """What the `one` against `all` spread says about the cache, from jensen's times."""
+    j = {y["spread"]: float(y["query_median_s"]) for y in idx.get("jensen", [])
+         if int(y["maps"]) == mmax}
+    if "one" not in j or "all" not in j:
+        return "\n"
+    if j["one"] < 0.9 * j["all"]:
+        return (f"Queries all in one map are faster still ({1e6 * j['one']:.3g} against "
+                f"{1e6 * j['all']:.3g} us at M = {mmax}): that map stays in cache, so part of the "
+                "gain is the cache and part the shallower tree.\n")
+    return ("Queries all in one map cost about the same as queries spread over all maps, so the "
+            "gain is the shallower tree, not the cache.\n")
+
+
 def fig7(d):
     rs = rows(os.path.join(d, "fig7.csv"))
     idx = by_index(rs)
@@ -212,9 +226,7 @@ def fig7(d):
                    + ("faster, as in the paper, and by more here. " if jl < paper else
                       "faster, as in the paper, but by less here. " if jl < 1 else
                       "no faster here: the paper's claim does not hold on this machine. ")
-                   + "A smaller map has a shallower tree whose top levels stay in cache; the "
-                     "queries all in one map (`one`) show the same, so it is the map's size, not "
-                     "the spread of the queries, that matters.\n")
+                   + cache_sentence(ratios, idx, mmax))
     if bal is not None and mmax in pb:
         out.append(f"Balance at M = {mmax} against M = 1: jensen {bal:.2f}, paper "
                    f"{pb[mmax] / pb[1]:.2f}. The paper's gain came from n log n on smaller n and "
@@ -228,9 +240,10 @@ def fig7(d):
 
 def fig8(d):
     rs = rows(os.path.join(d, "fig8.csv"))
-    out = ["## Figure 8: a scene with 50,000 photons\n",
-           "The paper: balancing one map 0.56 s against 0.08 s for its maps (7.0 x), the "
-           "precomputed irradiance 13.80 s against 5.88 s (2.35 x).\n"]
+    photons = int(rs[0]["photons"]) if rs else 0
+    out = [f"## Figure 8: a scene with {photons:,} photons\n",
+           "The paper (50,000 photons): balancing one map 0.56 s against 0.08 s for its maps "
+           "(7.0 x), the precomputed irradiance 13.80 s against 5.88 s (2.35 x).\n"]
     head = ["scene", "index", "threads", "balance single (ms)", "balance topology (ms)", "x",
             "precompute single (ms)", "precompute topology (ms)", "x"]
     body, xs = [], []
@@ -252,8 +265,8 @@ def fig8(d):
                    f"{p:.2f} x faster than one map (paper 7.0 x and 2.35 x). "
                    + ("The precomputation claim holds. " if p > 1.2 else "The precomputation gain does not show here. ")
                    + ("The balance claim holds. " if b > 1.5 else
-                      "Balancing gains little: at 50,000 photons one map (0.8 MB of 16-byte records) "
-                      "already fits this machine's 1 MiB L2. ") + "\n")
+                      f"Balancing gains little: at {photons:,} photons one map ({photons * 16 / 1e6:.1f} MB "
+                      "of 16-byte records) is close to this machine's 1 MiB L2. ") + "\n")
     return "\n".join(out)
 
 

@@ -1,0 +1,114 @@
+// The plots scripts and the report writer on small real outputs of pmlab:
+// each writes its PNG (or report.md). Skipped when Debian's Python lacks
+// matplotlib (the scripts run with /usr/bin/python3, DESIGN.md).
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <string>
+
+#include "test_util.h"
+
+namespace pmlab {
+namespace {
+
+namespace fs = std::filesystem;
+using test::run_pmlab;
+
+const std::string kPython = "/usr/bin/python3";
+
+bool have_matplotlib() {
+  return std::system((kPython + " -c 'import matplotlib, numpy' >/dev/null 2>&1").c_str()) == 0;
+}
+
+// Runs a script of the source tree with arguments; its exit status.
+int run_script(const std::string& script, const std::string& args) {
+  std::string cmd = kPython + " " + PMLAB_SOURCE_DIR + "/" + script + " " + args + " >/dev/null 2>&1";
+  return std::system(cmd.c_str());
+}
+
+bool is_png(const std::string& path) {
+  return test::read_file(path).rfind("\x89PNG\r\n\x1a\n", 0) == 0;
+}
+
+#define PMLAB_REQUIRE_MATPLOTLIB() \
+  if (!have_matplotlib()) GTEST_SKIP() << kPython << " cannot import matplotlib: skipping plots"
+
+void sweep(const std::string& config_name, const std::string& toml, const std::string& out) {
+  const std::string config = test::write_file("plots/" + config_name + ".toml", toml);
+  test::RunResult r = run_pmlab({"sweep", config, "--out", out});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+}
+
+TEST(Plots, IndexFiguresFromASweep) {
+  PMLAB_REQUIRE_MATPLOTLIB();
+  const std::string dir = test::fresh_dir("plots_index");
+  // fig5 and fig6 read points x index; fig7 maps x index x spread.
+  sweep("fig5", "name = \"fig5\"\nkind = \"index\"\nrepetitions = 1\n[fixed]\nqueries = 20\nk = 5\n"
+        "[build]\nindex = [\"jensen\", \"nanoflann\"]\npoints = [1000, 4000]\n", dir);
+  sweep("fig7", "name = \"fig7\"\nkind = \"index\"\nrepetitions = 1\n[fixed]\npoints = 4000\n"
+        "queries = 20\nk = 5\n[build]\nindex = [\"jensen\"]\nmaps = [1, 10]\n[query]\n"
+        "spread = [\"all\", \"one\"]\n", dir);
+  for (const char* fig : {"fig5", "fig6"}) {
+    const std::string png = dir + "/" + fig + ".png";
+    ASSERT_EQ(run_script(std::string("plots/") + fig + ".py", dir + "/fig5.csv " + png), 0) << fig;
+    EXPECT_TRUE(is_png(png)) << fig;
+  }
+  ASSERT_EQ(run_script("plots/fig7.py", dir + "/fig7.csv " + dir + "/fig7.png"), 0);
+  EXPECT_TRUE(is_png(dir + "/fig7.png"));
+  // A script given no arguments says how to call it and fails.
+  EXPECT_NE(run_script("plots/fig7.py", ""), 0);
+}
+
+TEST(Plots, SceneFiguresAndTheReport) {
+  PMLAB_REQUIRE_MATPLOTLIB();
+  const std::string dir = test::fresh_dir("plots_scene");
+  sweep("fig8", "name = \"fig8\"\nkind = \"scene\"\nrepetitions = 1\n[fixed]\nphotons = 5000\n"
+        "precompute = true\nqueries = 50\n[build]\nscene = [\"cornell\"]\n"
+        "maps = [\"single\", \"topology\"]\nindex = [\"jensen\"]\nthreads = [1]\n", dir);
+  ASSERT_EQ(run_script("plots/fig8.py", dir + "/fig8.csv " + dir + "/fig8.png"), 0);
+  EXPECT_TRUE(is_png(dir + "/fig8.png"));
+
+  for (const char* mode : {"single", "topology"}) {
+    test::RunResult r = run_pmlab({"render", "--scene", "cornell", "--photons", "5000", "--maps",
+                                   mode, "--width", "16", "--height", "12", "--out",
+                                   dir + "/" + mode + ".pfm"});
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+  }
+  ASSERT_EQ(run_script("plots/fig9_10.py",
+                       dir + "/single.pfm " + dir + "/topology.pfm " + dir + "/fig9_10"),
+            0);
+  for (const char* part : {"single", "topology", "difference"})
+    EXPECT_TRUE(is_png(dir + "/fig9_10-" + part + ".png")) << part;
+
+  // The report writes a section for each experiment whose CSV is there.
+  ASSERT_EQ(run_script("experiments/report.py", dir), 0);
+  const std::string report = test::read_file(dir + "/report.md");
+  EXPECT_NE(report.find("## Figure 8"), std::string::npos) << report;
+  EXPECT_EQ(report.find("## Figure 7"), std::string::npos);
+}
+
+TEST(Plots, GoogleBenchmarkJson) {
+  PMLAB_REQUIRE_MATPLOTLIB();
+  const std::string dir = test::fresh_dir("plots_bench");
+  // The shape of pmlab-bench --benchmark_format=json, medians of repetitions.
+  std::string runs;
+  for (const char* index : {"jensen", "nanoflann"})
+    for (int n : {1000, 10000, 1000000}) {
+      const std::string base = std::string(index) + "/n:" + std::to_string(n);
+      for (const std::string& name : {"Build/" + base, "Query/" + base + "/k:500"})
+        runs += std::string(runs.empty() ? "" : ",") + "{\"run_name\": \"" + name +
+                "\", \"run_type\": \"aggregate\", \"aggregate_name\": \"median\", "
+                "\"real_time\": " + std::to_string(n / 10 + 100) + ", \"time_unit\": \"us\"}";
+    }
+  const std::string json = test::write_file("plots_bench/bench.json", "{\"benchmarks\": [" + runs + "]}");
+  ASSERT_EQ(run_script("plots/bench.py", json + " " + dir + "/bench"), 0);
+  EXPECT_TRUE(is_png(dir + "/bench-fig5.png"));
+  EXPECT_TRUE(is_png(dir + "/bench-fig6.png"));
+  // A JSON without those runs is an error.
+  const std::string empty = test::write_file("plots_bench/empty.json", "{\"benchmarks\": []}");
+  EXPECT_NE(run_script("plots/bench.py", empty + " " + dir + "/none"), 0);
+}
+
+}  // namespace
+}  // namespace pmlab
