@@ -132,7 +132,11 @@ def fig5(d):
         f"Here the jensen tree's cost per photon grows {growth:.1f}-fold from {span} photons: "
         + ("much less than the paper's 9-fold, " if growth < 4.5 else "like the paper's, ")
         + "because the Floyd-Rivest selection is close to linear per level and this machine's "
-          "1 MiB L2 holds a 16-byte-record map of 65,000 photons, the paper's L2 13,000.\n"])
+          "1 MiB L2 holds a 16-byte-record map of 65,000 photons, the paper's L2 13,000. The "
+          "jensen curve's step down above 131,072 photons is the allocator's: arrays of 2 MiB "
+          "and more get transparent huge pages, smaller ones are fresh 4 KiB pages whose first "
+          "touch faults (several us each on this VM); with freed memory kept in the heap "
+          "(experiments/RESULTS.md) small maps cost what large ones do.\n"])
 
 
 def fig6(d):

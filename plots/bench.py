@@ -9,11 +9,6 @@ import json
 import re
 import sys
 
-import matplotlib
-
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt
-
 import sweep_csv as sc
 
 UNIT = {"ns": 1e-9, "us": 1e-6, "ms": 1e-3, "s": 1.0}
@@ -33,28 +28,6 @@ def runs(path):
     return out
 
 
-def plot(series, paper, ylabel, title, path):
-    fig, ax = plt.subplots(figsize=(6.4, 4.4))
-    anchor = None
-    for index, pts in series.items():
-        pts.sort()
-        ax.plot([p[0] for p in pts], [p[1] for p in pts], marker="o", ms=3, label=index)
-        if index.startswith("jensen") and pts[-1][0] == 1e6:
-            anchor = pts[-1][1] / paper[0]
-    if anchor:
-        ax.plot(sc.PAPER_SIZES, [anchor * v for v in paper], "k--", marker="s", ms=4,
-                label="paper (scaled to jensen at 1e6)")
-    ax.set_xscale("log")
-    ax.set_yscale("log")
-    ax.set_xlabel("points in the map")
-    ax.set_ylabel(ylabel)
-    ax.set_title(title)
-    ax.grid(True, which="both", alpha=0.3)
-    ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-
-
 def main():
     if len(sys.argv) != 3:
         sys.exit(__doc__)
@@ -68,11 +41,14 @@ def main():
     if not build and not query:
         sys.exit(f"bench.py: no Build/ or Query/.../k:500 runs in {sys.argv[1]}")
     if build:
-        plot(build, sc.PAPER_BALANCE_US_PER_PHOTON, "build time per point (us)",
-             "Figure 5 (pmlab-bench): build cost against size", sys.argv[2] + "-fig5.png")
+        sc.plot_against_size(build, sc.PAPER_BALANCE_US_PER_PHOTON, "points in the map",
+                             "build time per point (us)",
+                             "Figure 5 (pmlab-bench): build cost against size",
+                             sys.argv[2] + "-fig5.png")
     if query:
-        plot(query, sc.PAPER_LOOKUP_US, "500-NN query (us)",
-             "Figure 6 (pmlab-bench): query cost against size", sys.argv[2] + "-fig6.png")
+        sc.plot_against_size(query, sc.PAPER_LOOKUP_US, "points in the map", "500-NN query (us)",
+                             "Figure 6 (pmlab-bench): query cost against size",
+                             sys.argv[2] + "-fig6.png")
 
 
 if __name__ == "__main__":

@@ -4,39 +4,16 @@ end, with the paper's curve scaled to meet jensen at 1e6 points.
 Usage: fig6.py fig6.csv fig6.png"""
 import sys
 
-import matplotlib
-
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt
-
 import sweep_csv as sc
 
 
 def main():
     if len(sys.argv) != 3:
         sys.exit(__doc__)
-    rows = sc.read(sys.argv[1])
-    fig, ax = plt.subplots(figsize=(6.4, 4.4))
-    anchor = None
-    for index, rs in sc.group(rows, "index").items():
-        rs.sort(key=lambda r: r["points"])
-        x = [r["points"] for r in rs]
-        y = [1e6 * r["query_median_s"] for r in rs]
-        ax.plot(x, y, marker="o", ms=3, label=index)
-        if str(index).startswith("jensen") and x[-1] == 1e6:
-            anchor = y[-1] / sc.PAPER_LOOKUP_US[0]
-    if anchor:
-        ax.plot(sc.PAPER_SIZES, [anchor * v for v in sc.PAPER_LOOKUP_US], "k--", marker="s", ms=4,
-                label="paper (scaled to jensen at 1e6)")
-    ax.set_xscale("log")
-    ax.set_yscale("log")
-    ax.set_xlabel("photons in the map")
-    ax.set_ylabel("500-NN lookup (us)")
-    ax.set_title("Figure 6: lookup cost against map size")
-    ax.grid(True, which="both", alpha=0.3)
-    ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(sys.argv[2], dpi=120)
+    series = {index: [(r["points"], 1e6 * r["query_median_s"]) for r in rs]
+              for index, rs in sc.group(sc.read(sys.argv[1]), "index").items()}
+    sc.plot_against_size(series, sc.PAPER_LOOKUP_US, "photons in the map", "500-NN lookup (us)",
+                         "Figure 6: lookup cost against map size", sys.argv[2])
 
 
 if __name__ == "__main__":

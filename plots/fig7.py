@@ -5,12 +5,8 @@ lookup time as ratios to M = 1, per back end, queries spread over all maps
 Usage: fig7.py fig7.csv fig7.png"""
 import sys
 
-import matplotlib
-
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt
-
 import sweep_csv as sc
+from sweep_csv import plt
 
 
 def main():

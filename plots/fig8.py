@@ -4,12 +4,8 @@ balance and precompute times per back end and thread count, with the paper's
 ratios in the titles. Usage: fig8.py fig8.csv fig8.png"""
 import sys
 
-import matplotlib
-
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt
-
 import sweep_csv as sc
+from sweep_csv import plt
 
 
 def main():

@@ -1,7 +1,13 @@
 """Reading the CSV of a pmlab sweep: one dict a row, numbers as floats, empty
-cells as None; and the paper's published figures (Larsen 2003, Figure 7's
-table and the scene test) that the plots overlay."""
+cells as None; the paper's published figures (Larsen 2003, Figure 7's table
+and the scene test) that the plots overlay; and the plot against map size
+that Figures 5 and 6 share."""
 import csv
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt
 
 # 1e6 random photons in M maps (M = 1, 10, 100, 1000): total balance time (s)
 # and the time of one 500-nearest lookup (us), Pentium 4 1.7 GHz, 40-byte photons.
@@ -35,3 +41,28 @@ def group(rows, key):
     for r in rows:
         out.setdefault(r[key], []).append(r)
     return out
+
+
+def plot_against_size(series, paper, xlabel, ylabel, title, path):
+    """series: {back end: [(size, value)]}, log-log, with the paper's values at
+    PAPER_SIZES scaled to meet jensen at 1e6 (the shape is what compares
+    across 20 years of hardware)."""
+    fig, ax = plt.subplots(figsize=(6.4, 4.4))
+    anchor = None
+    for index, pts in series.items():
+        pts = sorted(pts)
+        ax.plot([p[0] for p in pts], [p[1] for p in pts], marker="o", ms=3, label=index)
+        if str(index).startswith("jensen") and pts[-1][0] == 1e6:
+            anchor = pts[-1][1] / paper[0]
+    if anchor:
+        ax.plot(PAPER_SIZES, [anchor * v for v in paper], "k--", marker="s", ms=4,
+                label="paper (scaled to jensen at 1e6)")
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    ax.set_title(title)
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
