@@ -3,6 +3,10 @@
 //   Query/<index>/n:N/k:K             one k-NN query (no radius limit) on it
 //   BuildMany/<index>/maps:M/n:N/threads:T
 //                                     build M indexes of N points on T threads
+//   Split/<index>/maps:M/total:N      the paper's Figure 7: N points split into M maps of
+//                                     N/M (each uniform in its own unit cube), all built
+//   SplitQuery/<index>/maps:M/total:N/k:K
+//                                     one k-NN query on those maps, query i in map i % M
 // Flags besides Google Benchmark's: --index=SPEC (repeatable; default: every
 // back end with its defaults), --fine (a finer log grid of sizes, four per
 // decade), --max-n=N (largest size, default 1e6), --threads=T (for Build and
@@ -109,6 +113,56 @@ void build_many(benchmark::State& state, const std::string& spec) {
   state.SetItemsProcessed(state.iterations() * maps * n);
 }
 
+// N points in M maps of N / M, map m seeded 100 + m (Figure 7's set-up).
+const std::vector<std::vector<Vec3f>>& split_points(int64_t maps, int64_t total) {
+  static std::map<std::pair<int64_t, int64_t>, std::vector<std::vector<Vec3f>>> cache;
+  auto& sets = cache[{maps, total}];
+  if (sets.empty())
+    for (int64_t m = 0; m < maps; ++m)
+      sets.push_back(random_points(size_t(total / maps), uint64_t(100 + m)));
+  return sets;
+}
+
+std::vector<std::unique_ptr<PointIndex>> build_split(const std::string& spec, int64_t maps,
+                                                     int64_t total) {
+  std::vector<std::unique_ptr<PointIndex>> indexes;
+  std::vector<IndexBuild> builds;
+  for (const auto& p : split_points(maps, total)) {
+    indexes.push_back(make_index(spec));
+    builds.push_back({indexes.back().get(), p.data(), p.size()});
+  }
+  build_indexes(builds);
+  return indexes;
+}
+
+void split(benchmark::State& state, const std::string& spec) {
+  tbb::global_control threads(tbb::global_control::max_allowed_parallelism, g_threads);
+  split_points(state.range(0), state.range(1));  // generated outside the timing
+  for (auto _ : state) {
+    auto indexes = build_split(spec, state.range(0), state.range(1));
+    benchmark::ClobberMemory();
+    state.PauseTiming();
+    indexes.clear();
+    state.ResumeTiming();
+  }
+  state.SetItemsProcessed(state.iterations() * state.range(1));
+}
+
+void split_query(benchmark::State& state, const std::string& spec) {
+  const int64_t maps = state.range(0);
+  const auto indexes = build_split(spec, maps, state.range(1));
+  const std::vector<Vec3f>& q = queries();
+  std::vector<Neighbor> out;
+  QueryStats stats;
+  size_t i = 0;
+  for (auto _ : state) {
+    indexes[i % size_t(maps)]->knn(q[i % q.size()], size_t(state.range(2)), INFINITY, out, stats);
+    benchmark::DoNotOptimize(out.data());
+    ++i;
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+
 std::vector<int64_t> sizes(bool fine, int64_t max_n) {
   std::vector<int64_t> s;
   const int steps = fine ? 4 : 1;
@@ -162,8 +216,17 @@ int main(int argc, char** argv) {
     q->ArgNames({"n", "k"})->Unit(benchmark::kMicrosecond)->Iterations(10000);
     for (int64_t n : sizes(fine, limit))
       for (int64_t k : {50, 500}) q->Args({n, k});
-    if (name != "brute")
-      benchmark::RegisterBenchmark(("BuildMany/" + name).c_str(), build_many, spec)
+    if (name == "brute") continue;
+    const int64_t total = std::min<int64_t>(max_n, 100000);  // "small scale"
+    auto* sp = benchmark::RegisterBenchmark(("Split/" + name).c_str(), split, spec);
+    sp->ArgNames({"maps", "total"})->Unit(benchmark::kMillisecond);
+    auto* sq = benchmark::RegisterBenchmark(("SplitQuery/" + name).c_str(), split_query, spec);
+    sq->ArgNames({"maps", "total", "k"})->Unit(benchmark::kMicrosecond)->Iterations(5000);
+    for (int64_t maps : {1, 10, 100, 1000}) {
+      sp->Args({maps, total});
+      sq->Args({maps, total, 500});
+    }
+    benchmark::RegisterBenchmark(("BuildMany/" + name).c_str(), build_many, spec)
           ->ArgNames({"maps", "n", "threads"})
           ->Args({100, 10000, 1})
           ->Args({100, 10000, 2})

@@ -1,10 +1,11 @@
 #!/usr/bin/python3
-"""Figures 5 and 6 from Google Benchmark instead of a sweep: the JSON of
+"""Figures 5, 6 and 7 from Google Benchmark instead of a sweep: the JSON of
   build/pmlab-bench --benchmark_format=json --benchmark_out=bench.json
-(Build/<index>/n:N and Query/<index>/n:N/k:K) drawn as the sweep plots draw
-them, so two builds' JSON files (compared with Google Benchmark's
-tools/compare.py) give the same pictures. Usage:
-  bench.py BENCH.json OUT_PREFIX   (writes OUT_PREFIX-fig5.png, OUT_PREFIX-fig6.png)"""
+(Build/<index>/n:N, Query/<index>/n:N/k:500, Split/<index>/maps:M/total:N and
+SplitQuery/<index>/maps:M/total:N/k:500) drawn as the sweep plots draw them,
+so two builds' JSON files (compared with Google Benchmark's tools/compare.py)
+give the same pictures. Usage:
+  bench.py BENCH.json OUT_PREFIX   (writes OUT_PREFIX-fig5.png, -fig6.png, -fig7.png)"""
 import json
 import re
 import sys
@@ -20,26 +21,54 @@ def runs(path):
     for b in json.load(open(path))["benchmarks"]:
         if b.get("run_type") == "aggregate" and b.get("aggregate_name") != "median":
             continue
-        m = re.match(r"(Build|Query)/([^/]+)/n:(\d+)(?:/k:(\d+))?", b["run_name"])
-        if not m:
-            continue
         seconds = b["real_time"] * UNIT[b.get("time_unit", "ns")]
-        out.append((m[1], m[2], int(m[3]), int(m[4]) if m[4] else None, seconds))
+        m = re.match(r"(Build|Query)/([^/]+)/n:(\d+)(?:/k:(\d+))?", b["run_name"])
+        if m:
+            out.append((m[1], m[2], int(m[3]), int(m[4]) if m[4] else None, seconds))
+        m = re.match(r"(Split|SplitQuery)/([^/]+)/maps:(\d+)/total:\d+(?:/k:(\d+))?", b["run_name"])
+        if m:
+            out.append((m[1], m[2], int(m[3]), int(m[4]) if m[4] else None, seconds))
     return out
+
+
+def fig7(split, split_query, path):
+    """Ratios to M = 1 of the total build and of the lookup, with the paper's."""
+    fig, axes = sc.plt.subplots(1, 2, figsize=(10, 4.2))
+    for ax, series, paper, what in ((axes[0], split, sc.PAPER_BALANCE_S, "total build time"),
+                                    (axes[1], split_query, sc.PAPER_LOOKUP_US, "500-NN lookup")):
+        for index, pts in series.items():
+            pts = sorted(pts)
+            ax.plot([p[0] for p in pts], [p[1] / pts[0][1] for p in pts], marker="o", ms=3,
+                    label=index)
+        ax.plot(sc.PAPER_MAPS, [v / paper[0] for v in paper], "k--", marker="s", label="paper")
+        ax.set_xscale("log")
+        ax.set_xlabel("maps M")
+        ax.set_ylabel(f"{what} / its value at M = 1")
+        ax.set_title(f"Figure 7 (pmlab-bench): {what}")
+        ax.grid(True, which="both", alpha=0.3)
+        ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
 
 
 def main():
     if len(sys.argv) != 3:
         sys.exit(__doc__)
     rs = runs(sys.argv[1])
-    build, query = {}, {}
+    build, query, split, split_query = {}, {}, {}, {}
     for kind, index, n, k, s in rs:
         if kind == "Build":
             build.setdefault(index, []).append((n, 1e6 * s / n))
-        elif k == 500:
+        elif kind == "Query" and k == 500:
             query.setdefault(index, []).append((n, 1e6 * s))
-    if not build and not query:
-        sys.exit(f"bench.py: no Build/ or Query/.../k:500 runs in {sys.argv[1]}")
+        elif kind == "Split":
+            split.setdefault(index, []).append((n, s))
+        elif kind == "SplitQuery" and k == 500:
+            split_query.setdefault(index, []).append((n, s))
+    if not (build or query or split or split_query):
+        sys.exit(f"bench.py: no Build/, Query/.../k:500, Split/ or SplitQuery/ runs in {sys.argv[1]}")
+    if split or split_query:
+        fig7(split, split_query, sys.argv[2] + "-fig7.png")
     if build:
         sc.plot_against_size(build, sc.PAPER_BALANCE_US_PER_PHOTON, "points in the map",
                              "build time per point (us)",

@@ -101,10 +101,16 @@ TEST(Plots, GoogleBenchmarkJson) {
                 "\", \"run_type\": \"aggregate\", \"aggregate_name\": \"median\", "
                 "\"real_time\": " + std::to_string(n / 10 + 100) + ", \"time_unit\": \"us\"}";
     }
+  for (int maps : {1, 10, 100})
+    for (const std::string& name :
+         {"Split/jensen/maps:" + std::to_string(maps) + "/total:100000",
+          "SplitQuery/jensen/maps:" + std::to_string(maps) + "/total:100000/k:500"})
+      runs += ",{\"run_name\": \"" + name + "\", \"real_time\": " + std::to_string(1000 / maps) +
+              ", \"time_unit\": \"us\"}";
   const std::string json = test::write_file("plots_bench/bench.json", "{\"benchmarks\": [" + runs + "]}");
   ASSERT_EQ(run_script("plots/bench.py", json + " " + dir + "/bench"), 0);
-  EXPECT_TRUE(is_png(dir + "/bench-fig5.png"));
-  EXPECT_TRUE(is_png(dir + "/bench-fig6.png"));
+  for (const char* fig : {"fig5", "fig6", "fig7"})
+    EXPECT_TRUE(is_png(dir + "/bench-" + fig + ".png")) << fig;
   // A JSON without those runs is an error.
   const std::string empty = test::write_file("plots_bench/empty.json", "{\"benchmarks\": []}");
   EXPECT_NE(run_script("plots/bench.py", empty + " " + dir + "/none"), 0);
