@@ -168,16 +168,19 @@ void rebuild(benchmark::State& state, bool partial, std::string index) {
     state.PauseTiming();
     std::unique_ptr<PhotonMapSet> maps = make_maps(t, MapMode::topology, index);
     state.ResumeTiming();
+    std::unique_ptr<PhotonMapSet> fresh;  // freed untimed, like the frame-1 maps
     if (partial) {
       rebuilt = maps->update(frame2, crate_polygons()).size();
     } else {
       MapSetParams p;
       p.index = index;
-      maps = std::make_unique<PhotonMapSet>(frame2, t.partition.map_of_polygon, t.partition.maps, p);
-      rebuilt = maps->maps();
+      fresh = std::make_unique<PhotonMapSet>(frame2, t.partition.map_of_polygon, t.partition.maps, p);
+      rebuilt = fresh->maps();
     }
     benchmark::DoNotOptimize(maps.get());
+    benchmark::DoNotOptimize(fresh.get());
     state.PauseTiming();
+    fresh.reset();
     maps.reset();
     state.ResumeTiming();
   }

@@ -51,10 +51,9 @@ def fig9_10(d):
          "pixel value).\n",
          "![single](fig9_10-single.png) ![topology](fig9_10-topology.png) "
          "![difference](fig9_10-difference.png)\n",
-         "The claim holds here: the images agree except near edges and corners, where the "
-         "single map's estimate mixes photons of both walls (the disc filter limits, not "
-         "removes, the leak) and the topology maps keep them apart; the difference image is "
-         "black on open faces.\n" if rel < 0.1 else
+         f"The claim holds here: the images agree within {100 * rel:.1f} % RMSE; the difference "
+         "image shows where they do not (a single map mixes photons across corners, which "
+         "the disc filter limits but does not remove).\n" if rel < 0.1 else
          "The images differ by more than 10 % RMSE: more photons would tell noise from bias.\n"]
     return "\n".join(s)
 
@@ -118,25 +117,28 @@ def fig5(d):
             row.append(fnum(1e6 * float(m[0]["balance_median_s"]) / n) if m else "")
         row.append(paper.get(n, ""))
         body.append(row)
-    j = idx.get("jensen", [])
-    j = sorted(j, key=lambda x: int(x["points"]))
-    growth = (float(j[-1]["balance_median_s"]) / int(j[-1]["points"])) / \
-             (float(j[0]["balance_median_s"]) / int(j[0]["points"])) if len(j) > 1 else 0
-    span = f"{int(j[0]['points']):,} to {int(j[-1]['points']):,}" if j else ""
-    return "\n".join([
-        "## Figure 5: balance time per photon against map size\n",
-        "The paper: balancing costs n log n, and per photon it grows 9-fold from 1e3 to 1e6 "
-        "photons (0.55 to 5.05 us), partly from cache misses once a map outgrows the 512 KB L2.\n",
-        table(head, body),
-        "![fig5](fig5.png)\n",
-        f"Here the jensen tree's cost per photon grows {growth:.1f}-fold from {span} photons: "
-        + ("much less than the paper's 9-fold, " if growth < 4.5 else "like the paper's, ")
-        + "because the Floyd-Rivest selection is close to linear per level and this machine's "
-          "1 MiB L2 holds a 16-byte-record map of 65,000 photons, the paper's L2 13,000. The "
-          "jensen curve's step down above 131,072 photons is the allocator's: arrays of 2 MiB "
-          "and more get transparent huge pages, smaller ones are fresh 4 KiB pages whose first "
-          "touch faults (several us each on this VM); with freed memory kept in the heap "
-          "(experiments/RESULTS.md) small maps cost what large ones do.\n"])
+    j = sorted(idx.get("jensen", []), key=lambda x: int(x["points"]))
+    out = ["## Figure 5: balance time per photon against map size\n",
+           "The paper: balancing costs n log n, and per photon it grows 9-fold from 1e3 to 1e6 "
+           "photons (0.55 to 5.05 us), partly from cache misses once a map outgrows the 512 KB L2.\n",
+           table(head, body), "![fig5](fig5.png)\n"]
+    if len(j) > 1:
+        per = [(int(x["points"]), float(x["balance_median_s"]) / int(x["points"])) for x in j]
+        peak = max(per, key=lambda x: x[1])
+        para = (f"Here jensen's cost per photon goes from {1e6 * per[0][1]:.3g} us at "
+                   f"{per[0][0]:,} photons to {1e6 * per[-1][1]:.3g} us at {per[-1][0]:,} "
+                   f"(a peak of {1e6 * peak[1]:.3g} us at {peak[0]:,}), against the paper's "
+                   "9-fold rise.")
+        # A step down between neighbouring sizes of more than 1.5 x: the allocator's.
+        steps = [(a[0], b[0]) for a, b in zip(per, per[1:]) if b[1] < a[1] / 1.5]
+        if steps:
+            para += (f" The step down between {steps[0][0]:,} and {steps[0][1]:,} photons is the "
+                       "allocator's: arrays of 2 MiB and more get transparent huge pages, smaller "
+                       "ones fresh 4 KiB pages whose first touch faults (several us each on this "
+                       "VM); with freed memory kept in the heap small maps cost what large ones "
+                       "do (experiments/RESULTS.md).")
+        out.append(para + "\n")
+    return "\n".join(out)
 
 
 def fig6(d):
@@ -154,17 +156,27 @@ def fig6(d):
         row.append(paper.get(n, ""))
         body.append(row)
     j = sorted(idx.get("jensen", []), key=lambda x: int(x["points"]))
-    ratio = float(j[0]["query_median_s"]) / float(j[-1]["query_median_s"]) if len(j) > 1 else 0
-    return "\n".join([
-        "## Figure 6: a 500-nearest lookup against map size\n",
-        "The paper: a lookup in a map of 1e3 photons takes 0.35 of one in 1e6 (116 / 332 us).\n",
-        table(head, body), "![fig6](fig6.png)\n",
-        f"Here jensen's smallest map costs {ratio:.2f} of its largest (paper 0.35): "
-        + ("the claim holds: smaller maps answer faster.\n" if ratio < 0.8 else
-           "the gain is smaller than the paper's.\n")])
+    out = ["## Figure 6: a 500-nearest lookup against map size\n",
+           "The paper: a lookup in a map of 1e3 photons takes 0.35 of one in 1e6 (116 / 332 us).\n",
+           table(head, body), "![fig6](fig6.png)\n"]
+    if len(j) > 1:
+        ratio = float(j[0]["query_median_s"]) / float(j[-1]["query_median_s"])
+        out.append(f"Here jensen's smallest map ({int(j[0]['points']):,}) costs {ratio:.2f} of its "
+                   f"largest ({int(j[-1]['points']):,}; paper, 1e3 against 1e6: 0.35): "
+                   + ("smaller maps answer faster, as the paper says.\n" if ratio < 0.8 else
+                      "the gain is smaller than the paper's.\n"))
+    return "\n".join(out)
 
 
-def cache_sentence(ratios, idx, mmax):
+def l2_text(row):
+    return f"{int(row['l2']) // 1024} KiB" if row.get("l2") else "unknown"
+
+
+def l2_records(row, record=16):
+    return int(row["l2"]) // record if row.get("l2") else 0
+
+
+def cache_sentence(idx, mmax):
     """What the `one` against `all` spread says about the cache, from jensen's times."""
     j = {y["spread"]: float(y["query_median_s"]) for y in idx.get("jensen", [])
          if int(y["maps"]) == mmax}
@@ -230,15 +242,15 @@ def fig7(d):
                    + ("faster, as in the paper, and by more here. " if jl < paper else
                       "faster, as in the paper, but by less here. " if jl < 1 else
                       "no faster here: the paper's claim does not hold on this machine. ")
-                   + cache_sentence(ratios, idx, mmax))
+                   + cache_sentence(idx, mmax))
     if bal is not None and mmax in pb:
         out.append(f"Balance at M = {mmax} against M = 1: jensen {bal:.2f}, paper "
-                   f"{pb[mmax] / pb[1]:.2f}. The paper's gain came from n log n on smaller n and "
-                   "from maps that fit its 512 KB L2 (13,000 photons); here the L2 holds 65,000 "
-                   "16-byte records and the build's selection passes are sequential and close to "
-                   "linear per level, so "
-                   + ("the gain is smaller: it is what the fewer levels give.\n" if bal > pb[mmax] / pb[1]
-                      else "the gain is as large or larger.\n"))
+                   f"{pb[mmax] / pb[1]:.2f}"
+                   + (": the gain is smaller here. " if bal > pb[mmax] / pb[1] else ": as large or larger. ")
+                   + f"The paper's maps of {points // mmax:,} photons fit its 512 KB L2 (13,000 "
+                     f"40-byte photons); this machine's L2 ({l2_text(rs[0])}) holds "
+                     f"{l2_records(rs[0]):,} 16-byte records, so cache misses weigh less in the "
+                     "one-map build, and the small maps' builds pay page faults (see Figure 5).\n")
     return "\n".join(out)
 
 
@@ -267,10 +279,13 @@ def fig8(d):
     for index, threads, b, p, scene in j:
         out.append(f"{scene}, jensen, 1 thread: topology balances {b:.2f} x and precomputes "
                    f"{p:.2f} x faster than one map (paper 7.0 x and 2.35 x). "
-                   + ("The precomputation claim holds. " if p > 1.2 else "The precomputation gain does not show here. ")
-                   + ("The balance claim holds. " if b > 1.5 else
+                   + ("The precomputation claim holds. " if p >= 0.75 * 2.35 else
+                      "The precomputation claim holds in part. " if p > 1.2 else
+                      "The precomputation gain does not show here. ")
+                   + ("The balance claim holds. " if b >= 0.75 * 7.0 else
+                      "The balance claim holds in part. " if b > 1.5 else
                       f"Balancing gains little: at {photons:,} photons one map ({photons * 16 / 1e6:.1f} MB "
-                      "of 16-byte records) is close to this machine's 1 MiB L2. ") + "\n")
+                      f"of 16-byte records) is close to this machine's L2 ({l2_text(rs[0])}). ") + "\n")
     return "\n".join(out)
 
 

@@ -16,11 +16,19 @@ UNIT = {"ns": 1e-9, "us": 1e-6, "ms": 1e-3, "s": 1.0}
 
 
 def runs(path):
-    """(kind, index, n, k, seconds) of every plain or median run."""
-    out = []
-    for b in json.load(open(path))["benchmarks"]:
-        if b.get("run_type") == "aggregate" and b.get("aggregate_name") != "median":
-            continue
+    """(kind, index, n, k, seconds) of every benchmark: its median when it was
+    repeated, else its one run."""
+    out, medians = [], set()
+    benchmarks = json.load(open(path))["benchmarks"]
+    for b in benchmarks:
+        if b.get("aggregate_name") == "median":
+            medians.add(b["run_name"])
+    for b in benchmarks:
+        if b.get("run_type") == "aggregate":
+            if b.get("aggregate_name") != "median":
+                continue
+        elif b["run_name"] in medians:
+            continue  # one repetition of a repeated run: its median stands for it
         seconds = b["real_time"] * UNIT[b.get("time_unit", "ns")]
         m = re.match(r"(Build|Query)/([^/]+)/n:(\d+)(?:/k:(\d+))?", b["run_name"])
         if m:

@@ -45,18 +45,19 @@ def group(rows, key):
 
 def plot_against_size(series, paper, xlabel, ylabel, title, path):
     """series: {back end: [(size, value)]}, log-log, with the paper's values at
-    PAPER_SIZES scaled to meet jensen at 1e6 (the shape is what compares
-    across 20 years of hardware)."""
+    PAPER_SIZES scaled to meet jensen at the largest size both have (the shape
+    is what compares across 20 years of hardware)."""
     fig, ax = plt.subplots(figsize=(6.4, 4.4))
     anchor = None
     for index, pts in series.items():
         pts = sorted(pts)
         ax.plot([p[0] for p in pts], [p[1] for p in pts], marker="o", ms=3, label=index)
-        if str(index).startswith("jensen") and pts[-1][0] == 1e6:
-            anchor = pts[-1][1] / paper[0]
+        shared = [p for p in pts if p[0] in PAPER_SIZES]  # the largest size both have
+        if str(index).startswith("jensen") and shared:
+            anchor = (shared[-1][0], shared[-1][1] / paper[PAPER_SIZES.index(shared[-1][0])])
     if anchor:
-        ax.plot(PAPER_SIZES, [anchor * v for v in paper], "k--", marker="s", ms=4,
-                label="paper (scaled to jensen at 1e6)")
+        ax.plot(PAPER_SIZES, [anchor[1] * v for v in paper], "k--", marker="s", ms=4,
+                label=f"paper (scaled to jensen at {anchor[0]:.0e})")
     ax.set_xscale("log")
     ax.set_yscale("log")
     ax.set_xlabel(xlabel)

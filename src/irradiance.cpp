@@ -6,6 +6,7 @@
 #include <numeric>
 
 #include "error.h"
+#include "sampling.h"
 
 namespace pmlab {
 
@@ -21,16 +22,6 @@ constexpr double kPi = 3.14159265358979323846;
 // +31 % at k = 50 and +5.2 % at k = 500, at half weight +16 % and +2.4 %, at
 // zero weight +0.4 % and -0.4 % (the disc: +2.2 % and -0.3 %).
 constexpr double kHullVertexWeight = 0;
-
-// An orthonormal basis (t, b) of the plane normal to the unit n (Duff et
-// al., JCGT 2017).
-void tangent_basis(const Vec3f& n, Vec3f& t, Vec3f& b) {
-  float sign = std::copysign(1.0f, n.z);
-  float a = -1.0f / (sign + n.z);
-  float c = n.x * n.y * a;
-  t = {1.0f + sign * n.x * n.x * a, sign * c, -sign * n.x};
-  b = {c, sign + n.y * n.y * a, -n.y};
-}
 
 }  // namespace
 
@@ -53,34 +44,35 @@ void validate(const EstimateParams& p) {
 }
 
 double convex_hull_area(const std::vector<float>& u, const std::vector<float>& v,
-                        std::vector<uint32_t>& on_hull) {
+                        std::vector<uint32_t>& on_hull, std::vector<uint32_t>& sorted) {
   const size_t n = u.size();
-  std::vector<uint32_t> idx(n);
-  std::iota(idx.begin(), idx.end(), 0u);
-  std::sort(idx.begin(), idx.end(), [&](uint32_t a, uint32_t b) {
+  sorted.resize(n);
+  std::iota(sorted.begin(), sorted.end(), 0u);
+  std::sort(sorted.begin(), sorted.end(), [&](uint32_t a, uint32_t b) {
     return u[a] < u[b] || (u[a] == u[b] && v[a] < v[b]);
   });
   // Coincident points are one point.
-  idx.erase(std::unique(idx.begin(), idx.end(),
-                        [&](uint32_t a, uint32_t b) { return u[a] == u[b] && v[a] == v[b]; }),
-            idx.end());
+  sorted.erase(std::unique(sorted.begin(), sorted.end(),
+                           [&](uint32_t a, uint32_t b) { return u[a] == u[b] && v[a] == v[b]; }),
+               sorted.end());
   on_hull.clear();
-  if (idx.size() < 3) {
-    on_hull = idx;
+  if (sorted.size() < 3) {
+    on_hull = sorted;
     return 0;
   }
   auto turn = [&](uint32_t o, uint32_t a, uint32_t b) {
     return (double(u[a]) - u[o]) * (double(v[b]) - v[o]) -
            (double(v[a]) - v[o]) * (double(u[b]) - u[o]);
   };
-  std::vector<uint32_t> h(2 * idx.size());
+  std::vector<uint32_t>& h = on_hull;
+  h.resize(2 * sorted.size());
   size_t m = 0;
-  for (uint32_t p : idx) {  // lower chain
+  for (uint32_t p : sorted) {  // lower chain
     while (m >= 2 && turn(h[m - 2], h[m - 1], p) <= 0) --m;
     h[m++] = p;
   }
-  for (size_t i = idx.size() - 1, lower = m + 1; i-- > 0;) {  // upper chain
-    uint32_t p = idx[i];
+  for (size_t i = sorted.size() - 1, lower = m + 1; i-- > 0;) {  // upper chain
+    uint32_t p = sorted[i];
     while (m >= lower && turn(h[m - 2], h[m - 1], p) <= 0) --m;
     h[m++] = p;
   }
@@ -90,7 +82,6 @@ double convex_hull_area(const std::vector<float>& u, const std::vector<float>& v
     uint32_t a = h[i], b = h[(i + 1) % h.size()];
     area2 += double(u[a]) * v[b] - double(u[b]) * v[a];
   }
-  on_hull = std::move(h);
   return 0.5 * std::fabs(area2);
 }
 
@@ -141,13 +132,13 @@ Estimate IrradianceEstimator::estimate(const SurfaceQuery& q, EstimateScratch& s
   double area = kPi * r2;
   if (params_.area == AreaMethod::hull) {
     Vec3f t, b;
-    tangent_basis(q.normal, t, b);
+    orthonormal_basis(q.normal, t, b);
     s.u.resize(n), s.v.resize(n);
     for (size_t i = 0; i < n; ++i) {
       Vec3f d = map.positions[s.found[i].id] - q.position;
       s.u[i] = dot(d, t), s.v[i] = dot(d, b);
     }
-    double hull = convex_hull_area(s.u, s.v, s.hull);
+    double hull = convex_hull_area(s.u, s.v, s.hull, s.sorted);
     if (hull >= kPi * floor2) {  // else a degenerate hull: the disc's area
       area = hull;
       e.r2 = float(hull / kPi);

@@ -55,7 +55,7 @@ constexpr float kMinRadiusFraction = 1e-3f;
 struct EstimateScratch {
   std::vector<Neighbor> found;
   std::vector<float> u, v;  // projected photons, for the hull
-  std::vector<uint32_t> hull;
+  std::vector<uint32_t> hull, sorted;
 };
 
 class IrradianceEstimator {
@@ -73,8 +73,8 @@ class IrradianceEstimator {
 
 // Area of the convex hull of the points (u[i], v[i]) and, in `on_hull`, the
 // indices of its vertices (Andrew's monotone chain; collinear points on an
-// edge are not vertices). Exposed for its tests.
+// edge are not vertices); `sorted` is scratch. Exposed for its tests.
 double convex_hull_area(const std::vector<float>& u, const std::vector<float>& v,
-                        std::vector<uint32_t>& on_hull);
+                        std::vector<uint32_t>& on_hull, std::vector<uint32_t>& sorted);
 
 }  // namespace pmlab

@@ -29,10 +29,6 @@ const char* map_mode_name(MapMode mode) {
   }
 }
 
-size_t PhotonMap::payload_bytes() const {
-  return size() * (sizeof(Vec3f) + sizeof(Rgb) + sizeof(Vec3f) + 2 * sizeof(uint32_t));
-}
-
 namespace {
 
 std::string percent(double part, double whole) {
@@ -54,7 +50,10 @@ PhotonMapSet::PhotonMapSet(const std::vector<Photon>& photons,
       throw InputError("a photon lies on polygon " + std::to_string(p.polygon) + ", the scene has " +
                        std::to_string(polygons));
     int32_t part = partition_of_polygon[p.polygon];
-    if (part >= 0) ++count[size_t(part)];
+    if (part < 0)
+      throw InputError("a photon lies on polygon " + std::to_string(p.polygon) +
+                       ", which is degenerate and has no map (photons of another scene?)");
+    ++count[size_t(part)];
   }
 
   // map_of_partition[part]: its map, or -1.
@@ -76,7 +75,7 @@ PhotonMapSet::PhotonMapSet(const std::vector<Photon>& photons,
       auto_.chose = "topology";
       int32_t shared = -1;
       for (uint32_t part = 0; part < partitions; ++part) {
-        if (count[part] >= params.min_photons) {
+        if (count[part] > 0 && count[part] >= params.min_photons) {
           map_of_partition[part] = int32_t(maps_.size());
           maps_.emplace_back();
           ++auto_.own_maps;
@@ -184,6 +183,10 @@ void PhotonMapSet::build(const std::vector<uint32_t>& which) {
 
 std::vector<uint32_t> PhotonMapSet::update(const std::vector<Photon>& photons,
                                            const std::vector<uint32_t>& polygons) {
+  for (const Photon& p : photons)
+    if (p.polygon >= map_of_polygon_.size())
+      throw InputError("update: a photon lies on polygon " + std::to_string(p.polygon) +
+                       ", the scene has " + std::to_string(map_of_polygon_.size()));
   std::vector<uint8_t> wanted(maps_.size(), 0);
   for (uint32_t poly : polygons) {
     if (poly >= map_of_polygon_.size())

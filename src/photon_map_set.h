@@ -42,8 +42,11 @@ struct PhotonMap {
   bool shared = false;
   size_t builds = 0;  // how often its index was built (the partial-rebuild test reads it)
 
+  // Bytes a photon takes in the arrays above.
+  static constexpr size_t kPayloadBytes =
+      sizeof(Vec3f) + sizeof(Rgb) + sizeof(Vec3f) + 2 * sizeof(uint32_t);
   size_t size() const { return positions.size(); }
-  size_t payload_bytes() const;  // the arrays above
+  size_t payload_bytes() const { return size() * kPayloadBytes; }
 };
 
 // What `auto` chose, and why, for the JSON.

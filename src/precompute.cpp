@@ -34,6 +34,7 @@ size_t PrecomputedIrradiance::payload_bytes(bool shared) {
 PrecomputedIrradiance::PrecomputedIrradiance(const IrradianceEstimator& estimator,
                                              const Mesh& mesh, const PrecomputeParams& params)
     : maps_(estimator.maps()),
+      mesh_(mesh),
       params_(params),
       r2max_(estimator.params().max_dist * estimator.params().max_dist),
       pre_(maps_.maps()) {
@@ -101,6 +102,8 @@ PrecomputedLookup PrecomputedIrradiance::lookup(const SurfaceQuery& q,
   if (m < 0) return result;
   const PrecomputedMap& pre = pre_[size_t(m)];
   if (!maps_.map(size_t(m)).shared) {
+    // No normal is stored: the polygon's own says which side was precomputed.
+    if (!(dot(q.normal, Vec3f(mesh_.normals[q.polygon])) > 0)) return result;
     pre.index->knn(q.position, 1, r2max_, found, stats);
     if (found.empty()) return result;
     return {pre.irradiance[found[0].id], true, found[0].dist2};

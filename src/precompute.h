@@ -44,7 +44,9 @@ class PrecomputedIrradiance {
                         const PrecomputeParams& params);
 
   // The nearest precomputed photon within the estimator's max_dist in the
-  // query polygon's map (passing the normal test in a shared map).
+  // query polygon's map (passing the normal test in a shared map). The
+  // irradiance is the front side's: a query from behind its polygon finds
+  // none, as the estimate's front-side filter finds no photon.
   PrecomputedLookup lookup(const SurfaceQuery& q, std::vector<Neighbor>& scratch,
                            QueryStats& stats) const;
 
@@ -58,6 +60,7 @@ class PrecomputedIrradiance {
 
  private:
   const PhotonMapSet& maps_;
+  const Mesh& mesh_;
   PrecomputeParams params_;
   float r2max_;
   std::vector<PrecomputedMap> pre_;  // parallel to the photon maps

@@ -9,15 +9,21 @@
 
 namespace pmlab {
 
-// A cosine-distributed unit direction about the unit normal n (Malley's
-// method in the branchless orthonormal basis of Duff et al. 2017). Never
-// tangent: the cosine is at least 2^-12.
-inline Vec3f cosine_direction(const Vec3f& n, Rng& rng) {
+// An orthonormal basis (t1, t2) of the plane normal to the unit n, without
+// branches (Duff et al., JCGT 2017).
+inline void orthonormal_basis(const Vec3f& n, Vec3f& t1, Vec3f& t2) {
   const float sign = std::copysign(1.0f, n.z);
   const float a = -1.0f / (sign + n.z);
   const float b = n.x * n.y * a;
-  const Vec3f t1(1.0f + sign * n.x * n.x * a, sign * b, -sign * n.x);
-  const Vec3f t2(b, sign + n.y * n.y * a, -n.y);
+  t1 = Vec3f(1.0f + sign * n.x * n.x * a, sign * b, -sign * n.x);
+  t2 = Vec3f(b, sign + n.y * n.y * a, -n.y);
+}
+
+// A cosine-distributed unit direction about the unit normal n (Malley's
+// method). Never tangent: the cosine is at least 2^-12.
+inline Vec3f cosine_direction(const Vec3f& n, Rng& rng) {
+  Vec3f t1, t2;
+  orthonormal_basis(n, t1, t2);
   const float u1 = rng.uniform(), phi = 6.28318530717958647692f * rng.uniform();
   const float r = std::sqrt(u1);
   const float z = std::sqrt(1.0f - u1);

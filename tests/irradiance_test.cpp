@@ -67,18 +67,25 @@ SurfaceQuery face_query(const Mesh& mesh, uint32_t f, float s, float t) {
   return {p, n, f};
 }
 
-double mean_estimate(const IrradianceEstimator& est, const Mesh& mesh, float extent) {
+// The estimates (green) on a 5 x 5 grid over the middle `extent` of every face.
+std::vector<double> face_estimates(const IrradianceEstimator& est, const Mesh& mesh, float extent) {
   EstimateScratch scratch;
   QueryStats stats;
-  double sum = 0;
-  int n = 0;
+  std::vector<double> e;
   for (uint32_t f = 0; f < 6; ++f)
     for (int i = 0; i < 5; ++i)
       for (int j = 0; j < 5; ++j) {
         float s = extent * (float(i) / 4 - 0.5f), t = extent * (float(j) / 4 - 0.5f);
-        sum += est.estimate(face_query(mesh, f, s, t), scratch, stats).irradiance.g, ++n;
+        e.push_back(est.estimate(face_query(mesh, f, s, t), scratch, stats).irradiance.g);
       }
-  return sum / n;
+  return e;
+}
+
+double mean_estimate(const IrradianceEstimator& est, const Mesh& mesh, float extent) {
+  std::vector<double> e = face_estimates(est, mesh, extent);
+  double sum = 0;
+  for (double x : e) sum += x;
+  return sum / double(e.size());
 }
 
 TEST(PhotonMapSet, ModesMakeTheMapsTheyPromise) {
@@ -174,7 +181,7 @@ TEST(Irradiance, UniformDensityInEveryModeAndExactBackEnd) {
   ep.k = 200;
   ep.max_dist = 0.2f;
   for (MapMode mode : {MapMode::single, MapMode::topology}) {
-    std::vector<double> means;
+    std::vector<double> oracle;  // brute's, query by query
     for (const char* index : {"brute", "jensen", "jensen:record=40", "nanoflann", "flann-single",
                               "embree"}) {
       MapSetParams p;
@@ -182,13 +189,16 @@ TEST(Irradiance, UniformDensityInEveryModeAndExactBackEnd) {
       p.index = index;
       PhotonMapSet maps(c.photons, c.partition, 6, p);
       IrradianceEstimator est(maps, ep);
-      double mean = mean_estimate(est, c.mesh, 0.6f);
+      std::vector<double> e = face_estimates(est, c.mesh, 0.6f);
+      double mean = 0;
+      for (double x : e) mean += x / double(e.size());
       // k / (pi r_k^2) is biased by k / (k - 1); the spread over 150 queries is about 1 %.
       EXPECT_NEAR(mean, 2.0 * 200 / 199, 0.04) << map_mode_name(mode) << " " << index;
-      means.push_back(mean);
+      // Exact back ends find the same photons: only the summation order differs.
+      if (oracle.empty()) oracle = e;
+      for (size_t i = 0; i < e.size(); ++i)
+        ASSERT_NEAR(e[i] / oracle[i], 1.0, 1e-5) << map_mode_name(mode) << " " << index << " query " << i;
     }
-    // Exact back ends find the same photons: only the summation order differs.
-    for (double m : means) EXPECT_NEAR(m / means[0], 1.0, 1e-5) << map_mode_name(mode);
   }
 }
 
@@ -275,13 +285,13 @@ TEST(Irradiance, CoincidentPhotonsStayFinite) {
 
 TEST(ConvexHull, AreaAndVertices) {
   std::vector<float> u = {0, 1, 1, 0, 0.5f, 0.5f, 1}, v = {0, 0, 1, 1, 0.5f, 0, 0.5f};
-  std::vector<uint32_t> hull;
-  EXPECT_DOUBLE_EQ(convex_hull_area(u, v, hull), 1.0);
+  std::vector<uint32_t> hull, sorted;
+  EXPECT_DOUBLE_EQ(convex_hull_area(u, v, hull, sorted), 1.0);
   EXPECT_EQ(hull.size(), 4u);  // the points on edges are not vertices
   u = {0, 1, 2}, v = {0, 1, 2};
-  EXPECT_EQ(convex_hull_area(u, v, hull), 0.0);
+  EXPECT_EQ(convex_hull_area(u, v, hull, sorted), 0.0);
   u = {}, v = {};
-  EXPECT_EQ(convex_hull_area(u, v, hull), 0.0);
+  EXPECT_EQ(convex_hull_area(u, v, hull, sorted), 0.0);
 }
 
 // The hull's bias on uniform density, at k = 50 and 500: the figures
@@ -332,6 +342,10 @@ TEST(Precompute, LookupsInBothModes) {
       for (float s : {-0.499f, 0.499f})
         corner[mode == MapMode::topology].push_back(
             pre.lookup(face_query(c.mesh, f, s, 0.499f), scratch, st));
+      // From behind, in either mode: nothing was precomputed for that side.
+      SurfaceQuery back = face_query(c.mesh, f, 0.1f, -0.1f);
+      back.normal = -back.normal;
+      EXPECT_FALSE(pre.lookup(back, scratch, st).found) << map_mode_name(mode) << " face " << f;
     }
   }
   ASSERT_EQ(corner[0].size(), corner[1].size());

@@ -37,7 +37,7 @@ std::string number(double v) {
 void run(IrradianceArgs& a, const OutputArgs& out) {
   Stopwatch total;
   ThreadLimit limit(out.threads);
-  std::unique_ptr<Pipeline> p = load_stage(a.pipeline);
+  std::unique_ptr<Pipeline> p = load_stage(a.pipeline, a.precompute);
   AtomicFile file(a.out);  // an unwritable path fails before the work
   Stopwatch read;
   SurfaceQueryFile queries = read_surface_queries(a.queries, p->scene.mesh, *p->embree);

@@ -1,9 +1,11 @@
 #include "pipeline.h"
 
+#include <cmath>
 #include <sstream>
 
 #include "edge_table.h"
 #include "error.h"
+#include "points_csv.h"
 #include "registry.h"
 #include "stopwatch.h"
 
@@ -19,6 +21,16 @@ const CLI::Validator kUnsigned(
                                              : std::string();
     },
     "");
+
+// Bytes a point of this back end's index takes, measured on a build of 4096
+// random points (back ends differ by an order of magnitude: 0 for brute,
+// over 100 for embree and FLANN's forests).
+double index_bytes_per_point(const std::string& spec) {
+  std::unique_ptr<PointIndex> index = make_index(spec);
+  const std::vector<Vec3f> sample = random_points(4096, 1);
+  index->build(sample.data(), sample.size());
+  return double(index->memory_bytes()) / double(sample.size());
+}
 
 }  // namespace
 
@@ -68,12 +80,12 @@ void add_pipeline_args(CLI::App& cmd, PipelineArgs& a) {
                  "Shared maps: a precomputed photon answers a lookup when n . n_query >= this");
 }
 
-std::unique_ptr<Pipeline> load_stage(PipelineArgs& a) {
+std::unique_ptr<Pipeline> load_stage(PipelineArgs& a, bool precompute) {
   a.maps.mode = parse_map_mode(a.mode);
   a.estimate.area = parse_area_method(a.area);
   check_partition_params(a.partition);
   validate(a.precompute);
-  make_index(a.maps.index);  // an unknown back end fails before the work
+  const double index_bytes = index_bytes_per_point(a.maps.index);  // and a bad spec fails now
   if (a.photons.photons_in.empty()) validate(a.photons.params);
   // Every estimate flag now; the default --max-dist waits for the scene's size.
   const bool max_dist_given = a.max_dist_flag && a.max_dist_flag->count() > 0;
@@ -82,6 +94,11 @@ std::unique_ptr<Pipeline> load_stage(PipelineArgs& a) {
   validate(estimate);
 
   auto p = std::make_unique<Pipeline>();
+  // The map's payload and index, and a stride-th of a precomputed photon and its index.
+  const size_t pre_payload = PrecomputedIrradiance::payload_bytes(a.maps.mode != MapMode::topology);
+  p->bytes_per_photon = size_t(std::ceil(
+      double(PhotonMap::kPayloadBytes) + index_bytes +
+      (precompute ? (double(pre_payload) + index_bytes) / double(a.precompute.stride) : 0)));
   Stopwatch load;
   p->scene = load_scene(a.scene.scene, a.scene.options());
   print_warnings(p->scene.warnings);
@@ -98,7 +115,7 @@ std::unique_ptr<Pipeline> load_stage(PipelineArgs& a) {
 
 void run_photon_stages(Pipeline& p, const PipelineArgs& a, bool precompute) {
   Stopwatch trace;
-  p.traced = obtain_photons(p.scene, *p.embree, a.photons, kMapBytesPerPhoton, &p.trace_params);
+  p.traced = obtain_photons(p.scene, *p.embree, a.photons, p.bytes_per_photon, &p.trace_params);
   p.time_s["trace"] = trace.seconds();
 
   Stopwatch partition;

@@ -37,11 +37,6 @@ void add_partition_args(CLI::App& cmd, PartitionParams& params);
 // Adds the flags of every stage, defaults shown by --help.
 void add_pipeline_args(CLI::App& cmd, PipelineArgs& args);
 
-// Memory the maps, the index and the precomputation take per photon beyond
-// the photon record, for the up-front refusal: the 44-byte payload, an index
-// of up to about 48 bytes a photon and a quarter of 36 bytes precomputed.
-constexpr size_t kMapBytesPerPhoton = 100;
-
 struct Pipeline {
   Scene scene;
   std::unique_ptr<EmbreeScene> embree;
@@ -52,12 +47,15 @@ struct Pipeline {
   std::unique_ptr<IrradianceEstimator> estimator;
   std::unique_ptr<PrecomputedIrradiance> precomputed;
   Json time_s = Json::object();  // load, trace, partition, balance, precompute
+  // What the maps, their index and the precomputation take per photon beyond
+  // the photon record, for the up-front memory refusal (load_stage).
+  size_t bytes_per_photon = 0;
 };
 
 // Checks every flag that needs no scene (UsageError), loads the scene and its
 // BVH. The rest waits for run_photon_stages, so that a command can check its
 // own input (query files) against the scene before the long work.
-std::unique_ptr<Pipeline> load_stage(PipelineArgs& args);
+std::unique_ptr<Pipeline> load_stage(PipelineArgs& args, bool precompute);
 
 // Photons, partition, maps, estimator and, when asked, the precomputation.
 void run_photon_stages(Pipeline& p, const PipelineArgs& args, bool precompute);

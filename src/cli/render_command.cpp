@@ -52,7 +52,8 @@ void run(RenderArgs& a, const OutputArgs& out) {
   a.render.seed = a.pipeline.photons.params.seed;  // one --seed for the photons and the pixels
   check_render_params(a.render);
   check_extension(a.out);
-  std::unique_ptr<Pipeline> p = load_stage(a.pipeline);
+  std::unique_ptr<Pipeline> p =
+      load_stage(a.pipeline, a.render.show != Show::partitions && a.precompute);
   Camera camera = default_camera(p->scene);
   if (!a.camera.empty()) camera = parse_camera(a.camera, camera);
   // After every usage check (exit 2 first), before the work.
