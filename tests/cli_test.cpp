@@ -11,18 +11,13 @@
 namespace pmlab {
 namespace {
 
+using test::expect_failure;
 using test::run_pmlab;
 using test::RunResult;
 using test::write_file;
 
 const char* kTriangle = "v 0 0 0\nv 1 0 0\nv 0 1 0\n";
 
-void expect_failure(const RunResult& r, int code, const std::string& message) {
-  EXPECT_EQ(r.signal, 0) << "killed by a signal";
-  EXPECT_EQ(r.exit_code, code) << r.err;
-  EXPECT_NE(r.err.find(message), std::string::npos) << "stderr: " << r.err;
-  EXPECT_TRUE(r.out.empty()) << "stdout: " << r.out;
-}
 
 TEST(Cli, SceneJsonHasTheContractKeys) {
   RunResult r =

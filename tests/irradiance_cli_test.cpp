@@ -21,26 +21,16 @@ namespace fs = std::filesystem;
 namespace pmlab {
 namespace {
 
+using test::expect_failure;
 using test::run_pmlab;
+using test::stray_files;
 using test::RunResult;
 using test::write_file;
 using Args = std::vector<std::string>;
 
 constexpr double kPi = 3.14159265358979323846;
 
-void expect_failure(const RunResult& r, int code, const std::string& message) {
-  EXPECT_EQ(r.signal, 0) << "killed by a signal";
-  EXPECT_EQ(r.exit_code, code) << r.err;
-  EXPECT_NE(r.err.find(message), std::string::npos) << "wanted '" << message << "' in: " << r.err;
-  EXPECT_TRUE(r.out.empty()) << "stdout: " << r.out;
-}
 
-// Lists what a directory that should be empty holds (output or temporaries).
-std::string stray_files(const std::string& dir) {
-  std::string list;
-  for (const auto& e : fs::directory_iterator(dir)) list += e.path().filename().string() + " ";
-  return list;
-}
 
 // The furnace's faces (builtin_scenes.cpp): 0 x_min, 1 x_max, 2 y_min, 3 y_max,
 // 4 z_min, 5 z_max of the cube [-0.5, 0.5]^3, normals into the cube.

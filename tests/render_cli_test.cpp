@@ -22,26 +22,14 @@ namespace fs = std::filesystem;
 namespace pmlab {
 namespace {
 
+using test::expect_failure;
 using test::run_pmlab;
+using test::stray_files;
 using test::RunResult;
 using test::write_file;
 using Args = std::vector<std::string>;
 
-void expect_failure(const RunResult& r, int code, const std::string& message) {
-  EXPECT_EQ(r.signal, 0) << "killed by a signal";
-  EXPECT_EQ(r.exit_code, code) << r.err;
-  EXPECT_NE(r.err.find(message), std::string::npos) << "wanted '" << message << "' in: " << r.err;
-  EXPECT_TRUE(r.out.empty()) << "stdout: " << r.out;
-}
 
-// What a directory that should be empty holds, sorted.
-std::string stray_files(const std::string& dir) {
-  std::set<std::string> names;
-  for (const auto& e : fs::directory_iterator(dir)) names.insert(e.path().filename().string());
-  std::string list;
-  for (const std::string& n : names) list += n + " ";
-  return list;
-}
 
 // A small, fast render of cornell with `flags`, which replace the defaults
 // here of the options they name (--photons-in replaces --photons).

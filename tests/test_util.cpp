@@ -1,5 +1,7 @@
 #include "test_util.h"
 
+#include <gtest/gtest.h>
+
 #include <fcntl.h>
 #include <spawn.h>
 #include <sys/wait.h>
@@ -8,6 +10,8 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
+#include <set>
 #include <sstream>
 #include <stdexcept>
 
@@ -65,39 +69,14 @@ std::string write_file(const std::string& name, const std::string& text) {
   return p.string();
 }
 
-RunResult run_pmlab(const std::vector<std::string>& args) {
-  static int counter = 0;
-  fs::path out = fs::path(temp_dir()) / ("run" + std::to_string(counter) + ".out");
-  fs::path err = fs::path(temp_dir()) / ("run" + std::to_string(counter++) + ".err");
-  std::vector<std::string> argv_s{PMLAB_BINARY};
-  argv_s.insert(argv_s.end(), args.begin(), args.end());
-  std::vector<char*> argv;
-  for (auto& a : argv_s) argv.push_back(a.data());
-  argv.push_back(nullptr);
-
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_addopen(&actions, 0, "/dev/null", O_RDONLY, 0);
-  posix_spawn_file_actions_addopen(&actions, 1, out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  posix_spawn_file_actions_addopen(&actions, 2, err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  pid_t pid = 0;
-  int rc = posix_spawn(&pid, argv[0], &actions, nullptr, argv.data(), environ);
-  posix_spawn_file_actions_destroy(&actions);
-  if (rc != 0) throw std::runtime_error("cannot start " + argv_s[0]);
-  int status = 0;
-  waitpid(pid, &status, 0);
-
-  RunResult r;
-  if (WIFEXITED(status)) r.exit_code = WEXITSTATUS(status);
-  if (WIFSIGNALED(status)) r.signal = WTERMSIG(status);
-  r.out = read_file(out.string());
-  r.err = read_file(err.string());
-  return r;
-}
+namespace {
+// Where each spawned run's stdout and stderr go, by pid, until it is reaped.
+std::map<int, std::string> g_outputs;
+}  // namespace
 
 int spawn_pmlab(const std::vector<std::string>& args) {
   static int counter = 0;
-  const std::string base = (fs::path(temp_dir()) / ("spawn" + std::to_string(counter++))).string();
+  const std::string base = (fs::path(temp_dir()) / ("run" + std::to_string(counter++))).string();
   std::vector<std::string> argv_s{PMLAB_BINARY};
   argv_s.insert(argv_s.end(), args.begin(), args.end());
   std::vector<char*> argv;
@@ -114,6 +93,7 @@ int spawn_pmlab(const std::vector<std::string>& args) {
   int rc = posix_spawn(&pid, argv[0], &actions, nullptr, argv.data(), environ);
   posix_spawn_file_actions_destroy(&actions);
   if (rc != 0) throw std::runtime_error("cannot start " + argv_s[0]);
+  g_outputs[int(pid)] = base;
   return int(pid);
 }
 
@@ -123,7 +103,30 @@ RunResult wait_pmlab(int pid) {
   RunResult r;
   if (WIFEXITED(status)) r.exit_code = WEXITSTATUS(status);
   if (WIFSIGNALED(status)) r.signal = WTERMSIG(status);
+  auto it = g_outputs.find(pid);
+  if (it != g_outputs.end()) {
+    r.out = read_file(it->second + ".out");
+    r.err = read_file(it->second + ".err");
+    g_outputs.erase(it);
+  }
   return r;
+}
+
+RunResult run_pmlab(const std::vector<std::string>& args) { return wait_pmlab(spawn_pmlab(args)); }
+
+void expect_failure(const RunResult& r, int code, const std::string& message) {
+  EXPECT_EQ(r.signal, 0) << "killed by a signal";
+  EXPECT_EQ(r.exit_code, code) << r.err;
+  EXPECT_NE(r.err.find(message), std::string::npos) << "wanted '" << message << "' in: " << r.err;
+  EXPECT_TRUE(r.out.empty()) << "stdout: " << r.out;
+}
+
+std::string stray_files(const std::string& dir) {
+  std::set<std::string> names;
+  for (const auto& e : fs::directory_iterator(dir)) names.insert(e.path().filename().string());
+  std::string list;
+  for (const std::string& n : names) list += n + " ";
+  return list;
 }
 
 }  // namespace pmlab::test

@@ -31,8 +31,16 @@ struct RunResult {
 // Runs the pmlab binary with these arguments (no shell), capturing both streams.
 RunResult run_pmlab(const std::vector<std::string>& args);
 
+// A failed run as the CLI contract wants it: no signal, this exit code, the
+// message on stderr, nothing on stdout (GoogleTest expectations).
+void expect_failure(const RunResult& r, int code, const std::string& message);
+
+// The names in a directory, sorted, each followed by a space ("" when empty):
+// what an output directory holds after a run (outputs, stray temporaries).
+std::string stray_files(const std::string& dir);
+
 // Starts the pmlab binary in the background (stdout and stderr to files in
-// temp_dir()); returns its pid. wait_pmlab reaps it.
+// temp_dir()); returns its pid. wait_pmlab reaps it and reads what it wrote.
 int spawn_pmlab(const std::vector<std::string>& args);
 RunResult wait_pmlab(int pid);
 

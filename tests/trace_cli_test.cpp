@@ -17,16 +17,11 @@ namespace fs = std::filesystem;
 namespace pmlab {
 namespace {
 
+using test::expect_failure;
 using test::run_pmlab;
 using test::RunResult;
 using test::write_file;
 
-void expect_failure(const RunResult& r, int code, const std::string& message) {
-  EXPECT_EQ(r.signal, 0) << "killed by a signal";
-  EXPECT_EQ(r.exit_code, code) << r.err;
-  EXPECT_NE(r.err.find(message), std::string::npos) << "stderr: " << r.err;
-  EXPECT_TRUE(r.out.empty()) << "stdout: " << r.out;
-}
 
 TEST(TraceCli, JsonHasTheContractKeysAndTheFileIsWritten) {
   const std::string out = test::fresh_dir("trace-json") + "/photons.pmph";
