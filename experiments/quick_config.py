@@ -15,6 +15,12 @@ QUICK = {
              "": {"repetitions": 2}},
     "backends": {"fixed": {"photons": 20000, "queries": 200}, "": {"repetitions": 2}},
     "threads": {"fixed": {"photons": 100000, "queries": 200}, "": {"repetitions": 3}},
+    "cache_knee": {"build": {"points": [1000, 3162, 10000, 31623, 100000, 316228, 1000000]},
+                   "fixed": {"queries": 200}, "": {"repetitions": 3}},
+    "cache_locality": {"build": {"points": [10000, 100000, 1000000]}, "fixed": {"queries": 200},
+                       "": {"repetitions": 3}},
+    "cache_split_time": {"fixed": {"points": 100000, "queries": 500}, "build": {"maps": [1, 10, 100]},
+                         "": {"repetitions": 3}},
 }
 
 

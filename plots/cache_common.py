@@ -1,0 +1,66 @@
+"""What the cache plots and the cache report share: the bytes a layout keeps
+per photon, the machine's caches as the sweep rows record them, and the
+knees of one CSV's curves."""
+import math
+
+import knee as kn
+
+# Bytes a k-NN touches per point, by index spec: the record the tree stores
+# (the 16-byte record keeps its split axis in a side array, half a byte a
+# point; structure-of-arrays positions are three floats), or the caller's
+# 12-byte float positions for back ends that reference them.
+RECORD_BYTES = {"jensen:record=40": 40, "jensen:record=28": 28, "jensen:record=16": 16.5,
+                "jensen:record=soa": 12.5, "jensen": 16.5, "nanoflann": 12}
+# The balance moves 16-byte items (position and row) whatever the record:
+# its working set per point (jensen.h).
+BALANCE_ITEM_BYTES = 16
+
+
+def record_bytes(spec):
+    for key in (spec, spec.split(":")[0]):
+        if key in RECORD_BYTES:
+            return RECORD_BYTES[key]
+    return None
+
+
+def layout_name(spec):
+    """'jensen:record=40' -> '40 B', 'jensen:record=soa' -> 'SoA'."""
+    if spec.startswith("jensen:record="):
+        r = spec.split("=", 1)[1]
+        return "SoA" if r == "soa" else f"{r} B"
+    return spec
+
+
+def machine_caches(row):
+    """[(name, bytes)] of the caches a sweep row recorded (unknown ones left out)."""
+    out = []
+    for name, col in (("L1d", "l1d"), ("L2", "l2"), ("L3", "l3")):
+        v = row.get(col)
+        if isinstance(v, float) and v > 0:
+            out.append((name, v))
+    return out
+
+
+def fmt_bytes(b):
+    for unit, size in (("M", 1 << 20), ("K", 1 << 10)):
+        if b >= size and b % size == 0:
+            return f"{int(b // size)}{unit}"
+    return f"{b:g}"
+
+
+def knee_of(points):
+    """points: [(x, y)] with y > 0; the knee dict (knee.find_knee) or None
+    when there are too few points."""
+    pts = sorted(p for p in points if p[1] and p[1] > 0)
+    if len(pts) < 6:
+        return None
+    return kn.find_knee([p[0] for p in pts], [p[1] for p in pts])
+
+
+def nearest_cache(knee_bytes, caches):
+    """The cache whose size is nearest the knee's footprint, in log terms,
+    and the ratio footprint / cache."""
+    if not caches:
+        return None, None
+    name, size = min(caches, key=lambda c: abs(math.log(knee_bytes / c[1])))
+    return name, knee_bytes / size
