@@ -50,8 +50,8 @@ std::optional<TimingSummary> summarize(std::vector<double> s) {
 
 namespace {
 
-const std::vector<std::string> kEnvColumns = {"cpu",      "l1d",   "l2",  "l3",  "cache_source",
-                                              "compiler", "flags", "git", "date"};
+const std::vector<std::string> kEnvColumns = {"cpu",    "l1d",      "l2",    "l3",  "cache_source",
+                                              "caches", "compiler", "flags", "git", "date"};
 
 std::string number_cell(double v) {
   std::ostringstream s;
@@ -62,10 +62,11 @@ std::string number_cell(double v) {
 
 std::vector<std::string> env_cells(const Environment& e) {
   return {e.cpu_model,
-          std::to_string(e.l1d_bytes),
-          std::to_string(e.l2_bytes),
-          std::to_string(e.l3_bytes),
+          std::to_string(e.cache_bytes(1)),
+          std::to_string(e.cache_bytes(2)),
+          std::to_string(e.cache_bytes(3)),
           e.cache_source,
+          describe_caches(e.caches),
           e.compiler,
           e.flags,
           e.git_revision,

@@ -100,6 +100,29 @@ TEST(SweepCli, BadInputExitCodes) {
   EXPECT_NE(r.err.find(file), std::string::npos);
 }
 
+// The environment columns: the caches column describes every level; a bad
+// PMLAB_CACHES is a usage error that writes nothing, even with --dry-run.
+TEST(SweepCli, CachesColumnAndBadPmlabCaches) {
+  const std::string cfg = test::write_file("cli/caches.toml", kConfig);
+  const std::string out = test::fresh_dir("cli_caches");
+  test::RunResult r =
+      run_pmlab({"sweep", cfg, "--out", out, "--threads", "1"}, {"PMLAB_CACHES=L2=2M/64/16"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::vector<std::string> l = lines(test::read_file(out + "/c.csv"));
+  ASSERT_EQ(l.size(), 7u);
+  EXPECT_NE(l[0].find(",l1d,l2,l3,cache_source,caches,compiler,"), std::string::npos) << l[0];
+  EXPECT_NE(l[1].find(",2097152,"), std::string::npos) << l[1];
+  EXPECT_NE(l[1].find(";L2:2M/64B/16w/env;L3:"), std::string::npos) << l[1];
+  const std::string bad_out = test::temp_dir() + "/cli_caches_bad";
+  for (bool dry : {false, true}) {
+    std::vector<std::string> args = {"sweep", cfg, "--out", bad_out};
+    if (dry) args.push_back("--dry-run");
+    r = run_pmlab(args, {"PMLAB_CACHES=L2=big"});
+    test::expect_failure(r, 2, "PMLAB_CACHES: cannot read 'L2=big'");
+    EXPECT_FALSE(fs::exists(bad_out));
+  }
+}
+
 // Waits until the CSV holds at least `rows` rows (header excluded).
 bool wait_rows(const std::string& csv, size_t rows) {
   for (int i = 0; i < 3000; ++i) {

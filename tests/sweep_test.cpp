@@ -51,7 +51,7 @@ TEST(Sweep, IndexKindColumnsAreStable) {
             "repetitions,points,maps,index,threads,seed,index_query,queries,spread,k,max_dist,"
             "balance_median_s,balance_min_s,balance_max_s,query_median_s,query_min_s,"
             "query_max_s,recall,nodes,distances,memory_bytes,cpu,l1d,l2,l3,cache_source,"
-            "compiler,flags,git,date");
+            "caches,compiler,flags,git,date");
 }
 
 TEST(Sweep, SceneKindColumnsAreStable) {
@@ -65,7 +65,7 @@ TEST(Sweep, SceneKindColumnsAreStable) {
             "partition_max_s,balance_median_s,balance_min_s,balance_max_s,precompute_median_s,"
             "precompute_min_s,precompute_max_s,estimate_median_s,estimate_min_s,estimate_max_s,"
             "rel_rmse,rel_rmse_single,mean_e,map_count,largest_map,bytes_per_photon,cpu,l1d,l2,l3,"
-            "cache_source,compiler,flags,git,date");
+            "cache_source,caches,compiler,flags,git,date");
 }
 
 TEST(Sweep, OneBuildServesEveryQueryPoint) {
@@ -195,6 +195,8 @@ TEST(Environment, FieldsAreFilled) {
   Environment e = environment();
   EXPECT_FALSE(e.cpu_model.empty());
   EXPECT_FALSE(e.cache_source.empty());
+  for (int level = 1; level <= 3; ++level) EXPECT_NE(data_cache(e.caches, level), nullptr);
+  for (const CacheLevel& c : e.caches) EXPECT_FALSE(c.source.empty()) << cache_name(c);
   EXPECT_FALSE(e.compiler.empty());
   EXPECT_FALSE(e.git_revision.empty());
   EXPECT_FALSE(e.build_type.empty());
@@ -204,23 +206,23 @@ TEST(Environment, FieldsAreFilled) {
 }
 
 TEST(Environment, PmlabCachesOverrides) {
-  ::setenv("PMLAB_CACHES", "L1d=32K,L2=2M,L3=16M", 1);
+  ::setenv("PMLAB_CACHES", "L1d=32K,L2=2M/64/16,L3=16M", 1);
   Environment e = environment();
   ::unsetenv("PMLAB_CACHES");
-  EXPECT_EQ(e.l1d_bytes, 32u << 10);
-  EXPECT_EQ(e.l2_bytes, 2u << 20);
-  EXPECT_EQ(e.l3_bytes, 16u << 20);
+  EXPECT_EQ(e.cache_bytes(1), 32u << 10);
+  EXPECT_EQ(e.cache_bytes(2), 2u << 20);
+  EXPECT_EQ(e.cache_bytes(3), 16u << 20);
+  EXPECT_EQ(data_cache(e.caches, 2)->ways, 16u);
+  EXPECT_EQ(data_cache(e.caches, 3)->source, "env");
   EXPECT_EQ(e.cache_source, "PMLAB_CACHES");
   ::setenv("PMLAB_CACHES", "L3=8M", 1);
   e = environment();
   ::unsetenv("PMLAB_CACHES");
-  EXPECT_EQ(e.l3_bytes, 8u << 20);
+  EXPECT_EQ(e.cache_bytes(3), 8u << 20);
   EXPECT_EQ(e.cache_source.rfind("PMLAB_CACHES, then ", 0), 0u);
-  EXPECT_THROW(parse_cache_sizes("L4=1M"), UsageError);
-  EXPECT_THROW(parse_cache_sizes("L2=lots"), UsageError);
-  EXPECT_EQ(parse_cache_sizes("l1=48k, L2 = 1M").l1d, 48u << 10);
-  EXPECT_EQ(format_bytes(48u << 10), "48K");
-  EXPECT_EQ(format_bytes(508u << 20), "508M");
+  ::setenv("PMLAB_CACHES", "L2=lots", 1);
+  EXPECT_THROW(environment(), UsageError);
+  ::unsetenv("PMLAB_CACHES");
 }
 
 // The harness-cost figure: a grid of near-empty points (1 point,

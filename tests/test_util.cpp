@@ -74,7 +74,7 @@ namespace {
 std::map<int, std::string> g_outputs;
 }  // namespace
 
-int spawn_pmlab(const std::vector<std::string>& args) {
+int spawn_pmlab(const std::vector<std::string>& args, const std::vector<std::string>& env) {
   static int counter = 0;
   const std::string base = (fs::path(temp_dir()) / ("run" + std::to_string(counter++))).string();
   std::vector<std::string> argv_s{PMLAB_BINARY};
@@ -82,6 +82,19 @@ int spawn_pmlab(const std::vector<std::string>& args) {
   std::vector<char*> argv;
   for (auto& a : argv_s) argv.push_back(a.data());
   argv.push_back(nullptr);
+  // This process's environment, with `env`'s names replaced.
+  std::vector<std::string> env_s;
+  for (char** e = environ; *e; ++e) {
+    const std::string entry = *e;
+    const std::string name = entry.substr(0, entry.find('=') + 1);
+    bool replaced = false;
+    for (const std::string& o : env) replaced = replaced || o.rfind(name, 0) == 0;
+    if (!replaced) env_s.push_back(entry);
+  }
+  env_s.insert(env_s.end(), env.begin(), env.end());
+  std::vector<char*> envp;
+  for (auto& e : env_s) envp.push_back(e.data());
+  envp.push_back(nullptr);
   posix_spawn_file_actions_t actions;
   posix_spawn_file_actions_init(&actions);
   posix_spawn_file_actions_addopen(&actions, 0, "/dev/null", O_RDONLY, 0);
@@ -90,7 +103,7 @@ int spawn_pmlab(const std::vector<std::string>& args) {
   posix_spawn_file_actions_addopen(&actions, 2, (base + ".err").c_str(),
                                    O_WRONLY | O_CREAT | O_TRUNC, 0644);
   pid_t pid = 0;
-  int rc = posix_spawn(&pid, argv[0], &actions, nullptr, argv.data(), environ);
+  int rc = posix_spawn(&pid, argv[0], &actions, nullptr, argv.data(), envp.data());
   posix_spawn_file_actions_destroy(&actions);
   if (rc != 0) throw std::runtime_error("cannot start " + argv_s[0]);
   g_outputs[int(pid)] = base;
@@ -112,7 +125,9 @@ RunResult wait_pmlab(int pid) {
   return r;
 }
 
-RunResult run_pmlab(const std::vector<std::string>& args) { return wait_pmlab(spawn_pmlab(args)); }
+RunResult run_pmlab(const std::vector<std::string>& args, const std::vector<std::string>& env) {
+  return wait_pmlab(spawn_pmlab(args, env));
+}
 
 void expect_failure(const RunResult& r, int code, const std::string& message) {
   EXPECT_EQ(r.signal, 0) << "killed by a signal";

@@ -29,7 +29,8 @@ struct RunResult {
   std::string out, err;
 };
 // Runs the pmlab binary with these arguments (no shell), capturing both streams.
-RunResult run_pmlab(const std::vector<std::string>& args);
+// `env` entries ("NAME=value") are set on top of this process's environment.
+RunResult run_pmlab(const std::vector<std::string>& args, const std::vector<std::string>& env = {});
 
 // A failed run as the CLI contract wants it: no signal, this exit code, the
 // message on stderr, nothing on stdout (GoogleTest expectations).
@@ -41,7 +42,7 @@ std::string stray_files(const std::string& dir);
 
 // Starts the pmlab binary in the background (stdout and stderr to files in
 // temp_dir()); returns its pid. wait_pmlab reaps it and reads what it wrote.
-int spawn_pmlab(const std::vector<std::string>& args);
+int spawn_pmlab(const std::vector<std::string>& args, const std::vector<std::string>& env = {});
 RunResult wait_pmlab(int pid);
 
 }  // namespace pmlab::test

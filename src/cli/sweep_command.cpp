@@ -52,6 +52,8 @@ void run(const SweepArgs& a, const OutputArgs& out) {
   std::unique_ptr<SweepKind> kind = make_sweep_kind(config.kind);
   options.out_dir = a.out.empty() ? "results/sweeps/" + config.name : a.out;
 
+  // Read first, so a bad PMLAB_CACHES is refused (exit 2) even by --dry-run.
+  const Environment env = environment();
   const std::vector<BuildGroup> groups = expand_grid(config, options.threads_default);
   double estimate = 0;
   size_t in_shard = 0;
@@ -73,7 +75,6 @@ void run(const SweepArgs& a, const OutputArgs& out) {
     return;
   }
 
-  const Environment env = environment();
   Progress progress("sweep", in_shard, "points");
   options.on_point = [&] { progress.add(1); };
   const SweepSummary s = run_sweep(config, *kind, options, env);
