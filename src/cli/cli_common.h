@@ -56,5 +56,6 @@ void add_partition_command(CLI::App& app);
 void add_irradiance_command(CLI::App& app);
 void add_render_command(CLI::App& app);
 void add_sweep_command(CLI::App& app);
+void add_info_command(CLI::App& app);
 
 }  // namespace pmlab::cli
