@@ -82,6 +82,19 @@ target_link_libraries(pmlab-trace-bench PRIVATE pmlab_core benchmark::benchmark)
 add_executable(pmlab-pipeline-bench experiments/pipeline_bench.cpp)
 target_link_libraries(pmlab-pipeline-bench PRIVATE pmlab_core benchmark::benchmark)
 
+# The cache study's kernel, run under valgrind's cachegrind (src/cachegrind.h):
+# compiled for x86-64-v3 (close to what a modern build emits, but without the
+# AVX-512 valgrind cannot decode) from only the sources it needs, not from
+# pmlab_core (built without the flag, and linked to Embree, which dispatches
+# AVX-512 at run time). The jensen*.cpp glob keeps further Jensen layouts in.
+file(GLOB PMLAB_KERNEL_JENSEN_SOURCES CONFIGURE_DEPENDS indexes/jensen*.cpp)
+add_executable(pmlab-cache-kernel experiments/cache_kernel.cpp src/error.cpp src/spec.cpp
+  src/points_csv.cpp indexes/build_indexes.cpp indexes/brute.cpp indexes/nanoflann.cpp
+  ${PMLAB_KERNEL_JENSEN_SOURCES})
+target_include_directories(pmlab-cache-kernel PRIVATE src indexes)
+target_compile_options(pmlab-cache-kernel PRIVATE -march=x86-64-v3)
+target_link_libraries(pmlab-cache-kernel PRIVATE TBB::tbb nanoflann::nanoflann CLI11::CLI11)
+
 if(PMLAB_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)
@@ -92,7 +105,8 @@ if(PMLAB_TESTS)
   target_compile_definitions(pmlab_tests PRIVATE
     PMLAB_BINARY="$<TARGET_FILE:pmlab>"
     PMLAB_SHARED_DIR="${CMAKE_CURRENT_SOURCE_DIR}/../shared"
-    PMLAB_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
-  add_dependencies(pmlab_tests pmlab)
+    PMLAB_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
+    PMLAB_CACHE_KERNEL_BINARY="$<TARGET_FILE:pmlab-cache-kernel>")
+  add_dependencies(pmlab_tests pmlab pmlab-cache-kernel)
   gtest_discover_tests(pmlab_tests DISCOVERY_TIMEOUT 60)
 endif()

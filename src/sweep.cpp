@@ -21,20 +21,22 @@ namespace pmlab {
 namespace fs = std::filesystem;
 
 const std::vector<std::string>& sweep_kinds() {
-  static const std::vector<std::string> kinds = {"index", "scene"};
+  static const std::vector<std::string> kinds = {"index", "scene", "cachesim"};
   return kinds;
 }
 
 std::unique_ptr<SweepKind> make_sweep_kind(const std::string& kind) {
   if (kind == "index") return make_index_sweep();
   if (kind == "scene") return make_scene_sweep();
-  throw UsageError("unknown sweep kind '" + kind + "' (known: index, scene)");
+  if (kind == "cachesim") return make_cachesim_sweep();
+  throw UsageError("unknown sweep kind '" + kind + "' (known: index, scene, cachesim)");
 }
 
 const std::vector<ParamDef>& sweep_kind_params(const std::string& kind) {
   if (kind == "index") return index_sweep_params();
   if (kind == "scene") return scene_sweep_params();
-  throw UsageError("unknown sweep kind '" + kind + "' (known: index, scene)");
+  if (kind == "cachesim") return cachesim_sweep_params();
+  throw UsageError("unknown sweep kind '" + kind + "' (known: index, scene, cachesim)");
 }
 
 std::optional<TimingSummary> summarize(std::vector<double> s) {

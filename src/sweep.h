@@ -47,7 +47,7 @@ class SweepKind {
   virtual double estimate_seconds(const Params& point) const = 0;
 };
 
-// "index", "scene".
+// "index", "scene", "cachesim".
 const std::vector<std::string>& sweep_kinds();
 // UsageError listing the kinds for an unknown name.
 std::unique_ptr<SweepKind> make_sweep_kind(const std::string& kind);
@@ -56,8 +56,10 @@ const std::vector<ParamDef>& sweep_kind_params(const std::string& kind);
 
 std::unique_ptr<SweepKind> make_index_sweep();
 std::unique_ptr<SweepKind> make_scene_sweep();
+std::unique_ptr<SweepKind> make_cachesim_sweep();
 const std::vector<ParamDef>& index_sweep_params();
 const std::vector<ParamDef>& scene_sweep_params();
+const std::vector<ParamDef>& cachesim_sweep_params();
 
 // The median, min and max of a timing (nullopt when empty).
 struct TimingSummary {

@@ -5,7 +5,7 @@
 // ## Sweep configs (pmlab sweep CONFIG.toml)
 //
 //   name = "fig7"             # required: names the outputs (letters, digits, - _ .)
-//   kind = "index"            # required: "index" (point-set benchmarks) or "scene" (the photon pipeline)
+//   kind = "index"            # required: "index" (point-set benchmarks), "scene" (the photon pipeline) or "cachesim"
 //   repetitions = 5           # optional, default 3: every timing is measured this often
 //   description = "..."       # optional
 //   [fixed]                   # parameters that do not vary: key = value
@@ -60,6 +60,31 @@
 //     mode, over the mean of the latter), rel_rmse_single (the same against brute in single mode:
 //     topology's difference from the usual method), mean_e (mean e_g), map_count (photon maps built), largest_map (its photons),
 //     bytes_per_photon (index + payload of the maps)
+//
+// Kind `cachesim` (the index kind's kernels under valgrind's cachegrind, simulated caches;
+// src/cachegrind.h, experiments/cache_kernel.cpp):
+//   build (every parameter: each point is its own two valgrind runs): repetitions (ignored: the
+//     counts are deterministic, each point is simulated once), kernel ("balance": build the M
+//     indexes; "lookup": `queries` k-NN queries, query i in map i % M), points (100000), maps (1),
+//     index (registry spec passed through to the kernel, "jensen"; brute, jensen or nanoflann:
+//     the kernel holds no Embree or FLANN), seed (1), queries (200; cachegrind runs ~50x slower
+//     than native), k (500), llc (simulated last-level cache in bytes, 1048576), llc_ways (16),
+//     line (64, every cache), d1 (simulated L1 data cache in bytes, 49152: fixed at this
+//     machine's 48 KiB rather than read from the environment, so rows compare across machines;
+//     not "l1d", an environment column), d1_ways (12), threads (as everywhere:
+//     pmlab sweep's --threads; 1: the two runs of a point one after the other, 2 or more: side
+//     by side; the kernel itself is single-threaded). The I1 cache is 32 KiB, 8 ways.
+//     validate() refuses a geometry cachegrind would refuse (line a power of two >= 16,
+//     size / (ways * line) sets a power of two), naming the parameters and the set count.
+//     The kernel binary is pmlab-cache-kernel beside pmlab (PMLAB_CACHE_KERNEL overrides);
+//     valgrind is PMLAB_VALGRIND or the one on PATH; either missing fails the first build (exit 1).
+//   timings: sim (wall seconds of the valgrind run with the kernel), sim_setup (of the
+//     --setup-only run); informational, one run each
+//   figures: the kernel's counts, = (run with the kernel) - (run with --setup-only), per photon
+//     (divided by points) for balance and per query for lookup: ir (instructions), dr (data
+//     reads), dw (data writes), d1_misses (D1mr + D1mw), ll_misses (DLmr + DLmw: data misses in
+//     the last level); then whole-run totals: kernel_ir, kernel_d1_misses, kernel_ll_misses (the
+//     run with the kernel), setup_ir, setup_ll_misses (the --setup-only run)
 //
 // ## Outputs (DIR = --out, default results/sweeps/<name>/)
 //

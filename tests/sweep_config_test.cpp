@@ -118,7 +118,7 @@ TEST(SweepConfig, ErrorsNameFileLineAndKey) {
             std::string::npos);
   EXPECT_NE(error_of("name = \"t\"\nkind = \"nope\"\n")
                 .find("c.toml:2: kind: unknown kind 'nope' "
-                      "(known: index, scene)"),
+                      "(known: index, scene, cachesim)"),
             std::string::npos);
   EXPECT_NE(error_of("kind = \"index\"\n").find("missing top-level key 'name'"), std::string::npos);
   EXPECT_NE(error_of("name = \"a/b\"\nkind = \"index\"\n").find("name: letters"),
