@@ -207,18 +207,23 @@ class CachesimSweep : public SweepKind {
     return std::make_unique<CachesimBuild>(p, valgrind_, kernel_);
   }
 
-  // A model, not a measurement: valgrind's start (1 s per run), then the
-  // kernel binary's work at cachegrind's pace, about 60 ns per point per level
-  // of the trees' depth to build and 1.5 us per neighbour-level to query. The
-  // setup-only run repeats all but the kernel; with threads >= 2 both overlap.
+  // A model fitted to one measurement (jensen:record=40, 1e5 and 1e6 points,
+  // k = 500, on this 2-core machine under load): valgrind starts in 0.7 s and
+  // then simulates about 3.2 ns per instruction; the kernel program executes
+  // 2.5M instructions to start, 55 per point to draw them, 43 per point per
+  // level of the trees' depth to build them and 2,000 + 21 per neighbour per
+  // level for a query. The setup-only run does all but the kernel; with
+  // threads >= 2 both runs overlap.
   double estimate_seconds(const Params& p) const override {
     const double n = double(p.integer("points")), maps = double(p.integer("maps"));
     const double depth = std::log2(std::max(2.0, n / maps));
-    const double points = 0.1e-6 * n, build = 60e-9 * n * depth;
-    const double query = double(p.integer("queries")) * 1.5e-6 * double(p.integer("k")) * depth;
+    const double start = 2.5e6 + 55 * n, build = 43 * n * depth;
+    const double query =
+        double(p.integer("queries")) * (2000 + 21 * double(p.integer("k")) * depth);
     const bool balance = p.str("kernel") == "balance";
-    const double with_kernel = 1 + points + build + (balance ? 0 : query);
-    const double setup = 1 + points + (balance ? 0 : build);
+    auto seconds = [](double instructions) { return 0.7 + 3.2e-9 * instructions; };
+    const double with_kernel = seconds(start + build + (balance ? 0 : query));
+    const double setup = seconds(start + (balance ? 0 : build));
     return p.integer("threads") >= 2 ? std::max(with_kernel, setup) : with_kernel + setup;
   }
 

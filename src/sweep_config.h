@@ -5,7 +5,7 @@
 // ## Sweep configs (pmlab sweep CONFIG.toml)
 //
 //   name = "fig7"             # required: names the outputs (letters, digits, - _ .)
-//   kind = "index"            # required: "index" (point-set benchmarks), "scene" (the photon pipeline) or "cachesim"
+//   kind = "index"            # required: "index", "scene" or "cachesim" (the kinds below)
 //   repetitions = 5           # optional, default 3: every timing is measured this often
 //   description = "..."       # optional
 //   [fixed]                   # parameters that do not vary: key = value
@@ -67,8 +67,9 @@
 //     counts are deterministic, each point is simulated once), kernel ("balance": build the M
 //     indexes; "lookup": `queries` k-NN queries, query i in map i % M), points (100000), maps (1),
 //     index (registry spec passed through to the kernel, "jensen"; brute, jensen or nanoflann:
-//     the kernel holds no Embree or FLANN), seed (1), queries (200; cachegrind runs ~50x slower
-//     than native), k (500), llc (simulated last-level cache in bytes, 1048576), llc_ways (16),
+//     the kernel holds no Embree or FLANN), seed (1), queries (200; cachegrind ran these kernels
+//     7 to 12x slower than native here, plus 0.7 s to start), k (500), llc (simulated last-level
+//     cache in bytes, 1048576), llc_ways (16),
 //     line (64, every cache), d1 (simulated L1 data cache in bytes, 49152: fixed at this
 //     machine's 48 KiB rather than read from the environment, so rows compare across machines;
 //     not "l1d", an environment column), d1_ways (12), threads (as everywhere:
