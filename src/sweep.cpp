@@ -8,6 +8,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <set>
 #include <sstream>
 
@@ -216,13 +217,19 @@ SweepSummary run_sweep(const SweepConfig& config, SweepKind& kind, const SweepOp
                        " rows already: --resume continues the sweep, or remove the file");
     done = std::move(keys);
   }
-  {
-    AtomicFile json((fs::path(options.out_dir) / (config.name + ".json")).string());
-    json.stream() << config.json << "\n";
-    json.commit();
-  }
-  RowWriter writer(csv);
-  if (!exists) writer.write(csv_line(header));
+  // The outputs appear with the first row: a sweep whose first build fails
+  // (valgrind missing, say) leaves no header-only CSV behind.
+  std::optional<RowWriter> writer;
+  auto write_row = [&](const std::vector<std::string>& cells) {
+    if (!writer) {
+      AtomicFile json((fs::path(options.out_dir) / (config.name + ".json")).string());
+      json.stream() << config.json << "\n";
+      json.commit();
+      writer.emplace(csv);
+      if (!exists) writer->write(csv_line(header));
+    }
+    writer->write(csv_line(cells));
+  };
   const std::vector<std::string> env_part = env_cells(env);
 
   for (const BuildGroup& g : groups) {
@@ -258,7 +265,7 @@ SweepSummary run_sweep(const SweepConfig& config, SweepKind& kind, const SweepOp
         cells.push_back(known ? number_cell(*m.figures[f]) : "");
       }
       cells.insert(cells.end(), env_part.begin(), env_part.end());
-      writer.write(csv_line(cells));
+      write_row(cells);
       ++summary.run;
       if (options.on_point) options.on_point();
     }

@@ -189,6 +189,9 @@ void read_table(const Ctx& c, const toml::table& t, const std::string& table,
     }
     axes.push_back(std::move(axis));
   }
+  // toml++ iterates a table in key order; the grid's order is the file's.
+  std::stable_sort(axes.begin(), axes.end(),
+                   [](const Axis& a, const Axis& b) { return a.line < b.line; });
 }
 
 std::string required_string(const Ctx& c, const toml::table& root, const std::string& key) {

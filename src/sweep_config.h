@@ -89,7 +89,8 @@
 //
 // ## Outputs (DIR = --out, default results/sweeps/<name>/)
 //
-// DIR/<name>.json: the config as JSON, written (whole) before the first row.
+// DIR/<name>.json: the config as JSON, written (whole) with the first row; neither file exists
+// until a point has been measured.
 // DIR/<name>.csv: one row per point, each written whole and flushed. Columns, fixed per kind:
 // the kind's parameters in the order above, then <timing>_median_s, <timing>_min_s,
 // <timing>_max_s for each timing, then the figures, then the environment: cpu, l1d, l2, l3

@@ -74,6 +74,18 @@ TEST(SweepConfig, ExpandsBuildPointsOuterLastAxisFastest) {
   }
 }
 
+// toml++ keeps a table's keys sorted; the grid follows the file instead.
+TEST(SweepConfig, AxesVaryInFileOrderNotKeyOrder) {
+  SweepConfig c = parse_sweep_config(
+      "name = \"o\"\nkind = \"index\"\n[build]\npoints = [100, 200]\nmaps = [1, 2, 4]\n", "o.toml");
+  std::vector<BuildGroup> g = expand_grid(c, 1);
+  ASSERT_EQ(g.size(), 6u);
+  EXPECT_EQ(g[0].build.integer("points"), 100);
+  EXPECT_EQ(g[1].build.integer("points"), 100);  // maps, the last in the file, varies fastest
+  EXPECT_EQ(g[1].build.integer("maps"), 2);
+  EXPECT_EQ(g[3].build.integer("points"), 200);
+}
+
 TEST(SweepConfig, ASingleValueIsAnAxisOfOne) {
   SweepConfig c = parse_sweep_config(
       "name=\"a\"\nkind=\"scene\"\n[build]\nmaps=\"single\"\n"
