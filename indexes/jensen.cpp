@@ -1,4 +1,4 @@
-// The PointIndex adaptor of JensenTree: spec "jensen:record=16|28|40".
+// The PointIndex adaptor of JensenTree: spec "jensen:record=16|28|40|soa".
 #include "jensen.h"
 
 #include <memory>
@@ -31,7 +31,12 @@ class JensenIndex final : public PointIndex {
   }
   size_t memory_bytes() const override { return tree_.memory_bytes(); }
   std::string name() const override { return "jensen"; }
-  std::string spec() const override { return "jensen:record=" + std::to_string(sizeof(Record)); }
+  std::string spec() const override {
+    if constexpr (JensenTree<Record>::kSoA)
+      return "jensen:record=soa";
+    else
+      return "jensen:record=" + std::to_string(sizeof(Record));
+  }
 
  private:
   void to_rows(std::vector<Neighbor>& out) const {
@@ -46,13 +51,15 @@ class JensenIndex final : public PointIndex {
 // The default is the 16-byte record: k-NN is as fast as with the larger ones
 // (descendants are prefetched, so a record's size hardly matters), while the
 // tree is the smallest (20 bytes a point with the permutation, 44 for 40) and
-// the quickest to build.
+// the quickest to build. "soa" keeps the positions as three float arrays
+// (16.5 bytes a point with the permutation and the axes).
 std::unique_ptr<PointIndex> make_jensen(SpecReader& params) {
-  long record = params.integer("record", 16);
-  if (record == 16) return std::make_unique<JensenIndex<Photon16>>();
-  if (record == 28) return std::make_unique<JensenIndex<Photon28>>();
-  if (record == 40) return std::make_unique<JensenIndex<Photon40>>();
-  throw UsageError("jensen: record = " + std::to_string(record) + " (known: 16, 28, 40)");
+  const std::string record = params.string("record", "16");
+  if (record == "16") return std::make_unique<JensenIndex<Photon16>>();
+  if (record == "28") return std::make_unique<JensenIndex<Photon28>>();
+  if (record == "40") return std::make_unique<JensenIndex<Photon40>>();
+  if (record == "soa") return std::make_unique<JensenIndex<PositionsSoA>>();
+  throw UsageError("jensen: record = " + record + " (known: 16, 28, 40, soa)");
 }
 
 }  // namespace pmlab

@@ -15,6 +15,7 @@
 #include <memory>
 #include <new>
 #include <stdexcept>
+#include <type_traits>
 #include <vector>
 
 #ifdef __linux__
@@ -24,60 +25,9 @@
 #include <tbb/parallel_invoke.h>
 
 #include "index.h"
-#include "rgb.h"
+#include "photon_records.h"
 
 namespace pmlab {
-
-// The paper's 40-byte photon: position, power, direction and 4 bytes of
-// split axis and flags.
-struct Photon40 {
-  static constexpr bool kAxisInRecord = true;
-  float pos[3];
-  float power[3];
-  float dir[3];
-  uint8_t axis;
-  uint8_t flags[3];
-};
-
-// photonmap.cc's photon (the book's text describes a 20-byte one with rgbe
-// power and a 16-bit flag): position, `short plane`, direction as
-// theta/phi bytes, power as floats.
-struct Photon28 {
-  static constexpr bool kAxisInRecord = true;
-  float pos[3];
-  uint16_t axis;  // Jensen's `plane`
-  uint8_t theta, phi;
-  float power[3];
-};
-
-// Position and Ward's shared-exponent RGB power; no direction, no room for
-// the axis.
-struct Photon16 {
-  static constexpr bool kAxisInRecord = false;
-  float pos[3];
-  uint8_t rgbe[4];
-};
-
-static_assert(sizeof(Photon40) == 40 && sizeof(Photon28) == 28 && sizeof(Photon16) == 16);
-
-// Ward's rgbe (Graphics Gems II): three mantissas sharing the exponent of the
-// largest component.
-inline void encode_rgbe(const Rgb& c, uint8_t rgbe[4]) {
-  float m = c.max_component();
-  if (!(m >= 1e-32f)) {
-    std::memset(rgbe, 0, 4);
-    return;
-  }
-  int e;
-  float scale = std::frexp(m, &e) * 256.0f / m;
-  rgbe[0] = uint8_t(c.r * scale), rgbe[1] = uint8_t(c.g * scale), rgbe[2] = uint8_t(c.b * scale);
-  rgbe[3] = uint8_t(e + 128);
-}
-inline Rgb decode_rgbe(const uint8_t rgbe[4]) {
-  if (rgbe[3] == 0) return {};
-  float f = std::ldexp(1.0f, int(rgbe[3]) - (128 + 8));
-  return {rgbe[0] * f, rgbe[1] * f, rgbe[2] * f};
-}
 
 namespace jensen_detail {
 
@@ -87,8 +37,8 @@ struct FreeDeleter {
 template <class T>
 using Buffer = std::unique_ptr<T[], FreeDeleter>;
 
-// Uninitialised storage for n trivial T. Blocks of 2 MiB and more are
-// 2 MiB-aligned and offered transparent huge pages: on this VM a 4 KiB page
+// Uninitialised storage for n trivial T, 64-byte aligned. Blocks of 2 MiB
+// and more are 2 MiB-aligned and offered transparent huge pages: on this VM a 4 KiB page
 // fault costs several microseconds, which is most of a build's time.
 template <class T>
 Buffer<T> allocate(size_t n) {
@@ -102,7 +52,8 @@ Buffer<T> allocate(size_t n) {
     if (p) madvise(p, bytes, MADV_HUGEPAGE);
 #endif
   } else {
-    p = std::malloc(bytes);
+    bytes = (bytes + 63) / 64 * 64;  // cache-line aligned: the SoA arrays rely on it
+    p = std::aligned_alloc(64, bytes);
   }
   if (!p) throw std::bad_alloc();
   return Buffer<T>(static_cast<T*>(p));
@@ -241,27 +192,75 @@ class RadiusSink {
   float bound_;
 };
 
+// What the search reads, hoisted into locals (the sink's stores could
+// otherwise alias the tree's members and force reloads). AoS: one record per
+// slot, the axis in it or in a side array.
+template <class Record>
+struct AosView {
+  const Record* rec;
+  const uint8_t* axes;
+  float coord(size_t slot, int a) const { return rec[slot].pos[a]; }
+  float dist2(const float q[3], size_t slot) const {
+    return jensen_detail::dist2(q, rec[slot].pos);
+  }
+  int axis(size_t slot) const {
+    if constexpr (Record::kAxisInRecord)
+      return rec[slot].axis;
+    else
+      return axes[slot];
+  }
+  // The lines of the 16 contiguous slots first..first+15.
+  void prefetch16(size_t first) const {
+    constexpr int kLines = int((16 * sizeof(Record) + 63) / 64) + 1;
+    uintptr_t line = reinterpret_cast<uintptr_t>(rec + first) & ~uintptr_t(63);
+    for (int l = 0; l < kLines; ++l)
+      __builtin_prefetch(reinterpret_cast<const void*>(line + 64 * l));
+  }
+};
+
+// SoA: x[], y[], z[] by slot, `stride` floats apart in one block (so that
+// a coordinate is one load at x + a * stride + slot). Each array starts one
+// float into a 64-byte line, so the 16 slots four levels below slot i
+// (16i+15..16i+30) fill one line of each array.
+struct SoaView {
+  const float* x;
+  size_t stride;
+  const uint8_t* axes;
+  float coord(size_t slot, int a) const { return x[size_t(a) * stride + slot]; }
+  float dist2(const float q[3], size_t slot) const {
+    float dx = q[0] - x[slot], dy = q[1] - x[stride + slot], dz = q[2] - x[2 * stride + slot];
+    return dx * dx + dy * dy + dz * dz;
+  }
+  int axis(size_t slot) const { return axes[slot]; }
+  void prefetch16(size_t first) const {  // first % 16 == 15: one line each
+    for (int a = 0; a < 3; ++a) __builtin_prefetch(x + size_t(a) * stride + first);
+  }
+};
+
 }  // namespace jensen_detail
 
 template <class Record>
 class JensenTree {
  public:
+  // PositionsSoA (photon_records.h): three coordinate arrays, no records.
+  static constexpr bool kSoA = std::is_same_v<Record, PositionsSoA>;
+  static constexpr bool kAxisInRecord = Record::kAxisInRecord;
+
   // Builds over pts[0..n-1] (n < 2^32). Records get the positions and the
   // split axes; their other fields are zero, to be filled by slot:
   // records()[slot] belongs to input row order()[slot].
   void build(const Vec3f* pts, size_t n);
 
   size_t size() const { return n_; }
+  // The records, by slot (none with PositionsSoA).
   Record* records() { return records_.get(); }
   const Record* records() const { return records_.get(); }
   const uint32_t* order() const { return order_.get(); }
   // The split axis of an internal node (slot < size() / 2).
-  int axis(size_t slot) const {
-    if constexpr (Record::kAxisInRecord)
-      return records_[slot].axis;
-    else
-      return axes_[slot];
-  }
+  int axis(size_t slot) const { return view().axis(slot); }
+  // The stored position's coordinate a, and the position.
+  float coord(size_t slot, int a) const { return view().coord(slot, a); }
+  Vec3f position(size_t slot) const { return {coord(slot, 0), coord(slot, 1), coord(slot, 2)}; }
 
   // The min(k, n) nearest within squared radius r2max, unordered; ids are slots.
   void knn(const Vec3f& q, size_t k, float r2max, std::vector<Neighbor>& out,
@@ -270,24 +269,36 @@ class JensenTree {
   void radius(const Vec3f& q, float r2max, std::vector<Neighbor>& out, QueryStats& stats) const;
 
   size_t memory_bytes() const {
-    return n_ * (sizeof(Record) + sizeof(uint32_t)) + (Record::kAxisInRecord ? 0 : n_ / 2);
+    if constexpr (kSoA)
+      return 3 * stride_ * sizeof(float) + n_ * sizeof(uint32_t) + n_ / 2;
+    else
+      return n_ * (sizeof(Record) + sizeof(uint32_t)) + (kAxisInRecord ? 0 : n_ / 2);
   }
 
  private:
   using Item = jensen_detail::Item;
+  using View = std::conditional_t<kSoA, jensen_detail::SoaView, jensen_detail::AosView<Record>>;
   struct Box {
     float lo[3], hi[3];
   };
   // Subtrees of at least this many points are balanced in parallel: large
   // enough that a task's overhead (about a microsecond) is noise.
   static constexpr uint32_t kParallelBalance = 1 << 15;
+  View view() const {
+    if constexpr (kSoA)
+      return {soa_.get() + 1, stride_, axes_.get()};
+    else
+      return {records_.get(), axes_.get()};
+  }
   void balance(Item* a, uint32_t m, uint32_t slot, Box box);
   void place(uint32_t slot, const Item& item, int axis);
   template <class Sink>
   void search(const Vec3f& q, Sink& sink, QueryStats& stats) const;
 
   uint32_t n_ = 0;
-  jensen_detail::Buffer<Record> records_;
+  jensen_detail::Buffer<Record> records_;  // AoS
+  jensen_detail::Buffer<float> soa_;  // SoA: x, y, z, stride_ floats each (a padding float first)
+  size_t stride_ = 0;
   jensen_detail::Buffer<uint8_t> axes_;  // slots < n/2, when the record has no room
   jensen_detail::Buffer<uint32_t> order_;
 };
@@ -296,11 +307,21 @@ template <class Record>
 void JensenTree<Record>::build(const Vec3f* pts, size_t n) {
   if (n > std::numeric_limits<uint32_t>::max()) throw std::length_error("jensen: over 2^32 points");
   // Allocate first: a bad_alloc must not leave a size that the arrays lack.
-  auto records = jensen_detail::allocate<Record>(n);
+  jensen_detail::Buffer<Record> records;
+  jensen_detail::Buffer<float> soa;
+  // Each coordinate array: one float of padding, then n, rounded up to whole
+  // lines, so that every array starts one float into a line.
+  const size_t stride = (n + 1 + 15) / 16 * 16;
+  if constexpr (kSoA)
+    soa = jensen_detail::allocate<float>(3 * stride);
+  else
+    records = jensen_detail::allocate<Record>(n);
   auto order = jensen_detail::allocate<uint32_t>(n);
   jensen_detail::Buffer<uint8_t> axes;
-  if constexpr (!Record::kAxisInRecord) axes = jensen_detail::allocate<uint8_t>(n / 2);
-  records_ = std::move(records), order_ = std::move(order), axes_ = std::move(axes);
+  if constexpr (!kAxisInRecord) axes = jensen_detail::allocate<uint8_t>(n / 2);
+  records_ = std::move(records), soa_ = std::move(soa), order_ = std::move(order),
+  axes_ = std::move(axes);
+  stride_ = stride;
   n_ = uint32_t(n);
   if (n == 0) return;
   auto items = jensen_detail::allocate<Item>(n);
@@ -321,18 +342,21 @@ void JensenTree<Record>::build(const Vec3f* pts, size_t n) {
 
 template <class Record>
 void JensenTree<Record>::place(uint32_t slot, const Item& item, int axis) {
-  // Written in place: a record assembled on the stack is copied with wide
-  // loads over its narrow field stores, which stall (builds 3-6% slower).
-  Record& r = records_[slot];
-  r = Record{};
-  r.pos[0] = item[0], r.pos[1] = item[1], r.pos[2] = item[2];
-  if constexpr (Record::kAxisInRecord)
-    r.axis = uint8_t(axis);
-  else if (slot < n_ / 2)
-    axes_[slot] = uint8_t(axis);
+  if constexpr (kSoA) {
+    float* x = soa_.get() + 1;
+    x[slot] = item[0], x[stride_ + slot] = item[1], x[2 * stride_ + slot] = item[2];
+  } else {
+    // Written in place: a record assembled on the stack is copied with wide
+    // loads over its narrow field stores, which stall (builds 3-6% slower).
+    Record& r = records_[slot];
+    r = Record{};
+    r.pos[0] = item[0], r.pos[1] = item[1], r.pos[2] = item[2];
+    if constexpr (kAxisInRecord) r.axis = uint8_t(axis);
+  }
+  if constexpr (!kAxisInRecord)
+    if (slot < n_ / 2) axes_[slot] = uint8_t(axis);
   order_[slot] = jensen_detail::item_id(item);
 }
-
 template <class Record>
 void JensenTree<Record>::balance(Item* a, uint32_t m, uint32_t slot, Box box) {
   if (m == 1) return place(slot, a[0], 0);
@@ -375,7 +399,7 @@ void JensenTree<Record>::search(const Vec3f& qv, Sink& sink, QueryStats& stats) 
   const size_t n = n_;
   if (n == 0) return;
   const float q[3] = {qv.x, qv.y, qv.z};
-  const Record* rec = records_.get();
+  const View v = view();
   // A node's own point is at least as far as its split plane, so it waits
   // with the far subtree, behind the near one (Jensen checks it last too).
   struct Pending {
@@ -391,14 +415,9 @@ void JensenTree<Record>::search(const Vec3f& qv, Sink& sink, QueryStats& stats) 
     if (2 * i + 1 < n) {  // internal; photonmap.cc's `i < n/2 - 1` skips the last ones
       // The 16 descendants four levels down are contiguous: fetching them now
       // overlaps the cache misses of the next steps (-30% at 1e6 points).
-      if (16 * i + 15 < n) {
-        constexpr int kLines = int((16 * sizeof(Record) + 63) / 64) + 1;
-        uintptr_t line = reinterpret_cast<uintptr_t>(rec + 16 * i + 15) & ~uintptr_t(63);
-        for (int l = 0; l < kLines; ++l)
-          __builtin_prefetch(reinterpret_cast<const void*>(line + 64 * l));
-      }
-      int a = axis(i);
-      float d = q[a] - rec[i].pos[a];
+      if (16 * i + 15 < n) v.prefetch16(16 * i + 15);
+      int a = v.axis(i);
+      float d = q[a] - v.coord(i, a);
       size_t near = 2 * i + 1 + (d > 0), far = 2 * i + 2 - (d > 0);
       if (d * d <= sink.bound()) stack[top++] = {uint32_t(far), d * d};
       if (near < n) {
@@ -407,7 +426,7 @@ void JensenTree<Record>::search(const Vec3f& qv, Sink& sink, QueryStats& stats) 
       }
     } else {
       ++distances;
-      sink.add(uint32_t(i), jensen_detail::dist2(q, rec[i].pos));
+      sink.add(uint32_t(i), v.dist2(q, i));
     }
     for (;;) {  // the next pending far side still within the bound
       if (top == 0) {
@@ -419,7 +438,7 @@ void JensenTree<Record>::search(const Vec3f& qv, Sink& sink, QueryStats& stats) 
       if (p.d2 > sink.bound()) continue;
       size_t parent = (p.far - 1) / 2;
       ++distances;
-      sink.add(uint32_t(parent), jensen_detail::dist2(q, rec[parent].pos));
+      sink.add(uint32_t(parent), v.dist2(q, parent));
       if (p.far < n) {
         i = p.far;
         break;

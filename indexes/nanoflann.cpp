@@ -1,7 +1,9 @@
 // nanoflann's KDTreeSingleIndexAdaptor (Debian 1.4.3) over the caller's points,
 // used as its users get it: the stock KNNResultSet (an insertion sort) and
 // radiusSearch. The tree references the points through an adaptor and never
-// copies or reorders them, so ids are input rows and order() stays empty.
+// copies or reorders them, so ids are input rows; order() is the order of its
+// leaves' index array (vAcc), in which a caller may store the points for
+// locality (the sweep's locality = tree).
 #include <nanoflann.hpp>
 
 #include <algorithm>
@@ -132,6 +134,10 @@ class NanoflannIndex final : public PointIndex {
     for (const auto& [id, d2] : matches) out.push_back({id, d2});
   }
 
+  std::vector<uint32_t> order() const override {
+    if (!built_) return {};
+    return {built_->tree.vAcc.begin(), built_->tree.vAcc.end()};
+  }
   size_t memory_bytes() const override { return memory_; }
   // Nodes are entered inside nanoflann's searchLevel, with no hook to count them.
   bool counts_nodes() const override { return false; }

@@ -34,7 +34,17 @@
 // Kind `index` (M maps of random points, as the paper's Figure 7):
 //   build: repetitions, points (N, or "random:N"; default 100000), maps (M, default 1: map m
 //     holds N/M points, the first N%M one more, uniform in its own unit cube), index (registry
-//     spec, default "jensen"), threads, seed (default 1)
+//     spec, default "jensen"), threads, seed (default 1),
+//     payload ("none", "40", "28" or "16", a string; default "none": besides the index, each map
+//     keeps an array of that photon record (indexes/photon_records.h) holding each point's photon:
+//     its position, a pseudo-random power and direction fixed by seed, map and point; every timed
+//     query then reads each neighbour's record, sums its power and, for 40 and 28, tests its
+//     direction against a fixed normal, as an estimate does per photon; with "none" the query
+//     reads nothing more),
+//     locality ("input" or "tree", default "input": the points and their payload in input order;
+//     "tree": first reordered into the index's storage order (PointIndex::order(), unchanged when
+//     empty) by an untimed build, so a query's neighbours are near in memory; balance times only
+//     the builds on the reordered points)
 //   query: index_query (query parameters of the back end in spec form, e.g. "flann-kdtree:checks=64";
 //     default "none"), queries (default 1000), spread ("all": query i in map i % M, uniform in its
 //     cube; "one": all in map 0; default "all"), k (default 50), max_dist (default none)
@@ -42,7 +52,11 @@
 //     query (mean seconds per k-NN query, each query timed alone, queries in parallel over
 //     `threads`; median/min/max over the repetitions of that mean)
 //   figures: recall (approximate back ends against brute; empty for exact ones),
-//     nodes, distances (per query; empty when the back end hides them), memory_bytes (per point)
+//     nodes, distances (per query; empty when the back end hides them), memory_bytes (the
+//     indexes' bytes per point, without the payload), payload_bytes (the payload's bytes per
+//     point: the record size, 0 for none), gathered_power (the power summed per query over the
+//     neighbours' payload; empty for none: for exact back ends the same with either locality),
+//     gathered_facing (neighbours per query facing the normal; empty unless payload 40 or 28)
 //
 // Kind `scene` (the photon pipeline on a scene):
 //   build: repetitions, scene (default "cornell"), photons (20000), seed (1), maps

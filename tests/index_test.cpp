@@ -19,9 +19,8 @@ using test::expect_exact;
 using test::uniform_points;
 
 // The exact back ends and the record layouts and leaf sizes worth covering.
-const char* kExact[] = {"jensen",    "jensen:record=28", "jensen:record=40",
-                        "nanoflann", "nanoflann:leaf=1", "flann-single",
-                        "embree"};
+const char* kExact[] = {"jensen",    "jensen:record=28", "jensen:record=40", "jensen:record=soa",
+                        "nanoflann", "nanoflann:leaf=1", "flann-single",     "embree"};
 
 struct Case {
   std::string name;

@@ -1,7 +1,7 @@
 // Jensen's left-balanced kd-tree: its structure (a complete heap, the
 // left-balanced split property), exactness against a brute-force loop for
-// every record layout, and why photonmap.cc's `half_stored_photons` rule
-// is not exact.
+// every record layout (and the structure-of-arrays one), and why photonmap.cc's
+// `half_stored_photons` rule is not exact.
 #include "jensen.h"
 
 #include <gtest/gtest.h>
@@ -34,7 +34,7 @@ std::vector<float> brute_knn(const std::vector<Vec3f>& p, const Vec3f& q, size_t
 
 template <class Record>
 class JensenTreeTest : public ::testing::Test {};
-using Records = ::testing::Types<Photon16, Photon28, Photon40>;
+using Records = ::testing::Types<Photon16, Photon28, Photon40, PositionsSoA>;
 TYPED_TEST_SUITE(JensenTreeTest, Records);
 
 TEST(JensenRecords, Sizes) {
@@ -68,18 +68,17 @@ TYPED_TEST(JensenTreeTest, CompleteAndLeftBalanced) {
       ASSERT_LT(row, n);
       EXPECT_FALSE(seen[row]) << "row " << row << " stored twice";
       seen[row] = true;
-      const float* pos = tree.records()[s].pos;
-      EXPECT_EQ(Vec3f(pos[0], pos[1], pos[2]), p[row]);
+      EXPECT_EQ(tree.position(s), p[row]);
     }
     for (size_t s = 0; 2 * s + 1 < n; ++s) {
       int a = tree.axis(s);
       ASSERT_TRUE(a >= 0 && a < 3);
-      float split = tree.records()[s].pos[a];
+      float split = tree.coord(s, a);
       // Walk each subtree of s through its slots, level by level.
       for (size_t child : {2 * s + 1, 2 * s + 2})
         for (size_t first = child, width = 1; first < n; first = 2 * first + 1, width *= 2)
           for (size_t t = first; t < std::min(first + width, n); ++t) {
-            float v = tree.records()[t].pos[a];
+            float v = tree.coord(t, a);
             if (child == 2 * s + 1)
               EXPECT_LE(v, split) << "n " << n << " slot " << s << " left " << t;
             else
@@ -165,17 +164,17 @@ template <class Record>
 void naive_locate(const JensenTree<Record>& tree, const Vec3f& q, size_t index, size_t max_found,
                   std::vector<float>& found) {
   const size_t half_stored_photons = tree.size() / 2 - 1;
-  const Record& p = tree.records()[index - 1];
+  const Vec3f p = tree.position(index - 1);
   auto bound = [&] { return found.size() < max_found ? kInf : found.back(); };
   if (index < half_stored_photons) {
     int a = tree.axis(index - 1);
-    float dist1 = q[a] - p.pos[a];
+    float dist1 = q[a] - p[a];
     size_t near = dist1 > 0 ? 2 * index + 1 : 2 * index,
            far = dist1 > 0 ? 2 * index : 2 * index + 1;
     naive_locate(tree, q, near, max_found, found);
     if (dist1 * dist1 < bound()) naive_locate(tree, q, far, max_found, found);
   }
-  float d2 = length_squared(Vec3f(p.pos[0], p.pos[1], p.pos[2]) - q);
+  float d2 = length_squared(p - q);
   if (d2 < bound()) {
     found.insert(std::upper_bound(found.begin(), found.end(), d2), d2);
     if (found.size() > max_found) found.pop_back();
@@ -204,8 +203,7 @@ TEST(JensenNaiveRule, MissesTheLastPhotons) {
   JensenTree<Photon28> big_tree;
   big_tree.build(big.data(), big.size());
   for (size_t slot : {big.size() - 1, big.size() - 2}) {
-    const float* pos = big_tree.records()[slot].pos;
-    Vec3f at(pos[0], pos[1], pos[2]);
+    const Vec3f at = big_tree.position(slot);
     std::vector<float> nearest;
     naive_locate(big_tree, at, 1, 1, nearest);
     EXPECT_GT(nearest.at(0), 0.0f) << "slot " << slot;
@@ -219,34 +217,40 @@ TEST(JensenPayload, FilledBySlot) {
   std::vector<Vec3f> p = uniform_points(3000, 8);
   std::vector<Rgb> power(p.size());
   for (size_t i = 0; i < p.size(); ++i) power[i] = Rgb(float(i), 0.5f * float(i), 1.0f);
+  const Vec3f dir = normalize(Vec3f(1, -2, 0.5f));
   JensenTree<Photon40> tree40;
   JensenTree<Photon16> tree16;
   tree40.build(p.data(), p.size());
   tree16.build(p.data(), p.size());
   for (size_t s = 0; s < p.size(); ++s) {
-    const Rgb& c = power[tree40.order()[s]];
-    tree40.records()[s].power[0] = c.r;
-    tree40.records()[s].power[1] = c.g;
-    tree40.records()[s].power[2] = c.b;
-    encode_rgbe(power[tree16.order()[s]], tree16.records()[s].rgbe);
+    const int axis = s < p.size() / 2 ? tree40.axis(s) : -1;
+    tree40.records()[s].store({p[tree40.order()[s]], power[tree40.order()[s]], dir});
+    if (axis >= 0) {
+      EXPECT_EQ(tree40.axis(s), axis);  // the payload leaves the axis
+    }
+    tree16.records()[s].store({p[tree16.order()[s]], power[tree16.order()[s]], dir});
   }
   std::vector<Neighbor> out;
   QueryStats stats;
-  tree40.knn(Vec3f(0.3f, 0.6f, 0.2f), 50, kInf, out, stats);
-  for (const Neighbor& nb : out)
-    EXPECT_EQ(tree40.records()[nb.id].power[0], float(tree40.order()[nb.id]));
-  tree16.knn(Vec3f(0.3f, 0.6f, 0.2f), 50, kInf, out, stats);
+  const Vec3f q(0.3f, 0.6f, 0.2f);
+  tree40.knn(q, 50, kInf, out, stats);
   for (const Neighbor& nb : out) {
-    Rgb want = power[tree16.order()[nb.id]], got = decode_rgbe(tree16.records()[nb.id].rgbe);
+    EXPECT_EQ(tree40.records()[nb.id].load_power(), power[tree40.order()[nb.id]]);
+    EXPECT_EQ(tree40.records()[nb.id].load_direction(), dir);
+  }
+  for (Neighbor& nb : out) nb.id = tree40.order()[nb.id];
+  expect_exact(out, brute_knn(p, q, 50, kInf), p, q, "40 after store");
+  tree16.knn(q, 50, kInf, out, stats);
+  for (const Neighbor& nb : out) {
+    Rgb want = power[tree16.order()[nb.id]], got = tree16.records()[nb.id].load_power();
     // Ward's rgbe keeps 8 bits of mantissa relative to the largest channel.
     float tol = want.max_component() / 128;
     EXPECT_NEAR(got.r, want.r, tol);
     EXPECT_NEAR(got.g, want.g, tol);
     EXPECT_NEAR(got.b, want.b, tol);
   }
-  uint8_t black[4];
-  encode_rgbe(Rgb(0.0f), black);
-  EXPECT_TRUE(decode_rgbe(black).is_black());
+  for (Neighbor& nb : out) nb.id = tree16.order()[nb.id];
+  expect_exact(out, brute_knn(p, q, 50, kInf), p, q, "16 after store");
 }
 
 TEST(JensenStats, Counted) {
@@ -267,7 +271,9 @@ TEST(JensenIndex, SpecsOrderAndIds) {
   EXPECT_EQ(make_index("jensen")->spec(), "jensen:record=16");
   EXPECT_EQ(make_index("jensen:record=40")->spec(), "jensen:record=40");
   EXPECT_EQ(make_index("jensen:record=28")->name(), "jensen");
+  EXPECT_EQ(make_index("jensen:record=soa")->spec(), "jensen:record=soa");
   EXPECT_THROW(make_index("jensen:record=20"), UsageError);
+  EXPECT_THROW(make_index("jensen:record=SoA"), UsageError);
   EXPECT_THROW(make_index("jensen:leaf=3"), UsageError);
 
   std::vector<Vec3f> p = uniform_points(1000, 11);
@@ -278,6 +284,10 @@ TEST(JensenIndex, SpecsOrderAndIds) {
   std::sort(order.begin(), order.end());
   for (size_t i = 0; i < order.size(); ++i) EXPECT_EQ(order[i], i);
   EXPECT_GE(index->memory_bytes(), p.size() * (28 + 4));
+  std::unique_ptr<PointIndex> soa = make_index("jensen:record=soa");
+  soa->build(p.data(), p.size());
+  EXPECT_GE(soa->memory_bytes(), p.size() * (12 + 4) + p.size() / 2);
+  EXPECT_LE(soa->memory_bytes(), p.size() * (12 + 4) + p.size() / 2 + 3 * 64);
   // knn and radius answer with input rows.
   std::vector<Neighbor> out;
   QueryStats stats;

@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <map>
 #include <set>
 #include <sstream>
 
@@ -48,10 +49,10 @@ TEST(Sweep, IndexKindColumnsAreStable) {
   std::string header;
   for (const std::string& c : sweep_columns(*kind)) header += (header.empty() ? "" : ",") + c;
   EXPECT_EQ(header,
-            "repetitions,points,maps,index,threads,seed,index_query,queries,spread,k,max_dist,"
-            "balance_median_s,balance_min_s,balance_max_s,query_median_s,query_min_s,"
-            "query_max_s,recall,nodes,distances,memory_bytes,cpu,l1d,l2,l3,cache_source,"
-            "compiler,flags,git,date");
+            "repetitions,points,maps,index,threads,seed,payload,locality,index_query,queries,"
+            "spread,k,max_dist,balance_median_s,balance_min_s,balance_max_s,query_median_s,"
+            "query_min_s,query_max_s,recall,nodes,distances,memory_bytes,payload_bytes,"
+            "gathered_power,gathered_facing,cpu,l1d,l2,l3,cache_source,compiler,flags,git,date");
 }
 
 TEST(Sweep, SceneKindColumnsAreStable) {
@@ -78,7 +79,7 @@ TEST(Sweep, OneBuildServesEveryQueryPoint) {
   ASSERT_EQ(rows.size(), 9u);
   EXPECT_TRUE(std::filesystem::exists(dir + "/b.json"));
   // jensen, maps 1, k 1: exact (no recall), per-point memory known.
-  EXPECT_EQ(rows[1].rfind("2,1000,1,jensen,1,1,none,20,all,1,\"\",", 0), 0u) << rows[1];
+  EXPECT_EQ(rows[1].rfind("2,1000,1,jensen,1,1,none,input,none,20,all,1,\"\",", 0), 0u) << rows[1];
   // flann-kdtree rows carry a recall in [0, 1].
   CsvReader csv(dir + "/b.csv");
   size_t recalls = 0;
@@ -157,6 +158,73 @@ TEST(Sweep, BadPointValuesFailBeforeAnyWork) {
     EXPECT_NE(std::string(e.what()).find("maps (20) must not exceed points"), std::string::npos);
   }
   EXPECT_FALSE(std::filesystem::exists(dir + "/x.csv"));
+}
+
+// The payload and locality axes: every record layout gathers, the exact back
+// ends gather the same neighbours' power whichever the order of the points,
+// and only the layouts with a direction count facing photons.
+TEST(Sweep, PayloadAndLocalityAxes) {
+  const std::string dir = test::fresh_dir("sweep_payload");
+  SweepConfig c = parse_sweep_config(
+      "name = \"p\"\nkind = \"index\"\nrepetitions = 1\n[fixed]\npoints = 3000\nqueries = 30\n"
+      "threads = 1\nmaps = 3\n[build]\nindex = [\"jensen\", \"jensen:record=soa\", \"nanoflann\", "
+      "\"brute\"]\npayload = [\"none\", \"40\", \"28\", \"16\"]\n"
+      "locality = [\"input\", \"tree\"]\n[query]\nk = [1, 20]\n",
+      "p.toml");
+  SweepSummary s = run(c, dir);
+  EXPECT_EQ(s.run, 64u);
+  CsvReader csv(dir + "/p.csv");
+  // (index, payload, k) -> gathered_power, gathered_facing of locality = input
+  std::map<std::string, std::pair<double, std::string>> input;
+  std::map<std::string, double> power_of_layout;  // (payload, k) -> power
+  size_t compared = 0;
+  while (csv.next()) {
+    const std::string index = csv.text(csv.column("index")),
+                      payload = csv.text(csv.column("payload")), k = csv.text(csv.column("k")),
+                      facing = csv.text(csv.column("gathered_facing"));
+    const std::string key = index + "|" + payload + "|" + k;
+    EXPECT_EQ(csv.number(csv.column("payload_bytes")), payload == "none" ? 0 : std::stod(payload));
+    if (payload == "none") {
+      EXPECT_EQ(csv.text(csv.column("gathered_power")), "");
+      EXPECT_EQ(facing, "");
+      continue;
+    }
+    const double power = csv.number(csv.column("gathered_power"));
+    EXPECT_GT(power, 0) << key;
+    EXPECT_LT(power, 3 * std::stod(k)) << key;  // r + g + b < 3 per neighbour
+    EXPECT_EQ(facing.empty(), payload == "16") << key;
+    if (!facing.empty()) {
+      EXPECT_LE(std::stod(facing), std::stod(k)) << key;
+    }
+    if (csv.text(csv.column("locality")) == "input") {
+      input[key] = {power, facing};
+      power_of_layout[payload + "|" + k] = power;  // the same for every exact back end
+    } else {
+      ASSERT_EQ(input.count(key), 1u) << key;
+      EXPECT_NEAR(power, input[key].first, 1e-9 * power) << key;
+      EXPECT_EQ(facing, input[key].second) << key;
+      ++compared;
+    }
+    EXPECT_NEAR(power, power_of_layout[payload + "|" + k], 1e-9 * power) << key;
+  }
+  EXPECT_EQ(compared, 4u * 3 * 2);
+}
+
+TEST(Sweep, BadPayloadOrLocalityIsRefusedNamingIt) {
+  for (const char* bad : {"payload = [\"none\", \"20\"]", "locality = [\"input\", \"heap\"]"}) {
+    const std::string dir = test::fresh_dir("sweep_bad_axis");
+    SweepConfig c = parse_sweep_config(
+        "name = \"x\"\nkind = \"index\"\n[fixed]\npoints = 10\n[build]\n" + std::string(bad) + "\n",
+        "x.toml");
+    try {
+      run(c, dir);
+      FAIL() << bad;
+    } catch (const UsageError& e) {
+      const std::string name = std::string(bad).substr(0, std::string(bad).find(' '));
+      EXPECT_NE(std::string(e.what()).find(name + " must be"), std::string::npos) << e.what();
+    }
+    EXPECT_FALSE(std::filesystem::exists(dir + "/x.csv"));
+  }
 }
 
 TEST(Sweep, SceneKindMeasuresThePipeline) {
