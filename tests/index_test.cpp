@@ -154,6 +154,10 @@ TEST_P(ExactIndex, ReportsItsNameSpecAndStatistics) {
     EXPECT_GT(stats.nodes_visited, 0u);
   }
   const std::vector<uint32_t> order = index->order();
+  // The sweep's locality = tree stores points in this order: these have one.
+  if (index->name() == "jensen" || index->name() == "nanoflann") {
+    EXPECT_EQ(order.size(), p.size());
+  }
   if (!order.empty()) {
     std::vector<uint32_t> sorted = order;
     std::sort(sorted.begin(), sorted.end());
