@@ -321,7 +321,7 @@ void JensenTree<Record>::build(const Vec3f* pts, size_t n) {
   if constexpr (!kAxisInRecord) axes = jensen_detail::allocate<uint8_t>(n / 2);
   records_ = std::move(records), soa_ = std::move(soa), order_ = std::move(order),
   axes_ = std::move(axes);
-  stride_ = stride;
+  stride_ = kSoA ? stride : 0;
   n_ = uint32_t(n);
   if (n == 0) return;
   auto items = jensen_detail::allocate<Item>(n);
