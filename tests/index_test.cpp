@@ -19,9 +19,8 @@ using test::expect_exact;
 using test::uniform_points;
 
 // The exact back ends and the record layouts and leaf sizes worth covering.
-const char* kExact[] = {"jensen",    "jensen:record=28", "jensen:record=40",
-                        "nanoflann", "nanoflann:leaf=1", "flann-single",
-                        "embree"};
+const char* kExact[] = {"jensen",    "jensen:record=28", "jensen:record=40", "jensen:record=soa",
+                        "nanoflann", "nanoflann:leaf=1", "flann-single",     "embree"};
 
 struct Case {
   std::string name;
@@ -155,6 +154,10 @@ TEST_P(ExactIndex, ReportsItsNameSpecAndStatistics) {
     EXPECT_GT(stats.nodes_visited, 0u);
   }
   const std::vector<uint32_t> order = index->order();
+  // The sweep's locality = tree stores points in this order: these have one.
+  if (index->name() == "jensen" || index->name() == "nanoflann") {
+    EXPECT_EQ(order.size(), p.size());
+  }
   if (!order.empty()) {
     std::vector<uint32_t> sorted = order;
     std::sort(sorted.begin(), sorted.end());
