@@ -141,12 +141,12 @@ def cache_locality(d):
 
 
 def sim_knees(rows, kernel):
-    """{(spec, llc): knee} of the misses per photon or query."""
+    """{(spec, llc): knee} of the simulated curves (cache_common.sim_knee)."""
     out = {}
     for r in rows:
         if r["kernel"] == kernel:
-            out.setdefault((r["index"], r["llc"]), []).append((r["points"], r["ll_misses"]))
-    return {key: cc.knee_of(pts) for key, pts in out.items()}
+            out.setdefault((r["index"], r["llc"]), []).append(r)
+    return {key: cc.sim_knee(kernel, rs) for key, rs in out.items()}
 
 
 def cache_sim(d):
@@ -158,7 +158,11 @@ def cache_sim(d):
            "alone (a run with the kernel minus a run that only sets it up), per photon for the "
            "balance and per query for the lookup"
            + (f" ({count(q[0])} queries a point)" if q else "") +
-           ". Instruction counts do not depend on the machine's load.\n",
+           ". Instruction counts do not depend on the machine's load. Knees: the balance's by "
+           "the hinge fit of cache_knee (its misses rise from about one a photon, the "
+           "compulsory ones); the lookup's where the last level stops serving half of the L1's "
+           "misses (LL misses / L1 misses crosses 0.5, interpolated between the two sizes that "
+           "bracket it, which are its interval): below it the lookup misses almost never.\n",
            "![cache_sim](cache_sim.png)\n"]
     for kernel in ("balance", "lookup"):
         knees = sim_knees(rows, kernel)
@@ -168,13 +172,15 @@ def cache_sim(d):
         body = []
         for (spec, llc), k in sorted(knees.items(), key=lambda kv: (kv[0][0], kv[0][1])):
             if k is None:
+                body.append([cc.layout_name(spec), cc.fmt_bytes(llc), "beyond the grid", "",
+                             "no", ""])
                 continue
             b = footprint(spec)
             body.append([cc.layout_name(spec), cc.fmt_bytes(llc), count(k["knee"]),
                          f"{count(k['lo'])} ... {count(k['hi'])}",
                          "yes" if k["significant"] else "no", f"{k['knee'] * b / llc:.2g}"])
         out += [f"**{kernel}** (LL misses)\n",
-                table(["layout", "simulated LL", "knee (photons)", "90 % interval",
+                table(["layout", "simulated LL", "knee (photons)", "interval",
                        "significant", "knee x bytes / LL"], body)]
         # Does the knee follow the cache? The slope of log(knee) on log(LL)
         # over the significant knees, per layout (1: proportional).

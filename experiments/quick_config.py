@@ -19,6 +19,11 @@ QUICK = {
                    "fixed": {"queries": 200}, "": {"repetitions": 3}},
     "cache_locality": {"build": {"points": [10000, 100000, 1000000]}, "fixed": {"queries": 200},
                        "": {"repetitions": 3}},
+    "cache_sim": {"build": {"index": ["jensen:record=40", "jensen:record=16"],
+                            "llc": [262144, 1048576, 4194304],
+                            "points": [1000, 3162, 10000, 31623, 100000, 316228]}},
+    "cache_split": {"fixed": {"points": 100000}, "build": {"llc": [262144, 1048576, 4194304],
+                                                           "maps": [1, 10, 100]}},
     "cache_split_time": {"fixed": {"points": 100000, "queries": 500}, "build": {"maps": [1, 10, 100]},
                          "": {"repetitions": 3}},
 }

@@ -57,6 +57,18 @@ def knee_of(points):
     return kn.find_knee([p[0] for p in pts], [p[1] for p in pts])
 
 
+def sim_knee(kernel, rows):
+    """The knee of a simulated cache's curve (rows of one index and LL size):
+    the balance's LL misses per photon by the hinge fit (they rise from the
+    compulsory misses, about one a photon); the lookup's where the LL stops
+    serving half of the L1's misses (ll_misses / d1_misses crosses 0.5),
+    since below that they are about zero."""
+    if kernel == "balance":
+        return knee_of([(r["points"], r["ll_misses"]) for r in rows])
+    return kn.crossing([r["points"] for r in rows],
+                       [r["ll_misses"] / r["d1_misses"] if r["d1_misses"] else 0 for r in rows])
+
+
 def nearest_cache(knee_bytes, caches):
     """The cache whose size is nearest the knee's footprint, in log terms,
     and the ratio footprint / cache."""

@@ -2,8 +2,9 @@
 """cache_sim: last-level misses under cachegrind against map size, one curve
 per simulated last-level cache, one panel per kernel (balance: misses per
 photon; lookup: per query) and record layout. The dotted lines are the
-simulated sizes at N = cache / bytes per point, in the curve's colour: if the
-paper's explanation holds, each curve's knee sits near its line.
+simulated sizes at N = cache / bytes per point, in the curve's colour; the
+solid lines are the knees (cache_common.sim_knee), bands their intervals.
+If the paper's explanation holds, each knee sits near its dotted line.
 Usage: cache_sim.py cache_sim.csv OUT.png"""
 import sys
 
@@ -37,6 +38,10 @@ def main():
                 ax.plot([p[0] for p in pts], [max(p[1], 1e-4) for p in pts], marker="o", ms=3,
                         color=f"C{i}", label=f"LL {cc.fmt_bytes(llc)}")
                 ax.axvline(llc / footprint(spec), color=f"C{i}", ls=":", lw=1)
+                k = cc.sim_knee(kernel, ls)
+                if k and k["significant"]:
+                    ax.axvspan(k["lo"], k["hi"], color=f"C{i}", alpha=0.12)
+                    ax.axvline(k["knee"], color=f"C{i}", lw=1.2)
             ax.set_xscale("log")
             ax.set_yscale("log")
             ax.set_xlabel("photons in the map")

@@ -12,6 +12,12 @@ hinge beats one straight line by an F-test at p < 0.01 and the slope rises
 or falls by at least `min_change` (a curve that merely bends with noise has
 no knee worth naming).
 
+A curve that rises from about zero, such as a lookup's last-level misses
+once its tree no longer fits, has no straight first segment in log-log
+space; for it, crossing() gives the size where a ratio first reaches a
+level (interpolated in log x between the two grid points that bracket it,
+which are its lo and hi).
+
 Usage: knee.py CSV --x COLUMN --y COLUMN [--per COLUMN] [--group COLUMN...]
   prints one JSON object a group: the knee (in x's units), lo, hi, the
   slopes before and after, p and significant. --per divides y by a column
@@ -86,6 +92,22 @@ def find_knee(xs, ys, boots=400, seed=1, min_change=0.15, steps=200):
         "significant": bool(p < 0.01 and abs(change) >= min_change),
         "points": n,
     }
+
+
+def crossing(xs, ratios, level=0.5):
+    """The x where ratios (sorted by x) first reach `level`: a dict with knee,
+    lo, hi, or None when they never do; a first point already at the level
+    gives knee = lo = hi = that x (the knee is at or below the grid)."""
+    pts = sorted(zip(xs, ratios))
+    for i, (x, r) in enumerate(pts):
+        if r >= level:
+            if i == 0:
+                return {"knee": x, "lo": x, "hi": x, "significant": False}
+            (x0, r0) = pts[i - 1]
+            t = (level - r0) / (r - r0)
+            knee = 10 ** (math.log10(x0) + t * (math.log10(x) - math.log10(x0)))
+            return {"knee": knee, "lo": x0, "hi": x, "significant": True}
+    return None
 
 
 def main():
