@@ -231,6 +231,11 @@ SweepSummary run_sweep(const SweepConfig& config, SweepKind& kind, const SweepOp
     writer->write(csv_line(cells));
   };
   const std::vector<std::string> env_part = env_cells(env);
+  // The first point to run is measured once more before it counts, and that
+  // measurement dropped: on this VM the first 10-20 ms of a process's
+  // measured work ran up to 3x slower, whatever that work was, and fell on
+  // the first point alone.
+  bool warmed = false;
 
   for (const BuildGroup& g : groups) {
     std::vector<const GridPoint*> todo;
@@ -245,6 +250,10 @@ SweepSummary run_sweep(const SweepConfig& config, SweepKind& kind, const SweepOp
       todo.push_back(&p);
     }
     if (todo.empty()) continue;
+    if (!warmed) {
+      kind.build(todo.front()->params)->run(todo.front()->params);
+      warmed = true;
+    }
     Stopwatch build_watch;
     std::unique_ptr<SweepBuild> build = kind.build(todo.front()->params);
     summary.kind_s += build_watch.seconds();

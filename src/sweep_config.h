@@ -30,6 +30,9 @@
 // Grid order: build points outer, query points inner; within each table the
 // axes in file order, the last axis varying fastest. Points are numbered
 // from 0 in this order; --shard i/n runs the points whose number % n == i.
+// The first point a run measures is measured once more before that, the
+// result dropped: a warm-up (on this VM a process's first 10-20 ms of work
+// ran up to 3x slower).
 //
 // Kind `index` (M maps of random points, as the paper's Figure 7):
 //   build: repetitions, points (N, or "random:N"; default 100000), maps (M, default 1: map m
@@ -48,7 +51,8 @@
 //   query: index_query (query parameters of the back end in spec form, e.g. "flann-kdtree:checks=64";
 //     default "none"), queries (default 1000), spread ("all": query i in map i % M, uniform in its
 //     cube; "one": all in map 0; default "all"), k (default 50), max_dist (default none)
-//   timings: balance (building all M indexes with build_indexes, wall clock, per repetition),
+//   timings: balance (building all M indexes with build_indexes, wall clock, per repetition,
+//     after one untimed build that touches the memory first),
 //     query (mean seconds per k-NN query, each query timed alone, queries in parallel over
 //     `threads`; median/min/max over the repetitions of that mean)
 //   figures: recall (approximate back ends against brute; empty for exact ones),

@@ -140,7 +140,10 @@ class IndexSweepBuild : public SweepBuild {
       if (payload_ == 28) fill(payloads_[m].p28);
       if (payload_ == 16) fill(payloads_[m].p16);
     }
-    for (long long r = 0; r < p.integer("repetitions"); ++r) {
+    // Repetition -1 is an untimed warm-up: the first build of a size touches
+    // its memory for the first time (page faults, 3x the build on this VM
+    // for small maps), which is not the cost of balancing.
+    for (long long r = -1; r < p.integer("repetitions"); ++r) {
       indexes_.clear();  // one set alive at a time
       for (size_t m = 0; m < maps; ++m) indexes_.push_back(make_index(p.str("index")));
       std::vector<IndexBuild> list;
@@ -148,7 +151,7 @@ class IndexSweepBuild : public SweepBuild {
         list.push_back({indexes_[m].get(), points_[m].data(), points_[m].size()});
       Stopwatch watch;
       build_indexes(list);
-      balance_.push_back(watch.seconds());
+      if (r >= 0) balance_.push_back(watch.seconds());
     }
     for (const auto& index : indexes_) memory_ += index->memory_bytes();
     total_points_ = n;
