@@ -13,6 +13,7 @@ import sys
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "plots"))
 import cache_common as cc  # noqa: E402
 import sweep_csv as sc  # noqa: E402
+from markdown import table, write_report  # noqa: E402
 
 PAPER_L2 = 512 << 10
 PAPER_RECORD = 40
@@ -20,12 +21,6 @@ PAPER_RECORD = 40
 # only (a DRAM access of about 80 ns at 4 instructions a ns): stated, not
 # measured.
 MISS_COST = 300
-
-
-def table(header, body):
-    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
-    lines += ["| " + " | ".join(str(c) for c in r) + " |" for r in body]
-    return "\n".join(lines) + "\n"
 
 
 def g3(v):
@@ -43,8 +38,9 @@ def machine(d):
         m = json.load(open(path))
         out.append(f"{m.get('cpu_model', '?')}, {m.get('cores', '?')} cores "
                    "(`pmlab info --json`, saved as machine.json).\n")
-        out.append(table(["level", "type", "size", "line (B)", "ways", "source"],
-                         [[c.get("level"), c.get("type"),
+        out.append(table(["cache", "type", "size", "line (B)", "ways", "source"],
+                         [[f"L{c.get('level')}" + ({"Data": "d", "Instruction": "i"}.get(
+                             c.get("type"), "") if c.get("level") == 1 else ""), c.get("type"),
                            cc.fmt_bytes(c["size_bytes"]) if c.get("size_bytes") else "unknown",
                            c.get("line_bytes") or "?", c.get("ways") or "?", c.get("source")]
                           for c in m.get("caches", [])]))
@@ -77,9 +73,23 @@ KNEE_HEADER = ["layout", "knee (photons)", "90 % interval", "log-log slope", "si
                "knee x bytes / cache"]
 
 
+def timed_knees(rows):
+    """{(timing, spec): knee or None} of cache_knee's curves: the balance per
+    photon per tree level, the lookup from N = 20 k."""
+    k_nn = rows[0]["k"]
+    found = {}
+    for timing, value, xmin in (("balance", cc.balance_per_level, 0),
+                                ("lookup", lambda r: r["query_median_s"],
+                                 cc.LOOKUP_MIN_POINTS_PER_K * k_nn)):
+        for spec, rs in sc.group(rows, "index").items():
+            found[(timing, spec)] = cc.knee_of([(r["points"], value(r)) for r in rs], xmin)
+    return found
+
+
 def cache_knee(d):
     rows = sc.read(os.path.join(d, "cache_knee.csv"))
     caches = cc.machine_caches(rows[0])
+    k_nn = rows[0]["k"]
     out = ["## cache_knee: map size against the caches\n",
            "One map of N random photons (uniform in the unit cube), N from "
            f"{count(min(r['points'] for r in rows))} to {count(max(r['points'] for r in rows))}, "
@@ -87,21 +97,27 @@ def cache_knee(d):
            "500-NN query (mean of the queries). The knee is where the log-log slope changes "
            "(plots/knee.py: a continuous two-segment fit, its 90 % interval by a residual "
            "bootstrap, significant when it beats a straight line at p < 0.01 and the slope "
-           "changes by 0.15 or more). 'knee x bytes / cache' is the working set at the knee "
+           "changes by 0.15 or more). The balance's knee is fitted to its time per photon per "
+           "tree level, t / (N log2 N), which is flat while the caches serve it; the "
+           f"lookup's from N = {cc.LOOKUP_MIN_POINTS_PER_K} k = {count(cc.LOOKUP_MIN_POINTS_PER_K * k_nn)} "
+           "up (below, one query reads a large share of the map). "
+           "'knee x bytes / cache' is the working set at the knee "
            "over each known cache: near 1 for the cache that explains it. The balance moves "
            "16-byte items whatever the record, so its working set is 16 B a photon; the "
            "lookup's is the record.\n",
+           "The layouts (indexes/photon_records.h): 40 B, the paper's photon (position, power, "
+           "direction as floats, axis and flags); 28 B, photonmap.cc's (direction as two bytes, "
+           "within 0.8 degrees); 16 B, position and Ward's shared-exponent power (within 2^-7 "
+           "of the largest component) and **no direction, so estimates from it cannot apply "
+           "the direction (front-side) filter**; SoA, the positions as three float arrays "
+           "(12 B a photon, the payload elsewhere). Every layout gives exactly brute force's "
+           "neighbours (tests/jensen_test.cpp).\n",
            "![cache_knee](cache_knee.png)\n"]
-    found = {}
-    for timing, value, footprint in (
-            ("balance", lambda r: r["balance_median_s"] / r["points"],
-             lambda s: cc.BALANCE_ITEM_BYTES),
-            ("lookup", lambda r: r["query_median_s"], cc.record_bytes)):
-        body = []
-        for spec, rs in sc.group(rows, "index").items():
-            k = cc.knee_of([(r["points"], value(r)) for r in rs])
-            found[(timing, spec)] = k
-            body.append(knee_row(cc.layout_name(spec), k, footprint(spec), caches))
+    found = timed_knees(rows)
+    for timing, footprint in (("balance", lambda s: cc.BALANCE_ITEM_BYTES),
+                              ("lookup", cc.record_bytes)):
+        body = [knee_row(cc.layout_name(spec), found[(timing, spec)], footprint(spec), caches)
+                for spec in sc.group(rows, "index")]
         out += [f"**{timing}**\n", table(KNEE_HEADER, body)]
     paper_knee = PAPER_L2 / PAPER_RECORD
     look = {s: k for (t, s), k in found.items() if t == "lookup" and k and k["significant"]}
@@ -122,14 +138,17 @@ def cache_knee(d):
 
 def cache_locality(d):
     rows = sc.read(os.path.join(d, "cache_locality.csv"))
-    keys = sorted({(r["index"], str(r["payload"]), r["points"]) for r in rows},
-                  key=lambda k: (k[0], k[1], k[2]))
+    def payload(r):
+        v = r["payload"]
+        return str(int(v)) if isinstance(v, float) else str(v)
+
+    keys = sorted({(r["index"], payload(r), r["points"]) for r in rows})
     body = []
-    for index, payload, n in keys:
+    for index, p, n in keys:
         t = {r["locality"]: r["query_median_s"] for r in rows
-             if r["index"] == index and str(r["payload"]) == payload and r["points"] == n}
+             if r["index"] == index and payload(r) == p and r["points"] == n}
         if "input" in t and "tree" in t:
-            body.append([index, payload, count(n), g3(1e6 * t["input"]), g3(1e6 * t["tree"]),
+            body.append([index, p, count(n), g3(1e6 * t["input"]), g3(1e6 * t["tree"]),
                          f"{t['input'] / t['tree']:.2f}"])
     out = ["## cache_locality: input order against tree order\n",
            "500-NN lookups that also read each neighbour's payload record (power, and direction "
@@ -147,6 +166,19 @@ def sim_knees(rows, kernel):
         if r["kernel"] == kernel:
             out.setdefault((r["index"], r["llc"]), []).append(r)
     return {key: cc.sim_knee(kernel, rs) for key, rs in out.items()}
+
+
+def follows(knees, spec):
+    """(slope of log knee on log LL, number of sizes) over a layout's
+    significant simulated knees, or None below three."""
+    pts = [(math.log(llc), math.log(k["knee"])) for (s, llc), k in knees.items()
+           if s == spec and k and k["significant"]]
+    if len(pts) < 3:
+        return None
+    mx = sum(p[0] for p in pts) / len(pts)
+    my = sum(p[1] for p in pts) / len(pts)
+    return (sum((p[0] - mx) * (p[1] - my) for p in pts) /
+            sum((p[0] - mx) ** 2 for p in pts), len(pts))
 
 
 def cache_sim(d):
@@ -182,66 +214,181 @@ def cache_sim(d):
         out += [f"**{kernel}** (LL misses)\n",
                 table(["layout", "simulated LL", "knee (photons)", "interval",
                        "significant", "knee x bytes / LL"], body)]
-        # Does the knee follow the cache? The slope of log(knee) on log(LL)
-        # over the significant knees, per layout (1: proportional).
+        body = []
         for spec in sorted({s for s, _ in knees}):
-            pts = [(math.log(llc), math.log(k["knee"])) for (s, llc), k in knees.items()
-                   if s == spec and k and k["significant"]]
-            if len(pts) >= 3:
-                mx = sum(p[0] for p in pts) / len(pts)
-                my = sum(p[1] for p in pts) / len(pts)
-                slope = (sum((p[0] - mx) * (p[1] - my) for p in pts) /
-                         sum((p[0] - mx) ** 2 for p in pts))
-                out.append(f"{kernel}, record {cc.layout_name(spec)}: the knee moves as "
-                           f"LL^{slope:.2f} over {len(pts)} simulated sizes "
-                           f"({'it follows the cache' if 0.5 < slope < 1.5 else 'it does not follow the cache'}).\n")
+            f = follows(knees, spec)
+            body.append([cc.layout_name(spec), f"LL^{f[0]:.2f} ({f[1]} sizes)" if f else
+                         "too few significant knees"])
+        out += [f"How the {kernel}'s knee moves with the simulated cache (the slope of log knee "
+                "on log LL over the significant knees; 1: in proportion):\n",
+                table(["layout", "knee moves as"], body)]
     return "\n".join(out)
 
 
-def cache_split(d):
+def split_data(d):
+    """Per kernel: (lo, hi, [(llc, misses lo, misses hi, instruction ratio,
+    modelled speed-up)], timed speed-up or None) from cache_split.csv and
+    cache_split_time.csv."""
     rows = sc.read(os.path.join(d, "cache_split.csv"))
+    timed = {}
+    path = os.path.join(d, "cache_split_time.csv")
+    if os.path.exists(path):
+        timed = {r["maps"]: r for r in sc.read(path)}
+    out = {}
+    for kernel, key in (("balance", "balance_median_s"), ("lookup", "query_median_s")):
+        rs = [r for r in rows if r["kernel"] == kernel]
+        if not rs:
+            continue
+        maps = sorted({r["maps"] for r in rs})
+        lo, hi = maps[0], maps[-1]
+        per_llc = []
+        for llc in sorted({r["llc"] for r in rs}):
+            at = {r["maps"]: r for r in rs if r["llc"] == llc}
+            if lo in at and hi in at:
+                a, b = at[lo], at[hi]
+                model = ((a["ir"] + MISS_COST * a["ll_misses"]) /
+                         (b["ir"] + MISS_COST * b["ll_misses"]))
+                per_llc.append((llc, a["ll_misses"], b["ll_misses"], a["ir"] / b["ir"], model))
+        t = timed[lo][key] / timed[hi][key] if lo in timed and hi in timed else None
+        out[kernel] = (lo, hi, per_llc, t)
+    return out
+
+
+def share_text(t, ir):
+    """How much of a timed speed-up t the instruction ratio ir explains."""
+    if t <= 1.001:
+        return f"no faster, though the instruction count falls {ir:.2f} x"
+    share = math.log(ir) / math.log(t)
+    if share >= 1:
+        return (f"{t:.2f} x faster, less than the {ir:.2f} x fewer instructions: all of it is the "
+                "work saved (n log n on smaller n), and memory behaves no better per "
+                "instruction")
+    return (f"{t:.2f} x faster and runs {ir:.2f} x fewer instructions: {share:.0%} of the "
+            f"speed-up (in log terms) is the work saved, {1 - share:.0%} memory behaviour")
+
+
+def cache_split(d):
     out = ["## cache_split: does splitting help more when the cache is small?\n",
            "1e6 photons split into M maps (the paper's Figure 7), under each simulated "
            "last-level cache. The instruction ratio is the work splitting saves whatever the "
            "cache (n log n on smaller n); the misses are what a cache of that size adds. "
            f"'modelled speed-up' charges {MISS_COST} instructions' time per LL miss (a stated "
            "model, not a measurement).\n", "![cache_split](cache_split.png)\n"]
-    timed = {}
-    path = os.path.join(d, "cache_split_time.csv")
-    if os.path.exists(path):
-        for r in sc.read(path):
-            timed[r["maps"]] = r
-    for kernel in ("balance", "lookup"):
-        rs = [r for r in rows if r["kernel"] == kernel]
-        if not rs:
-            continue
-        maps = sorted({r["maps"] for r in rs})
-        lo, hi = maps[0], maps[-1]
-        body = []
-        for llc in sorted({r["llc"] for r in rs}):
-            at = {r["maps"]: r for r in rs if r["llc"] == llc}
-            if lo not in at or hi not in at:
-                continue
-            a, b = at[lo], at[hi]
-            ir = a["ir"] / b["ir"]
-            model = (a["ir"] + MISS_COST * a["ll_misses"]) / (b["ir"] + MISS_COST * b["ll_misses"])
-            body.append([cc.fmt_bytes(llc), g3(a["ll_misses"]), g3(b["ll_misses"]),
-                         f"{ir:.2f}", f"{model:.2f}", f"{math.log(ir) / math.log(model):.0%}"
-                         if model > 1.001 else "n/a"])
+    for kernel, (lo, hi, per_llc, t) in split_data(d).items():
+        body = [[cc.fmt_bytes(llc), g3(ma), g3(mb), f"{ir:.2f}", f"{model:.2f}"]
+                for llc, ma, mb, ir, model in per_llc]
         out += [f"**{kernel}**, M = {int(lo)} against M = {int(hi)}\n",
                 table(["simulated LL", f"LL misses M={int(lo)}", f"LL misses M={int(hi)}",
-                       "instruction ratio", "modelled speed-up", "share of n log n"], body)]
-        key = "balance_median_s" if kernel == "balance" else "query_median_s"
-        if lo in timed and hi in timed:
-            t = timed[lo][key] / timed[hi][key]
-            ir_all = [r for r in rs if r["maps"] == lo][0]["ir"] / \
-                [r for r in rs if r["maps"] == hi][0]["ir"]
-            share = math.log(ir_all) / math.log(t) if t > 1.001 else float("nan")
-            out.append(f"On this machine (timed, one thread, cache_split_time.csv) the {kernel} is "
-                       f"{t:.2f} x faster at M = {int(hi)}; the instruction count falls "
-                       f"{ir_all:.2f} x, so {share:.0%} of the speed-up (in log terms) is the work "
-                       f"saved and {1 - share:.0%} is memory behaviour.\n")
+                       "instruction ratio", "modelled speed-up"], body)]
+        if t and per_llc:
+            out.append(f"On this machine (timed, one thread, cache_split_time.csv) the {kernel} "
+                       f"at M = {int(hi)} is {share_text(t, per_llc[0][3])}.\n")
     return "\n".join(out)
+
+
+def split_summary(d):
+    if not os.path.exists(os.path.join(d, "cache_split.csv")):
+        return ""
+    parts = []
+    for kernel, (lo, hi, per_llc, t) in split_data(d).items():
+        if len(per_llc) < 2:
+            continue
+        small, large = per_llc[0], per_llc[-1]
+        grows = small[4] > large[4] * 1.05
+        parts.append(f"the {kernel}'s modelled speed-up from M = {int(lo)} to {int(hi)} is "
+                     f"{small[4]:.2f} x under {cc.fmt_bytes(small[0])} and {large[4]:.2f} x under "
+                     f"{cc.fmt_bytes(large[0])} ({'it grows as the cache shrinks' if grows else 'about the same'}; "
+                     f"instructions alone: {small[3]:.2f} x)"
+                     + (f"; timed here it is {share_text(t, small[3])}" if t else ""))
+    if not parts:
+        return ""
+    return "- **Splitting:** " + "; ".join(parts) + "."
+
+
+def verdict(d):
+    """The answer first: does the paper's explanation hold, from the data."""
+    out = ["## Does the paper's explanation hold?\n"]
+    paper_knee = PAPER_L2 / PAPER_RECORD
+    sim_path = os.path.join(d, "cache_sim.csv")
+    if os.path.exists(sim_path):
+        rows = sc.read(sim_path)
+        look, bal = sim_knees(rows, "lookup"), sim_knees(rows, "balance")
+        k40 = look.get(("jensen:record=40", PAPER_L2))
+        f = [x for x in (follows(look, spec) for spec in sorted({s for s, _ in look})) if x]
+        spread, by_bytes = record_spread(look)
+        if k40 and k40["significant"] and f:
+            holds = by_bytes and all(0.5 < x[0] < 1.5 for x in f)
+            out.append(f"- **Lookups: {'yes' if holds else 'no'}, in simulation.** Under a "
+                       f"simulated 512 KiB last level (the paper's L2) the 40-byte tree's lookups "
+                       f"start missing at N = {count(k40['knee'])} ({count(k40['lo'])} ... "
+                       f"{count(k40['hi'])}), where its records fill "
+                       f"{k40['knee'] * 40 / PAPER_L2:.2g} x the cache; the paper's "
+                       f"{count(paper_knee)} is where they fill it once. The knee moves with the "
+                       f"cache as LL^{min(x[0] for x in f):.2f} to LL^{max(x[0] for x in f):.2f} "
+                       f"across the layouts, {spread}.")
+        b40 = bal.get(("jensen:record=40", PAPER_L2))
+        b16 = bal.get(("jensen:record=16", PAPER_L2))
+        fb = [x for x in (follows(bal, spec) for spec in sorted({s for s, _ in bal})) if x]
+        if b40 and b16 and b40["significant"] and b16["significant"] and fb:
+            same = max(b40["knee"], b16["knee"]) / min(b40["knee"], b16["knee"]) < 1.3
+            out.append("- **Balancing: "
+                       + ("the cache explains its knee, but not the photon's size.** "
+                          if same else "the knee moves with the record.** ")
+                       + f"At 512 KiB the balance's misses rise from N = {count(b40['knee'])} "
+                       f"with 40-byte records and {count(b16['knee'])} with 16-byte ones"
+                       + (": this build partitions 16-byte items (position and row) and writes "
+                          "each record once, so the items set the knee, at "
+                          f"{b40['knee'] * cc.BALANCE_ITEM_BYTES / PAPER_L2:.2g} x the cache in "
+                          "items" if same else "")
+                       + f"; it moves as LL^{min(x[0] for x in fb):.2f} to "
+                       f"LL^{max(x[0] for x in fb):.2f}.")
+    knee_path = os.path.join(d, "cache_knee.csv")
+    if os.path.exists(knee_path):
+        rows = sc.read(knee_path)
+        found = timed_knees(rows)
+        sig = [(t, s) for (t, s), k in found.items() if k and k["significant"]]
+        per_level = {spec: sorted((r["points"], 1e9 * cc.balance_per_level(r)) for r in rs)
+                     for spec, rs in sc.group(rows, "index").items()}
+        p40 = per_level.get("jensen:record=40")
+        text = (f"- **On this machine's own caches: " +
+                ("no knee.** " if not sig else f"{len(sig)} significant knee(s).** ") +
+                "Timed (cache_knee), ")
+        if p40:
+            text += (f"the 40-byte balance costs {p40[0][1]:.2g} ns per photon per tree level at "
+                     f"N = {count(p40[0][0])} and {p40[-1][1]:.2g} ns at {count(p40[-1][0])}; ")
+        text += ("knees found: " + ", ".join(f"{t} {cc.layout_name(s)} at "
+                                             f"{count(found[(t, s)]['knee'])}" for t, s in sig)
+                 if sig else "neither the balance nor the lookup has a significant knee")
+        text += (". What cachegrind counts does not show in the time here: the cost grows "
+                 "smoothly (hardware prefetching and an L3 of unreported size may hide the "
+                 "misses; this machine has no counters to tell).") if not sig else "."
+        out.append(text)
+    split = split_summary(d)
+    if split:
+        out.append(split)
+    return "\n".join(out) + "\n"
+
+
+def record_spread(knees):
+    """How the lookup's knee depends on the record, at the simulated size
+    where most layouts have a significant knee: (a phrase, whether the knees
+    agree better in bytes, records x photons, than in photons)."""
+    by_llc = {}
+    for (spec, llc), k in knees.items():
+        b = cc.record_bytes(spec)
+        if k and k["significant"] and b:
+            by_llc.setdefault(llc, []).append((k["knee"], k["knee"] * b))
+    if not by_llc:
+        return "", False
+    llc, ks = max(by_llc.items(), key=lambda kv: (len(kv[1]), -kv[0]))
+    if len(ks) < 2:
+        return "", False
+    sp = max(k for k, _ in ks) / min(k for k, _ in ks)
+    sb = max(b for _, b in ks) / min(b for _, b in ks)
+    where = f"at {cc.fmt_bytes(llc)} the knees of the {len(ks)} layouts span {sp:.2g} x in photons"
+    if sb < sp:
+        return f"and with the record: {where} but only {sb:.2g} x in bytes", True
+    return f"but not with the record: {where} and {sb:.2g} x in bytes", False
 
 
 SECTIONS = [("cache_knee.csv", cache_knee), ("cache_locality.csv", cache_locality),
@@ -252,17 +399,12 @@ def main():
     if len(sys.argv) != 2:
         sys.exit(__doc__)
     d = sys.argv[1]
-    parts = ["# pmlab: cache-size sensitivity\n",
-             "Written by `experiments/run cache`. The paper explains its balance-time knee by "
-             "40-byte photons filling a 512 KB L2 at about 13,000 photons; these experiments "
-             "test that on this machine's caches and on simulated ones.\n", machine(d)]
-    for name, section in SECTIONS:
-        if os.path.exists(os.path.join(d, name)):
-            parts.append(section(d))
-    tmp = os.path.join(d, "report.md.tmp")
-    with open(tmp, "w") as f:
-        f.write("\n".join(parts))
-    os.replace(tmp, os.path.join(d, "report.md"))
+    head = ["# pmlab: cache-size sensitivity\n",
+            "Written by `experiments/run cache`. The paper explains its balance-time knee by "
+            "40-byte photons filling a 512 KB L2 at about 13,000 photons; these experiments "
+            "test that on this machine's caches and on simulated ones.\n", verdict(d),
+            machine(d)]
+    write_report(d, head, SECTIONS)
 
 
 if __name__ == "__main__":

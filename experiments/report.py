@@ -6,16 +6,12 @@ import csv
 import os
 import sys
 
+from markdown import table, write_report
+
 
 def rows(path):
     with open(path, newline="") as f:
         return list(csv.DictReader(f))
-
-
-def table(header, body):
-    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
-    lines += ["| " + " | ".join(str(c) for c in r) + " |" for r in body]
-    return "\n".join(lines) + "\n"
 
 
 def fig3_4(d):
@@ -337,16 +333,10 @@ def main():
     if len(sys.argv) != 2:
         sys.exit(__doc__)
     d = sys.argv[1]
-    parts = ["# pmlab: the paper's experiments on this machine\n",
-             "Written by `experiments/run` (see README.md). Absolute times differ from the "
-             "paper's (a 1.7 GHz Pentium 4, 2003); compare ratios.\n", environment(d)]
-    for name, section in SECTIONS:
-        if os.path.exists(os.path.join(d, name)):
-            parts.append(section(d))
-    tmp = os.path.join(d, "report.md.tmp")
-    with open(tmp, "w") as f:
-        f.write("\n".join(parts))
-    os.replace(tmp, os.path.join(d, "report.md"))
+    head = ["# pmlab: the paper's experiments on this machine\n",
+            "Written by `experiments/run` (see README.md). Absolute times differ from the "
+            "paper's (a 1.7 GHz Pentium 4, 2003); compare ratios.\n", environment(d)]
+    write_report(d, head, SECTIONS)
 
 
 if __name__ == "__main__":

@@ -16,6 +16,19 @@ RECORD_BYTES = {"jensen:record=40": 40, "jensen:record=28": 28, "jensen:record=1
 BALANCE_ITEM_BYTES = 16
 
 
+# The lookup's knees are fitted from N = 20 k up: below, a k-NN query reads
+# a large share of the map, and its cost grows with N for that reason alone.
+LOOKUP_MIN_POINTS_PER_K = 20
+
+
+def balance_per_level(row):
+    """Seconds of balance per photon per tree level, t / (N log2 N): what is
+    left of the balance's cost once its n log n is taken out. Flat while the
+    caches serve it, rising where they stop."""
+    n = row["points"]
+    return row["balance_median_s"] / (n * math.log2(n))
+
+
 def record_bytes(spec):
     for key in (spec, spec.split(":")[0]):
         if key in RECORD_BYTES:
@@ -48,10 +61,10 @@ def fmt_bytes(b):
     return f"{b:g}"
 
 
-def knee_of(points):
-    """points: [(x, y)] with y > 0; the knee dict (knee.find_knee) or None
-    when there are too few points."""
-    pts = sorted(p for p in points if p[1] and p[1] > 0)
+def knee_of(points, xmin=0):
+    """points: [(x, y)] with y > 0; the knee dict (knee.find_knee) over the
+    points at x >= xmin, or None when there are too few."""
+    pts = sorted(p for p in points if p[1] and p[1] > 0 and p[0] >= xmin)
     if len(pts) < 6:
         return None
     return kn.find_knee([p[0] for p in pts], [p[1] for p in pts])

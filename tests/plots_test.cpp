@@ -5,6 +5,7 @@
 
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <string>
 
 #include "test_util.h"
@@ -23,7 +24,8 @@ bool have_matplotlib() {
 
 // Runs a script of the source tree with arguments; its exit status.
 int run_script(const std::string& script, const std::string& args) {
-  std::string cmd = kPython + " " + PMLAB_SOURCE_DIR + "/" + script + " " + args + " >/dev/null 2>&1";
+  std::string cmd =
+      kPython + " " + PMLAB_SOURCE_DIR + "/" + script + " " + args + " >/dev/null 2>&1";
   return std::system(cmd.c_str());
 }
 
@@ -44,11 +46,15 @@ TEST(Plots, IndexFiguresFromASweep) {
   PMLAB_REQUIRE_MATPLOTLIB();
   const std::string dir = test::fresh_dir("plots_index");
   // fig5 and fig6 read points x index; fig7 maps x index x spread.
-  sweep("fig5", "name = \"fig5\"\nkind = \"index\"\nrepetitions = 1\n[fixed]\nqueries = 20\nk = 5\n"
-        "[build]\nindex = [\"jensen\", \"nanoflann\"]\npoints = [1000, 4000]\n", dir);
-  sweep("fig7", "name = \"fig7\"\nkind = \"index\"\nrepetitions = 1\n[fixed]\npoints = 4000\n"
+  sweep("fig5",
+        "name = \"fig5\"\nkind = \"index\"\nrepetitions = 1\n[fixed]\nqueries = 20\nk = 5\n"
+        "[build]\nindex = [\"jensen\", \"nanoflann\"]\npoints = [1000, 4000]\n",
+        dir);
+  sweep("fig7",
+        "name = \"fig7\"\nkind = \"index\"\nrepetitions = 1\n[fixed]\npoints = 4000\n"
         "queries = 20\nk = 5\n[build]\nindex = [\"jensen\"]\nmaps = [1, 10]\n[query]\n"
-        "spread = [\"all\", \"one\"]\n", dir);
+        "spread = [\"all\", \"one\"]\n",
+        dir);
   for (const char* fig : {"fig5", "fig6"}) {
     const std::string png = dir + "/" + fig + ".png";
     ASSERT_EQ(run_script(std::string("plots/") + fig + ".py", dir + "/fig5.csv " + png), 0) << fig;
@@ -63,16 +69,18 @@ TEST(Plots, IndexFiguresFromASweep) {
 TEST(Plots, SceneFiguresAndTheReport) {
   PMLAB_REQUIRE_MATPLOTLIB();
   const std::string dir = test::fresh_dir("plots_scene");
-  sweep("fig8", "name = \"fig8\"\nkind = \"scene\"\nrepetitions = 1\n[fixed]\nphotons = 5000\n"
+  sweep("fig8",
+        "name = \"fig8\"\nkind = \"scene\"\nrepetitions = 1\n[fixed]\nphotons = 5000\n"
         "precompute = true\nqueries = 50\n[build]\nscene = [\"cornell\"]\n"
-        "maps = [\"single\", \"topology\"]\nindex = [\"jensen\"]\nthreads = [1]\n", dir);
+        "maps = [\"single\", \"topology\"]\nindex = [\"jensen\"]\nthreads = [1]\n",
+        dir);
   ASSERT_EQ(run_script("plots/fig8.py", dir + "/fig8.csv " + dir + "/fig8.png"), 0);
   EXPECT_TRUE(is_png(dir + "/fig8.png"));
 
   for (const char* mode : {"single", "topology"}) {
-    test::RunResult r = run_pmlab({"render", "--scene", "cornell", "--photons", "5000", "--maps",
-                                   mode, "--width", "16", "--height", "12", "--out",
-                                   dir + "/" + mode + ".pfm"});
+    test::RunResult r =
+        run_pmlab({"render", "--scene", "cornell", "--photons", "5000", "--maps", mode, "--width",
+                   "16", "--height", "12", "--out", dir + "/" + mode + ".pfm"});
     ASSERT_EQ(r.exit_code, 0) << r.err;
   }
   ASSERT_EQ(run_script("plots/fig9_10.py",
@@ -88,6 +96,52 @@ TEST(Plots, SceneFiguresAndTheReport) {
   EXPECT_EQ(report.find("## Figure 7"), std::string::npos);
 }
 
+// The cache group's plots and report on tiny sweeps (the cachegrind ones
+// only when valgrind is there).
+TEST(Plots, CacheFiguresAndTheReport) {
+  PMLAB_REQUIRE_MATPLOTLIB();
+  const std::string dir = test::fresh_dir("plots_cache");
+  sweep("cache_knee",
+        "name = \"cache_knee\"\nkind = \"index\"\nrepetitions = 1\n[fixed]\n"
+        "threads = 1\nqueries = 20\nk = 20\n[build]\nindex = [\"jensen:record=40\", "
+        "\"jensen:record=soa\"]\npoints = [500, 1000, 2000, 4000, 8000, 16000]\n",
+        dir);
+  sweep("cache_locality",
+        "name = \"cache_locality\"\nkind = \"index\"\nrepetitions = 1\n"
+        "[fixed]\nthreads = 1\nqueries = 20\nk = 20\n[build]\nindex = [\"nanoflann\"]\n"
+        "payload = [\"40\"]\nlocality = [\"input\", \"tree\"]\npoints = [2000]\n",
+        dir);
+  const bool sim = std::system("valgrind --version >/dev/null 2>&1") == 0;
+  if (sim) {
+    sweep("cache_sim",
+          "name = \"cache_sim\"\nkind = \"cachesim\"\n[fixed]\nqueries = 10\n"
+          "k = 10\n[build]\nkernel = [\"balance\", \"lookup\"]\nindex = [\"jensen:record=40\"]\n"
+          "llc = [262144, 1048576]\npoints = [500, 1000, 2000, 4000, 8000, 16000]\n",
+          dir);
+    sweep("cache_split",
+          "name = \"cache_split\"\nkind = \"cachesim\"\n[fixed]\npoints = 4000\n"
+          "queries = 10\nk = 10\n[build]\nkernel = [\"balance\", \"lookup\"]\n"
+          "llc = [262144]\nmaps = [1, 10]\n",
+          dir);
+  }
+  for (const std::string fig : {"cache_knee", "cache_sim", "cache_split"}) {
+    if (fig != "cache_knee" && !sim) continue;
+    const std::string png = dir + "/" + fig + ".png";
+    ASSERT_EQ(run_script("plots/" + fig + ".py", dir + "/" + fig + ".csv " + png), 0) << fig;
+    EXPECT_TRUE(is_png(png)) << fig;
+  }
+  test::RunResult info = run_pmlab({"info", "--json"});
+  ASSERT_EQ(info.exit_code, 0) << info.err;
+  std::ofstream(dir + "/machine.json") << info.out;
+  ASSERT_EQ(run_script("experiments/cache_report.py", dir), 0);
+  const std::string report = test::read_file(dir + "/report.md");
+  for (const char* part : {"## The machine", "| L1d |", "## cache_knee", "knee x bytes / cache",
+                           "## cache_locality", "input / tree"})
+    EXPECT_NE(report.find(part), std::string::npos) << part << "\n" << report;
+  EXPECT_EQ(report.find("## cache_sim") != std::string::npos, sim) << report;
+  EXPECT_EQ(report.find("## cache_split") != std::string::npos, sim) << report;
+}
+
 TEST(Plots, GoogleBenchmarkJson) {
   PMLAB_REQUIRE_MATPLOTLIB();
   const std::string dir = test::fresh_dir("plots_bench");
@@ -99,7 +153,8 @@ TEST(Plots, GoogleBenchmarkJson) {
       for (const std::string& name : {"Build/" + base, "Query/" + base + "/k:500"})
         runs += std::string(runs.empty() ? "" : ",") + "{\"run_name\": \"" + name +
                 "\", \"run_type\": \"aggregate\", \"aggregate_name\": \"median\", "
-                "\"real_time\": " + std::to_string(n / 10 + 100) + ", \"time_unit\": \"us\"}";
+                "\"real_time\": " +
+                std::to_string(n / 10 + 100) + ", \"time_unit\": \"us\"}";
     }
   for (int maps : {1, 10, 100})
     for (const std::string& name :
@@ -107,7 +162,8 @@ TEST(Plots, GoogleBenchmarkJson) {
           "SplitQuery/jensen/maps:" + std::to_string(maps) + "/total:100000/k:500"})
       runs += ",{\"run_name\": \"" + name + "\", \"real_time\": " + std::to_string(1000 / maps) +
               ", \"time_unit\": \"us\"}";
-  const std::string json = test::write_file("plots_bench/bench.json", "{\"benchmarks\": [" + runs + "]}");
+  const std::string json =
+      test::write_file("plots_bench/bench.json", "{\"benchmarks\": [" + runs + "]}");
   ASSERT_EQ(run_script("plots/bench.py", json + " " + dir + "/bench"), 0);
   for (const char* fig : {"fig5", "fig6", "fig7"})
     EXPECT_TRUE(is_png(dir + "/bench-" + fig + ".png")) << fig;
