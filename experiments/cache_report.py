@@ -313,32 +313,36 @@ def verdict(d):
     if os.path.exists(sim_path):
         rows = sc.read(sim_path)
         look, bal = sim_knees(rows, "lookup"), sim_knees(rows, "balance")
-        k40 = look.get(("jensen:record=40", PAPER_L2))
+        # The paper's 512 KiB, or the simulated size nearest it.
+        ref = min({r["llc"] for r in rows}, key=lambda l: abs(math.log(l / PAPER_L2)))
+        ref_text = cc.fmt_bytes(ref)[:-1] + " " + cc.fmt_bytes(ref)[-1] + "iB" + (
+            " (the paper's L2)" if ref == PAPER_L2 else "")
+        k40 = look.get(("jensen:record=40", ref))
         f = [x for x in (follows(look, spec) for spec in sorted({s for s, _ in look})) if x]
         spread, by_bytes = record_spread(look)
         if k40 and k40["significant"] and f:
             holds = by_bytes and all(0.5 < x[0] < 1.5 for x in f)
             out.append(f"- **Lookups: {'yes' if holds else 'no'}, in simulation.** Under a "
-                       f"simulated 512 KiB last level (the paper's L2) the 40-byte tree's lookups "
+                       f"simulated {ref_text} last level the 40-byte tree's lookups "
                        f"start missing at N = {count(k40['knee'])} ({count(k40['lo'])} ... "
                        f"{count(k40['hi'])}), where its records fill "
-                       f"{k40['knee'] * 40 / PAPER_L2:.2g} x the cache; the paper's "
+                       f"{k40['knee'] * 40 / ref:.2g} x the cache; the paper's "
                        f"{count(paper_knee)} is where they fill it once. The knee moves with the "
                        f"cache as LL^{min(x[0] for x in f):.2f} to LL^{max(x[0] for x in f):.2f} "
                        f"across the layouts, {spread}.")
-        b40 = bal.get(("jensen:record=40", PAPER_L2))
-        b16 = bal.get(("jensen:record=16", PAPER_L2))
+        b40 = bal.get(("jensen:record=40", ref))
+        b16 = bal.get(("jensen:record=16", ref))
         fb = [x for x in (follows(bal, spec) for spec in sorted({s for s, _ in bal})) if x]
         if b40 and b16 and b40["significant"] and b16["significant"] and fb:
             same = max(b40["knee"], b16["knee"]) / min(b40["knee"], b16["knee"]) < 1.3
             out.append("- **Balancing: "
                        + ("the cache explains its knee, but not the photon's size.** "
                           if same else "the knee moves with the record.** ")
-                       + f"At 512 KiB the balance's misses rise from N = {count(b40['knee'])} "
+                       + f"At {ref_text} the balance's misses rise from N = {count(b40['knee'])} "
                        f"with 40-byte records and {count(b16['knee'])} with 16-byte ones"
                        + (": this build partitions 16-byte items (position and row) and writes "
                           "each record once, so the items set the knee, at "
-                          f"{b40['knee'] * cc.BALANCE_ITEM_BYTES / PAPER_L2:.2g} x the cache in "
+                          f"{b40['knee'] * cc.BALANCE_ITEM_BYTES / ref:.2g} x the cache in "
                           "items" if same else "")
                        + f"; it moves as LL^{min(x[0] for x in fb):.2f} to "
                        f"LL^{max(x[0] for x in fb):.2f}.")
