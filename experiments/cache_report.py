@@ -360,12 +360,17 @@ def verdict(d):
         if p40:
             text += (f"the 40-byte balance costs {p40[0][1]:.2g} ns per photon per tree level at "
                      f"N = {count(p40[0][0])} and {p40[-1][1]:.2g} ns at {count(p40[-1][0])}; ")
-        text += ("knees found: " + ", ".join(f"{t} {cc.layout_name(s)} at "
-                                             f"{count(found[(t, s)]['knee'])}" for t, s in sig)
+        text += ("knees found: " + ", ".join(
+            f"{t} {cc.layout_name(s)} at {count(found[(t, s)]['knee'])} (log-log slope "
+            f"{found[(t, s)]['slope_before']:.2f} -> {found[(t, s)]['slope_after']:.2f})"
+            for t, s in sig)
                  if sig else "neither the balance nor the lookup has a significant knee")
-        text += (". What cachegrind counts does not show in the time here: the cost grows "
-                 "smoothly (hardware prefetching and an L3 of unreported size may hide the "
-                 "misses; this machine has no counters to tell).") if not sig else "."
+        text += (". What cachegrind counts does not show in the time here as a knee: the cost "
+                 "grows smoothly (hardware prefetching and an L3 of unreported size may hide the "
+                 "misses; this machine has no counters to tell)"
+                 + ("" if not sig else "; a knee whose slope falls is the cost levelling off, "
+                    "not a cache filling up") + ". Timings on this shared machine vary between runs "
+                 "(experiments/RESULTS.md compares two); the simulated counts do not.")
         out.append(text)
     split = split_summary(d)
     if split:
