@@ -60,12 +60,16 @@ def machine(d):
     return "\n".join(out)
 
 
+def knee_text(k):
+    return count(k["knee"]) + (" (the fit's edge)" if k.get("at_edge") else "")
+
+
 def knee_row(label, k, footprint, caches):
     if k is None:
         return [label, "too few points", "", "", "", ""]
     ratios = ", ".join(f"{name} {k['knee'] * footprint / size:.2g}" for name, size in caches)
     sig = "yes" if k["significant"] else f"no (p = {k['p']:.2g})"
-    return [label, count(k["knee"]), f"{count(k['lo'])} ... {count(k['hi'])}",
+    return [label, knee_text(k), f"{count(k['lo'])} ... {count(k['hi'])}",
             f"{k['slope_before']:.2f} -> {k['slope_after']:.2f}", sig, ratios]
 
 
@@ -208,7 +212,7 @@ def cache_sim(d):
                              "no", ""])
                 continue
             b = footprint(spec)
-            body.append([cc.layout_name(spec), cc.fmt_bytes(llc), count(k["knee"]),
+            body.append([cc.layout_name(spec), cc.fmt_bytes(llc), knee_text(k),
                          f"{count(k['lo'])} ... {count(k['hi'])}",
                          "yes" if k["significant"] else "no", f"{k['knee'] * b / llc:.2g}"])
         out += [f"**{kernel}** (LL misses)\n",

@@ -10,7 +10,8 @@ the fitted curve and the knee found again, `boots` times; lo and hi are the
 5th and 95th percentiles of those knees. A knee is `significant` when the
 hinge beats one straight line by an F-test at p < 0.01 and the slope rises
 or falls by at least `min_change` (a curve that merely bends with noise has
-no knee worth naming).
+no knee worth naming). at_edge says the best knee is the first or last
+allowed, so the true one may lie beyond the data.
 
 A curve that rises from about zero, such as a lookup's last-level misses
 once its tree no longer fits, has no straight first segment in log-log
@@ -91,6 +92,8 @@ def find_knee(xs, ys, boots=400, seed=1, min_change=0.15, steps=200):
         "p": p,
         "significant": bool(p < 0.01 and abs(change) >= min_change),
         "points": n,
+        # At the end of the grid x0 may take: the knee may lie beyond it.
+        "at_edge": bool(g in (0, len(hinges.grid) - 1)),
     }
 
 
