@@ -96,7 +96,8 @@
 //     validate() refuses a geometry cachegrind would refuse (line a power of two >= 16,
 //     size / (ways * line) sets a power of two), naming the parameters and the set count.
 //     The kernel binary is pmlab-cache-kernel beside pmlab (PMLAB_CACHE_KERNEL overrides);
-//     valgrind is PMLAB_VALGRIND or the one on PATH; either missing fails the first build (exit 1).
+//     valgrind is PMLAB_VALGRIND or the one on PATH; either missing fails the first build (exit 1)
+//     before anything is written.
 //   timings: sim (wall seconds of the valgrind run with the kernel), sim_setup (of the
 //     --setup-only run); informational, one run each
 //   figures: the kernel's counts, = (run with the kernel) - (run with --setup-only), per photon

@@ -242,6 +242,8 @@ TEST(CachesimSweep, SaysWhatIsMissing) {
     test::expect_failure(test::run_pmlab({"sweep", cfg, "--out", out}), 1,
                          "`cmake --build build --target pmlab-cache-kernel`");
   }
+  // Nothing half-written: no header-only CSV, no JSON.
+  EXPECT_TRUE(fs::is_empty(out)) << out;
 }
 
 }  // namespace
