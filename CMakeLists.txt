@@ -94,6 +94,12 @@ add_executable(pmlab-cache-kernel experiments/cache_kernel.cpp src/error.cpp src
 target_include_directories(pmlab-cache-kernel PRIVATE src indexes)
 target_compile_options(pmlab-cache-kernel PRIVATE -march=x86-64-v3)
 target_link_libraries(pmlab-cache-kernel PRIVATE TBB::tbb nanoflann::nanoflann CLI11::CLI11)
+if(PMLAB_SANITIZE)
+  # Valgrind cannot run a sanitized program; the kernel's sources are
+  # sanitized where pmlab_core's tests run them.
+  target_compile_options(pmlab-cache-kernel PRIVATE -fno-sanitize=all)
+  target_link_options(pmlab-cache-kernel PRIVATE -fno-sanitize=all)
+endif()
 
 if(PMLAB_TESTS)
   enable_testing()
