@@ -48,6 +48,7 @@
 #include "build_indexes.h"
 #include "error.h"
 #include "index.h"
+#include "point_maps.h"
 #include "points_csv.h"
 #include "spec.h"
 
@@ -59,16 +60,6 @@ std::unique_ptr<PointIndex> make_jensen(SpecReader& params);
 std::unique_ptr<PointIndex> make_nanoflann(SpecReader& params);
 
 namespace {
-
-constexpr uint64_t kQuerySeed = 2;  // as src/sweep_index.cpp
-
-// As src/sweep_index.cpp, so that the figures line up with the index sweep's.
-uint64_t map_seed(uint64_t seed, size_t m) {
-  return seed * 0x9e3779b97f4a7c15ull + m;
-}
-size_t map_points(size_t n, size_t maps, size_t m) {
-  return n / maps + (m < n % maps ? 1 : 0);
-}
 
 // make_index (indexes/registry.cpp) over the back ends this program holds:
 // the spec is passed through, so every parameter the back end takes works.

@@ -73,8 +73,13 @@ def knee_row(label, k, footprint, caches):
             f"{k['slope_before']:.2f} -> {k['slope_after']:.2f}", sig, ratios]
 
 
-KNEE_HEADER = ["layout", "knee (photons)", "90 % interval", "log-log slope", "significant",
+KNEE_HEADER = ["layout", "knee (photons)", "~90 % interval", "log-log slope", "significant",
                "knee x bytes / cache"]
+
+
+def threads_text(rows):
+    t = sorted({int(r["threads"]) for r in rows})
+    return "one thread" if t == [1] else "threads " + ", ".join(map(str, t))
 
 
 def timed_knees(rows):
@@ -97,9 +102,9 @@ def cache_knee(d):
     out = ["## cache_knee: map size against the caches\n",
            "One map of N random photons (uniform in the unit cube), N from "
            f"{count(min(r['points'] for r in rows))} to {count(max(r['points'] for r in rows))}, "
-           "one thread, medians of the repetitions; balance = building the tree, lookup = one "
-           "500-NN query (mean of the queries). The knee is where the log-log slope changes "
-           "(plots/knee.py: a continuous two-segment fit, its 90 % interval by a residual "
+           f"{threads_text(rows)}, medians of the repetitions; balance = building the tree, "
+           f"lookup = one {int(k_nn)}-NN query (mean of the queries). The knee is where the log-log slope changes "
+           "(plots/knee.py: a continuous two-segment fit, its approximate 90 % interval by a residual "
            "bootstrap, significant when it beats a straight line at p < 0.01 and the slope "
            "changes by 0.15 or more). The balance's knee is fitted to its time per photon per "
            "tree level, t / (N log2 N), which is flat while the caches serve it; the "
@@ -155,8 +160,9 @@ def cache_locality(d):
             body.append([index, p, count(n), g3(1e6 * t["input"]), g3(1e6 * t["tree"]),
                          f"{t['input'] / t['tree']:.2f}"])
     out = ["## cache_locality: input order against tree order\n",
-           "500-NN lookups that also read each neighbour's payload record (power, and direction "
-           "where the layout has one), as an estimate does. 'tree': the points and payloads "
+           f"{int(rows[0]['k'])}-NN lookups ({threads_text(rows)}) that also read each "
+           "neighbour's payload record (power, and direction where the layout has one), as an "
+           "estimate does. 'tree': the points and payloads "
            "permuted into the index's storage order before the timed build.\n",
            table(["index", "payload (B)", "photons", "input (us)", "tree (us)", "input / tree"],
                  body)]
@@ -174,9 +180,10 @@ def sim_knees(rows, kernel):
 
 def follows(knees, spec):
     """(slope of log knee on log LL, number of sizes) over a layout's
-    significant simulated knees, or None below three."""
+    significant simulated knees (not those at the fit's edge), or None below
+    three."""
     pts = [(math.log(llc), math.log(k["knee"])) for (s, llc), k in knees.items()
-           if s == spec and k and k["significant"]]
+           if s == spec and k and k["significant"] and not k.get("at_edge")]
     if len(pts) < 3:
         return None
     mx = sum(p[0] for p in pts) / len(pts)
@@ -285,7 +292,7 @@ def cache_split(d):
                 table(["simulated LL", f"LL misses M={int(lo)}", f"LL misses M={int(hi)}",
                        "instruction ratio", "modelled speed-up"], body)]
         if t and per_llc:
-            out.append(f"On this machine (timed, one thread, cache_split_time.csv) the {kernel} "
+            out.append(f"On this machine (timed, cache_split_time.csv) the {kernel} "
                        f"at M = {int(hi)} is {share_text(t, per_llc[0][3])}.\n")
     return "\n".join(out)
 
@@ -325,12 +332,13 @@ def verdict(d):
         f = [x for x in (follows(look, spec) for spec in sorted({s for s, _ in look})) if x]
         spread, by_bytes = record_spread(look)
         if k40 and k40["significant"] and f:
-            holds = by_bytes and all(0.5 < x[0] < 1.5 for x in f)
+            fill = k40["knee"] * 40 / ref
+            holds = by_bytes and all(0.5 < x[0] < 1.5 for x in f) and 0.5 < fill < 4
             out.append(f"- **Lookups: {'yes' if holds else 'no'}, in simulation.** Under a "
                        f"simulated {ref_text} last level the 40-byte tree's lookups "
                        f"start missing at N = {count(k40['knee'])} ({count(k40['lo'])} ... "
                        f"{count(k40['hi'])}), where its records fill "
-                       f"{k40['knee'] * 40 / ref:.2g} x the cache; the paper's "
+                       f"{fill:.2g} x the cache; the paper's "
                        f"{count(paper_knee)} is where they fill it once. The knee moves with the "
                        f"cache as LL^{min(x[0] for x in f):.2f} to LL^{max(x[0] for x in f):.2f} "
                        f"across the layouts, {spread}.")
@@ -339,9 +347,12 @@ def verdict(d):
         fb = [x for x in (follows(bal, spec) for spec in sorted({s for s, _ in bal})) if x]
         if b40 and b16 and b40["significant"] and b16["significant"] and fb:
             same = max(b40["knee"], b16["knee"]) / min(b40["knee"], b16["knee"]) < 1.3
+            cache = all(0.5 < x[0] < 1.5 for x in fb)
             out.append("- **Balancing: "
-                       + ("the cache explains its knee, but not the photon's size.** "
-                          if same else "the knee moves with the record.** ")
+                       + ("the cache explains its knee" if cache else
+                          "its knee does not follow the cache")
+                       + (", but not the photon's size.** " if same else
+                          ", and it moves with the record.** ")
                        + f"At {ref_text} the balance's misses rise from N = {count(b40['knee'])} "
                        f"with 40-byte records and {count(b16['knee'])} with 16-byte ones"
                        + (": this build partitions 16-byte items (position and row) and writes "
@@ -369,12 +380,19 @@ def verdict(d):
             f"{found[(t, s)]['slope_before']:.2f} -> {found[(t, s)]['slope_after']:.2f})"
             for t, s in sig)
                  if sig else "neither the balance nor the lookup has a significant knee")
-        text += (". What cachegrind counts does not show in the time here as a knee: the cost "
-                 "grows smoothly (hardware prefetching and an L3 of unreported size may hide the "
-                 "misses; this machine has no counters to tell)"
-                 + ("" if not sig else "; a knee whose slope falls is the cost levelling off, "
-                    "not a cache filling up") + ". Timings on this shared machine vary between runs "
-                 "(experiments/RESULTS.md compares two); the simulated counts do not.")
+        rising = [x for x in sig if found[x]["slope_after"] > found[x]["slope_before"]]
+        if not rising:
+            perf = os.path.join(d, "cache_perf.json")
+            counters = os.path.exists(perf) and json.load(open(perf)).get("supported")
+            text += (". What cachegrind counts does not show in the time here as a knee where "
+                     "the cost rises: it grows smoothly (hardware prefetching and an L3 of "
+                     "unreported size may hide the misses"
+                     + ("; cache_perf.json has this CPU's counts" if counters else
+                        "; this machine has no counters to tell") + ")")
+        if len(rising) < len(sig):
+            text += "; a knee whose slope falls is the cost levelling off, not a cache filling up"
+        text += (". Timings on this shared machine vary between runs (experiments/RESULTS.md "
+                 "compares two); the simulated counts do not.")
         out.append(text)
     split = split_summary(d)
     if split:

@@ -15,8 +15,10 @@
 //   PositionsSoA  12 + 1/2  jensen's structure of arrays: x[], y[], z[] and the axes; no payload
 //
 // Positions are bit-exact in all three. Photon28's direction bytes are
-// photonmap.cc's (theta = acos(z) and phi = atan2(y, x) in 256 steps of
-// pi/256 and 2pi/256, truncated); they are decoded at the bins' centres
+// photonmap.cc's encoding (theta = acos(z) and phi = atan2(y, x) in 256
+// steps of pi/256 and 2pi/256), binned with floor where photonmap.cc's int()
+// truncates toward zero (so a negative phi lands one bin from its byte);
+// they are decoded at the bins' centres
 // (photonmap.cc's tables use the lower edges, twice the error), so theta is
 // off by <= pi/512 and phi by <= pi/256: sqrt(5) pi/512 = 0.01372 rad at most
 // (with float rounding, under 0.0138; the tests reach 0.01372).

@@ -6,8 +6,9 @@ log10(y) against log10(x), y = a + b x + c max(0, x - x0), for every x0 on a
 fine grid between the third point and the third from last (each segment keeps
 at least three points); the knee is the x0 of least squared error. Its
 uncertainty is a residual bootstrap: the fit's residuals are resampled onto
-the fitted curve and the knee found again, `boots` times; lo and hi are the
-5th and 95th percentiles of those knees. A knee is `significant` when the
+the fitted curve (rescaled by sqrt(n / (n - 4))) and the knee found again,
+`boots` times; lo and hi, the 5th and 95th percentiles of those knees, are
+an approximate 90 % interval. A knee is `significant` when the
 hinge beats one straight line by an F-test at p < 0.01 and the slope rises
 or falls by at least `min_change` (a curve that merely bends with noise has
 no knee worth naming). at_edge says the best knee is the first or last
@@ -78,7 +79,10 @@ def find_knee(xs, ys, boots=400, seed=1, min_change=0.15, steps=200):
         f = ((sse_line - sse) / 2) / (sse / dof)
         p = float(stats.f.sf(f, 2, dof))
     rng = np.random.default_rng(seed)
-    residuals = y - fitted
+    # Residuals rescaled for the fit's 4 parameters, else the interval is too
+    # narrow (a 90 % interval covered a known knee 78 % of the time, 85 %
+    # rescaled): an approximate interval still.
+    residuals = (y - fitted) * math.sqrt(n / (n - 4))
     yb = fitted + rng.choice(residuals, size=(boots, n), replace=True)
     knees = hinges.grid[hinges.best(yb)[0]]
     lo, hi = np.percentile(knees, [5, 95])
@@ -99,8 +103,9 @@ def find_knee(xs, ys, boots=400, seed=1, min_change=0.15, steps=200):
 
 def crossing(xs, ratios, level=0.5):
     """The x where ratios (sorted by x) first reach `level`: a dict with knee,
-    lo, hi, or None when they never do; a first point already at the level
-    gives knee = lo = hi = that x (the knee is at or below the grid)."""
+    lo, hi and significant (True: the crossing lies inside the grid), or None
+    when they never do; a first point already at the level gives knee = lo =
+    hi = that x, not significant (the knee is at or below the grid)."""
     pts = sorted(zip(xs, ratios))
     for i, (x, r) in enumerate(pts):
         if r >= level:
@@ -132,10 +137,10 @@ def main():
     for r in rows:
         groups.setdefault(tuple(r[g] for g in a.group), []).append(r)
     for key, rs in groups.items():
-        xs = [float(r[a.x]) for r in rs]
-        ys = [float(r[a.y]) / (float(r[a.per]) if a.per else 1.0) for r in rs]
         out = dict(zip(a.group, key))
         try:
+            xs = [float(r[a.x]) for r in rs]
+            ys = [float(r[a.y]) / (float(r[a.per]) if a.per else 1.0) for r in rs]
             out.update(find_knee(xs, ys))
         except ValueError as e:
             out["error"] = str(e)

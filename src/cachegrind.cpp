@@ -102,6 +102,9 @@ void check_cache_geometry(const CacheGeometry& g, const std::string& name) {
   if (g.size_bytes <= g.line_bytes)
     throw UsageError(at + "the cache size (" + std::to_string(g.size_bytes) +
                      " bytes) must exceed the line size (" + std::to_string(g.line_bytes) + ")");
+  if (g.ways > g.size_bytes / g.line_bytes)
+    throw UsageError(at + std::to_string(g.ways) + " ways of " + std::to_string(g.line_bytes) +
+                     "-byte lines do not fit in " + std::to_string(g.size_bytes) + " bytes");
   const size_t set_bytes = g.ways * g.line_bytes;
   const std::string sets_expr = std::to_string(g.size_bytes) + " / (" + std::to_string(g.ways) +
                                 " ways * " + std::to_string(g.line_bytes) + " bytes)";

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cstdint>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -36,16 +37,18 @@ size_t parse_count(const std::string& text, bool with_units) {
   const std::string t = trim(text);
   size_t digits = 0;
   while (digits < t.size() && std::isdigit((unsigned char)t[digits])) ++digits;
-  if (digits == 0 || digits > 12) return 0;  // 12 digits: far beyond any cache, no overflow
+  if (digits == 0 || digits > 12) return 0;  // 12 digits: far beyond any cache
   const unsigned long long v = std::stoull(t.substr(0, digits));
   const std::string unit = lower(trim(t.substr(digits)));
   if (unit.empty()) return size_t(v);
   if (!with_units) return 0;
-  if (unit == "b") return size_t(v);
-  if (unit == "k" || unit == "kb" || unit == "kib") return size_t(v) << 10;
-  if (unit == "m" || unit == "mb" || unit == "mib") return size_t(v) << 20;
-  if (unit == "g" || unit == "gb" || unit == "gib") return size_t(v) << 30;
-  return 0;
+  int shift = -1;
+  if (unit == "b") shift = 0;
+  if (unit == "k" || unit == "kb" || unit == "kib") shift = 10;
+  if (unit == "m" || unit == "mb" || unit == "mib") shift = 20;
+  if (unit == "g" || unit == "gb" || unit == "gib") shift = 30;
+  if (shift < 0 || v > (SIZE_MAX >> shift)) return 0;  // unknown unit, or it would wrap
+  return size_t(v) << shift;
 }
 
 std::string read_line(const fs::path& p) {

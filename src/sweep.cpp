@@ -250,10 +250,12 @@ SweepSummary run_sweep(const SweepConfig& config, SweepKind& kind, const SweepOp
       todo.push_back(&p);
     }
     if (todo.empty()) continue;
-    if (!warmed) {
+    if (!warmed && kind.needs_warm_up()) {
+      Stopwatch warm_watch;
       kind.build(todo.front()->params)->run(todo.front()->params);
-      warmed = true;
+      summary.kind_s += warm_watch.seconds();
     }
+    warmed = true;
     Stopwatch build_watch;
     std::unique_ptr<SweepBuild> build = kind.build(todo.front()->params);
     summary.kind_s += build_watch.seconds();

@@ -45,6 +45,9 @@ class SweepKind {
   virtual std::unique_ptr<SweepBuild> build(const Params& build) = 0;
   // A rough model of one point's seconds, for --dry-run and the warning.
   virtual double estimate_seconds(const Params& point) const = 0;
+  // Whether the runner measures the first point once, untimed, before it
+  // counts (run_sweep): false for a kind whose figures are not timings.
+  virtual bool needs_warm_up() const { return true; }
 };
 
 // "index", "scene", "cachesim".

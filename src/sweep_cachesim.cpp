@@ -214,6 +214,9 @@ class CachesimSweep : public SweepKind {
   // level of the trees' depth to build them and 2,000 + 21 per neighbour per
   // level for a query. The setup-only run does all but the kernel; with
   // threads >= 2 both runs overlap.
+  // Counts are deterministic: no warm-up run (each point is simulated once).
+  bool needs_warm_up() const override { return false; }
+
   double estimate_seconds(const Params& p) const override {
     const double n = double(p.integer("points")), maps = double(p.integer("maps"));
     const double depth = std::log2(std::max(2.0, n / maps));

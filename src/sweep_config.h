@@ -32,7 +32,7 @@
 // from 0 in this order; --shard i/n runs the points whose number % n == i.
 // The first point a run measures is measured once more before that, the
 // result dropped: a warm-up (on this VM a process's first 10-20 ms of work
-// ran up to 3x slower).
+// ran up to 3x slower); not for `cachesim`, whose counts are deterministic.
 //
 // Kind `index` (M maps of random points, as the paper's Figure 7):
 //   build: repetitions, points (N, or "random:N"; default 100000), maps (M, default 1: map m

@@ -16,6 +16,7 @@
 #include "build_indexes.h"
 #include "error.h"
 #include "photon_records.h"
+#include "point_maps.h"
 #include "points_csv.h"
 #include "registry.h"
 #include "rng.h"
@@ -26,7 +27,6 @@ namespace pmlab {
 
 namespace {
 
-constexpr uint64_t kQuerySeed = 2;  // queries differ from the points (seed 1 by default)
 constexpr float kTieTolerance = 1e-6f;
 
 enum Timing { kBalance, kQuery };
@@ -37,15 +37,6 @@ using T = ParamType;
 
 std::string at(const Params& p) {
   return " (point " + p.describe() + ")";
-}
-
-// Map m's seed: different streams for different maps and seeds.
-uint64_t map_seed(uint64_t seed, size_t m) {
-  return seed * 0x9e3779b97f4a7c15ull + m;
-}
-
-size_t map_points(size_t n, size_t maps, size_t m) {
-  return n / maps + (m < n % maps ? 1 : 0);
 }
 
 // Fraction of the true neighbours found (ties at the k-th distance count).

@@ -113,7 +113,10 @@ TEST(Cachegrind, ChecksGeometriesAsCachegrindDoes) {
             "llc=X: cachegrind needs a power-of-two number of sets, got 196608 / (16 ways * 64 "
             "bytes) = 192 sets");
   EXPECT_NE(error_of({100000, 16, 64}).find("= 97.6562 sets"), std::string::npos);
-  EXPECT_NE(error_of({1024, 32, 64}).find("= 0.5 sets"), std::string::npos);
+  EXPECT_NE(error_of({1024, 32, 64}).find("32 ways of 64-byte lines do not fit in 1024 bytes"),
+            std::string::npos);
+  // ways * line would wrap to 0 (and divide by it) without the check first.
+  EXPECT_NE(error_of({262144, size_t(1) << 58, 64}).find("do not fit"), std::string::npos);
   EXPECT_NE(error_of({262144, 16, 48}).find("llc=X: cachegrind needs a line size that is a power"),
             std::string::npos);
   EXPECT_NE(error_of({262144, 16, 8}).find("at least 16 bytes, got 8"), std::string::npos);

@@ -126,7 +126,7 @@ TEST(CpuCaches, OverridesParse) {
   EXPECT_TRUE(parse_cache_overrides("").empty());
   for (const char* bad : {"L4=1M", "L2=lots", "L2", "L2=0", "L2=1M/0", "L2=1M/64/x", "L2=1M/64/8/2",
                           "L2=1.5M", "L2=1M,L2=2M", "L1=32K,L1d=48K", "L2=99999999999999999999K",
-                          "L2=1M/64K", "L2=1M/", "L2="}) {
+                          "L2=1M/64K", "L2=1M/", "L2=", "L3=17179869185G" /* wraps */}) {
     try {
       parse_cache_overrides(bad);
       ADD_FAILURE() << bad << " parsed";
