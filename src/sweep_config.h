@@ -69,7 +69,9 @@
 //   query: index_query ("none"), k (200), max_dist (default none: 5 % of the scene's diagonal),
 //     area (disc|hull), disc (0.1), precompute (false), stride (4), normal_cos (0.9),
 //     queries (1000: surface points uniform by area over the non-emitting polygons, fixed seed,
-//     front normals)
+//     front normals), reference ("none", or a file of `pmlab reference`: its points are the
+//     queries, `queries` is ignored, and the err_ figures are filled), brute_check (true: the
+//     rel_rmse figures, which cost a brute-force search per query; false leaves them empty)
 //   timings: trace (traced once per scene/photons/seed/threads, reused by the points that share them:
 //     its one time is the median, min and max), partition, balance (the map set's indexes),
 //     precompute (Christensen's, every stride-th photon; empty without precompute),
@@ -77,7 +79,13 @@
 //   figures: rel_rmse (RMS of e_g minus the same photons' estimate with brute in the same maps
 //     mode, over the mean of the latter), rel_rmse_single (the same against brute in single mode:
 //     topology's difference from the usual method), mean_e (mean e_g), map_count (photon maps built), largest_map (its photons),
-//     bytes_per_photon (index + payload of the maps)
+//     bytes_per_photon (index + payload of the maps); against the reference (empty without
+//     one; src/error_metrics.h, luminance): err_rmse, err_rel_rmse, err_bias (signed),
+//     err_rel_bias, err_p95 (95th-percentile relative error), err_bad (NaN, Inf or negative
+//     estimates), err_ref_limited (1 when the reference's noise is more than 10 % of the
+//     measured MSE), err_ref_se (the reference's RMS standard error over its mean), and
+//     err_rel_rmse_R, err_rel_bias_R for R in interior, crease, boundary (empty without such
+//     points)
 //
 // Kind `cachesim` (the index kind's kernels under valgrind's cachegrind, simulated caches;
 // src/cachegrind.h, experiments/cache_kernel.cpp):

@@ -1,10 +1,13 @@
 // Kind `scene`: the photon pipeline on a scene (trace, partition, maps,
 // estimate or precomputed lookup) at surface query points, with the error
-// against brute-force references (sweep_config.h).
+// against brute-force references over the same photons and, given a
+// `reference` file (pmlab reference), against path-traced irradiance
+// (sweep_config.h).
 //
-// Query points: `queries` points uniform by area over the triangles of the
-// non-emitting, non-degenerate polygons, drawn from the fixed stream
-// Rng(kQuerySeed, 0), each with its polygon's front normal.
+// Query points: those of the reference file, or `queries` points uniform by
+// area over the triangles of the non-emitting, non-degenerate polygons,
+// drawn from the fixed stream Rng(kQuerySeed, 0), each with its polygon's
+// front normal.
 #include <tbb/blocked_range.h>
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/global_control.h>
@@ -18,11 +21,13 @@
 #include "edge_table.h"
 #include "embree_scene.h"
 #include "error.h"
+#include "error_metrics.h"
 #include "irradiance.h"
 #include "partition.h"
 #include "photon_map_set.h"
 #include "photon_tracer.h"
 #include "precompute.h"
+#include "reference_file.h"
 #include "registry.h"
 #include "rng.h"
 #include "sampling.h"
@@ -38,6 +43,11 @@ constexpr uint64_t kQuerySeed = 7;
 
 enum Timing { kTrace, kPartition, kBalance, kPrecompute, kEstimate };
 enum Figure { kRelRmse, kRelRmseSingle, kMeanE, kMaps, kLargestMap, kBytesPerPhoton };
+// Against the reference file: over all points, then per region.
+const std::vector<std::string> kErrorFigures = {"err_rmse",        "err_rel_rmse", "err_bias",
+                                                "err_rel_bias",    "err_p95",      "err_bad",
+                                                "err_ref_limited", "err_ref_se"};
+const std::vector<std::string> kRegions = {"interior", "crease", "boundary"};
 
 using B = ParamRole;
 using T = ParamType;
@@ -82,6 +92,14 @@ struct Traced {
   std::unique_ptr<EmbreeScene> embree;
   TraceResult photons;
   double trace_s = 0;
+  std::map<std::string, ReferenceSet> references;  // by path, read once
+
+  const ReferenceSet& reference(const std::string& path) {
+    auto it = references.find(path);
+    if (it == references.end())
+      it = references.emplace(path, read_reference_file(path, scene.mesh, *embree)).first;
+    return it->second;
+  }
 };
 
 double max_dist_of(const Params& p, const Mesh& mesh) {
@@ -106,6 +124,32 @@ std::vector<double> estimates(const IrradianceEstimator& est, const std::vector<
     e[i] = est.estimate(qs[i], scratch.local(), stats).irradiance.g;
   });
   return e;
+}
+
+// The figures of kErrorFigures, then rel_rmse and rel_bias per region.
+std::vector<std::optional<double>> error_figures(const std::vector<Rgb>& e,
+                                                 const ReferenceSet& ref) {
+  std::vector<ErrorPoint> points(e.size());
+  for (size_t i = 0; i < e.size(); ++i) points[i] = {e[i], ref.value[i], ref.se[i], ref.region[i]};
+  const auto by_region = error_metrics_by_region(points);
+  auto finite = [](double v) { return std::isfinite(v) ? std::optional<double>(v) : std::nullopt; };
+  const ErrorMetrics& all = by_region.front().second;
+  std::vector<std::optional<double>> f = {finite(all.rmse),
+                                          finite(all.rel_rmse),
+                                          finite(all.bias),
+                                          finite(all.rel_bias),
+                                          finite(all.p95_rel),
+                                          double(all.nan + all.inf + all.negative),
+                                          all.rmse_reference_limited ? 1.0 : 0.0,
+                                          finite(all.reference_se_rms / all.reference_mean)};
+  for (bool bias : {false, true})
+    for (const std::string& region : kRegions) {
+      std::optional<double> v;
+      for (const auto& [name, m] : by_region)
+        if (name == region) v = finite(bias ? m.rel_bias : m.rel_rmse);
+      f.push_back(v);
+    }
+  return f;
 }
 
 std::optional<double> rel_rmse(const std::vector<double>& e, const std::vector<double>& ref) {
@@ -145,7 +189,10 @@ class SceneSweepBuild : public SweepBuild {
     if (p.str("index_query") != "none")
       for (size_t m = 0; m < maps_->maps(); ++m)
         set_query_params(*maps_->map(m).index, p.str("index_query"));
-    const std::vector<SurfaceQuery> qs = sample_surface(mesh, size_t(p.integer("queries")));
+    const ReferenceSet* ref =
+        p.str("reference") == "none" ? nullptr : &t_.reference(p.str("reference"));
+    const std::vector<SurfaceQuery> qs =
+        ref ? ref->queries : sample_surface(mesh, size_t(p.integer("queries")));
     const EstimateParams ep = estimate_params(p, mesh);
     const IrradianceEstimator est(*maps_, ep);
     const long long reps = p.integer("repetitions");
@@ -167,7 +214,7 @@ class SceneSweepBuild : public SweepBuild {
         m.timings[kPrecompute].push_back(watch.seconds());
       }
     }
-    std::vector<double> e(qs.size());
+    std::vector<Rgb> e(qs.size());
     for (long long r = 0; r < reps; ++r) {
       struct Scratch {
         EstimateScratch est;
@@ -180,10 +227,10 @@ class SceneSweepBuild : public SweepBuild {
         Scratch& s = scratch.local();
         for (size_t i = range.begin(); i != range.end(); ++i) {
           Stopwatch watch;
-          const double g = pre ? pre->lookup(qs[i], s.found, s.stats).irradiance.g
-                               : est.estimate(qs[i], s.est, s.stats).irradiance.g;
+          const Rgb v = pre ? pre->lookup(qs[i], s.found, s.stats).irradiance
+                            : est.estimate(qs[i], s.est, s.stats).irradiance;
           s.seconds += watch.seconds();
-          e[i] = g;
+          e[i] = v;
         }
       });
       double seconds = 0;
@@ -192,10 +239,14 @@ class SceneSweepBuild : public SweepBuild {
     }
 
     m.figures.resize(6);
-    m.figures[kRelRmse] = rel_rmse(e, reference(p, qs, ep, false));
-    m.figures[kRelRmseSingle] = rel_rmse(e, reference(p, qs, ep, true));
+    std::vector<double> green(e.size());
+    for (size_t i = 0; i < e.size(); ++i) green[i] = e[i].g;
+    if (p.boolean("brute_check")) {
+      m.figures[kRelRmse] = rel_rmse(green, reference(p, qs, ep, false));
+      m.figures[kRelRmseSingle] = rel_rmse(green, reference(p, qs, ep, true));
+    }
     double mean = 0;
-    for (double v : e) mean += v;
+    for (double v : green) mean += v;
     m.figures[kMeanE] = mean / double(e.size());
     size_t largest = 0;
     for (size_t i = 0; i < maps_->maps(); ++i) largest = std::max(largest, maps_->map(i).size());
@@ -204,6 +255,12 @@ class SceneSweepBuild : public SweepBuild {
     if (maps_->photons())
       m.figures[kBytesPerPhoton] =
           double(maps_->index_bytes() + maps_->payload_bytes()) / double(maps_->photons());
+    if (ref) {
+      const auto f = error_figures(e, *ref);
+      m.figures.insert(m.figures.end(), f.begin(), f.end());
+    } else {
+      m.figures.resize(m.figures.size() + kErrorFigures.size() + 2 * kRegions.size());
+    }
     return m;
   }
 
@@ -221,7 +278,7 @@ class SceneSweepBuild : public SweepBuild {
                                             partition_.maps, bp);
     }
     const auto key = std::make_tuple(single, ep.k, ep.max_dist, ep.disc, int(ep.area),
-                                     size_t(p.integer("queries")));
+                                     size_t(p.integer("queries")), p.str("reference"));
     auto it = refs_.find(key);
     if (it == refs_.end())
       it = refs_.emplace(key, estimates(IrradianceEstimator(*maps, ep), qs)).first;
@@ -234,7 +291,8 @@ class SceneSweepBuild : public SweepBuild {
   Partition partition_;
   std::unique_ptr<PhotonMapSet> maps_, brute_same_, brute_single_;
   std::vector<double> partition_s_, balance_s_;
-  std::map<std::tuple<bool, size_t, float, float, int, size_t>, std::vector<double>> refs_;
+  std::map<std::tuple<bool, size_t, float, float, int, size_t, std::string>, std::vector<double>>
+      refs_;
 };
 
 class SceneSweep : public SweepKind {
@@ -246,8 +304,14 @@ class SceneSweep : public SweepKind {
     return t;
   }
   const std::vector<std::string>& figures() const override {
-    static const std::vector<std::string> f = {"rel_rmse",  "rel_rmse_single", "mean_e",
-                                               "map_count", "largest_map",     "bytes_per_photon"};
+    static const std::vector<std::string> f = [] {
+      std::vector<std::string> f = {"rel_rmse",  "rel_rmse_single", "mean_e",
+                                    "map_count", "largest_map",     "bytes_per_photon"};
+      f.insert(f.end(), kErrorFigures.begin(), kErrorFigures.end());
+      for (const char* what : {"err_rel_rmse_", "err_rel_bias_"})
+        for (const std::string& region : kRegions) f.push_back(what + region);
+      return f;
+    }();
     return f;
   }
 
@@ -309,7 +373,8 @@ class SceneSweep : public SweepKind {
     const double threads = double(std::max(1LL, p.integer("threads")));
     const double per_query = 1e-6 + 40e-9 * double(p.integer("k")) * depth;
     double s = 1e-6 * n / threads + reps * 100e-9 * n * depth;
-    s += reps * double(p.integer("queries")) * per_query / threads * 3;  // and the references
+    s += reps * double(p.integer("queries")) * per_query / threads;
+    if (p.boolean("brute_check")) s += double(p.integer("queries")) * n * 3e-9 * 2 / threads;
     if (p.boolean("precompute")) s += reps * n / double(p.integer("stride")) * per_query / threads;
     return s;
   }
@@ -323,16 +388,17 @@ class SceneSweep : public SweepKind {
 
 const std::vector<ParamDef>& scene_sweep_params() {
   static const std::vector<ParamDef> defs = {
-      {"repetitions", T::integer, B::build, "3"}, {"scene", T::text, B::build, "cornell"},
-      {"photons", T::integer, B::build, "20000"}, {"seed", T::integer, B::build, "1"},
-      {"maps", T::text, B::build, "topology"},    {"alpha", T::number, B::build, "30"},
-      {"seams", T::boolean, B::build, "false"},   {"min_photons", T::integer, B::build, "1000"},
-      {"index", T::text, B::build, "jensen"},     {"threads", T::integer, B::build, "0"},
-      {"index_query", T::text, B::query, "none"}, {"k", T::integer, B::query, "200"},
-      {"max_dist", T::number, B::query, "none"},  {"area", T::text, B::query, "disc"},
-      {"disc", T::number, B::query, "0.1"},       {"precompute", T::boolean, B::query, "false"},
-      {"stride", T::integer, B::query, "4"},      {"normal_cos", T::number, B::query, "0.9"},
-      {"queries", T::integer, B::query, "1000"},
+      {"repetitions", T::integer, B::build, "3"},    {"scene", T::text, B::build, "cornell"},
+      {"photons", T::integer, B::build, "20000"},    {"seed", T::integer, B::build, "1"},
+      {"maps", T::text, B::build, "topology"},       {"alpha", T::number, B::build, "30"},
+      {"seams", T::boolean, B::build, "false"},      {"min_photons", T::integer, B::build, "1000"},
+      {"index", T::text, B::build, "jensen"},        {"threads", T::integer, B::build, "0"},
+      {"index_query", T::text, B::query, "none"},    {"k", T::integer, B::query, "200"},
+      {"max_dist", T::number, B::query, "none"},     {"area", T::text, B::query, "disc"},
+      {"disc", T::number, B::query, "0.1"},          {"precompute", T::boolean, B::query, "false"},
+      {"stride", T::integer, B::query, "4"},         {"normal_cos", T::number, B::query, "0.9"},
+      {"queries", T::integer, B::query, "1000"},     {"reference", T::text, B::query, "none"},
+      {"brute_check", T::boolean, B::query, "true"},
   };
   return defs;
 }

@@ -62,11 +62,14 @@ TEST(Sweep, SceneKindColumnsAreStable) {
   for (const std::string& c : sweep_columns(*kind)) header += (header.empty() ? "" : ",") + c;
   EXPECT_EQ(header,
             "repetitions,scene,photons,seed,maps,alpha,seams,min_photons,index,threads,"
-            "index_query,k,max_dist,area,disc,precompute,stride,normal_cos,queries,"
-            "trace_median_s,trace_min_s,trace_max_s,partition_median_s,partition_min_s,"
+            "index_query,k,max_dist,area,disc,precompute,stride,normal_cos,queries,reference,"
+            "brute_check,trace_median_s,trace_min_s,trace_max_s,partition_median_s,partition_min_s,"
             "partition_max_s,balance_median_s,balance_min_s,balance_max_s,precompute_median_s,"
             "precompute_min_s,precompute_max_s,estimate_median_s,estimate_min_s,estimate_max_s,"
-            "rel_rmse,rel_rmse_single,mean_e,map_count,largest_map,bytes_per_photon,cpu,l1d,l2,l3,"
+            "rel_rmse,rel_rmse_single,mean_e,map_count,largest_map,bytes_per_photon,err_rmse,"
+            "err_rel_rmse,err_bias,err_rel_bias,err_p95,err_bad,err_ref_limited,err_ref_se,"
+            "err_rel_rmse_interior,err_rel_rmse_crease,err_rel_rmse_boundary,"
+            "err_rel_bias_interior,err_rel_bias_crease,err_rel_bias_boundary,cpu,l1d,l2,l3,"
             "cache_source,caches,compiler,flags,git,date");
 }
 
@@ -258,6 +261,80 @@ TEST(Sweep, SceneKindMeasuresThePipeline) {
     ++row;
   }
   EXPECT_EQ(row, 4);
+}
+
+// A reference file for the furnace (faces 0..5: x_min, x_max, y_min, y_max,
+// z_min, z_max of [-0.5, 0.5]^3, normals inward), whose indirect irradiance
+// is pi Le rho / (1 - rho) everywhere: pi at le = 1, rho = 0.5. A 4 x 4 grid
+// over the middle of every face, tagged interior, and one row per face near
+// an edge, tagged boundary; `face` of the last row is `last_face`.
+std::string furnace_reference(int last_face = 5) {
+  std::ostringstream s;
+  s << "x,y,z,nx,ny,nz,face,region,e_r,e_g,e_b,se_r,se_g,se_b\n";
+  for (int f = 0; f < 6; ++f) {
+    const int axis = f / 2;
+    const double sign = f % 2 == 0 ? 1 : -1;
+    for (int i = 0; i <= 16; ++i) {
+      double p[3], n[3] = {0, 0, 0};
+      p[axis] = -sign * 0.5;
+      p[(axis + 1) % 3] = i < 16 ? 0.4 * ((i / 4) / 3.0 - 0.5) : 0.48;
+      p[(axis + 2) % 3] = i < 16 ? 0.4 * ((i % 4) / 3.0 - 0.5) : 0;
+      n[axis] = sign;
+      s << p[0] << "," << p[1] << "," << p[2] << "," << n[0] << "," << n[1] << "," << n[2] << ","
+        << (f == 5 && i == 16 ? last_face : f) << "," << (i < 16 ? "interior" : "boundary")
+        << ",3.14159265,3.14159265,3.14159265,0.001,0.001,0.001\n";
+    }
+  }
+  return s.str();
+}
+
+TEST(Sweep, SceneKindScoresAgainstAReference) {
+  const std::string dir = test::fresh_dir("sweep_reference");
+  const std::string ref = dir + "/furnace_ref.csv";
+  test::write_file(ref, furnace_reference());
+  SweepConfig c = parse_sweep_config(
+      "name = \"s\"\nkind = \"scene\"\nrepetitions = 1\n[fixed]\nscene = \"furnace\"\n"
+      "photons = 50000\nthreads = 2\nmax_dist = 0.2\nbrute_check = false\nreference = \"" + ref + "\"\n"
+      "[query]\nk = [50, 400]\n",
+      "s.toml");
+  run(c, dir);
+  CsvReader csv(dir + "/s.csv");
+  std::map<long, double> interior;
+  while (csv.next()) {
+    auto num = [&](const char* col) { return csv.number(csv.column(col)); };
+    auto empty = [&](const char* col) { return csv.text(csv.column(col)).empty(); };
+    EXPECT_TRUE(empty("rel_rmse")) << "brute_check = false";
+    EXPECT_EQ(num("err_bad"), 0);
+    EXPECT_EQ(num("err_ref_limited"), 0);
+    EXPECT_NEAR(num("err_ref_se"), 0.001 / 3.14159265, 1e-6);
+    // Interior points of a uniform field: the estimate's noise, 1 / sqrt(k) at most.
+    EXPECT_LT(num("err_rel_rmse_interior"), 1 / std::sqrt(num("k")));
+    EXPECT_TRUE(empty("err_rel_rmse_crease"));  // no such points
+    // Near an edge the disc is partly empty in topology mode: biased low.
+    EXPECT_LT(num("err_rel_bias_boundary"), num("err_rel_bias_interior"));
+    EXPECT_NEAR(num("err_rel_rmse") * 3.14159265, num("err_rmse"), 1e-6);
+    interior[long(num("k"))] = num("err_rel_rmse_interior");
+  }
+  ASSERT_EQ(interior.size(), 2u);
+  EXPECT_LT(interior[400], interior[50]);  // more photons per estimate, less noise
+}
+
+TEST(Sweep, ReferenceOfAnotherSceneIsRefusedBeforeAnyRow) {
+  const std::string dir = test::fresh_dir("sweep_reference_bad");
+  const std::string ref = dir + "/ref.csv";
+  test::write_file(ref, furnace_reference(6));  // the furnace has faces 0..5
+  SweepConfig c = parse_sweep_config(
+      "name = \"s\"\nkind = \"scene\"\nrepetitions = 1\n[fixed]\nscene = \"furnace\"\n"
+      "photons = 2000\nthreads = 1\nreference = \"" + ref + "\"\n",
+      "s.toml");
+  try {
+    run(c, dir);
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("ref.csv:103: face 6 is not a polygon"), std::string::npos)
+        << e.what();
+  }
+  EXPECT_FALSE(std::filesystem::exists(dir + "/s.csv"));
 }
 
 TEST(Environment, FieldsAreFilled) {
