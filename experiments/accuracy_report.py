@@ -156,6 +156,32 @@ def precompute_table(rows):
                   "RMSE ratio", "cost direct", "cost precomputed"], body)
 
 
+def ears_section(d, name):
+    """The precompute question on the bunny's ears (experiments/run's ears step)."""
+    runs = {}
+    for maps in ("single", "topology"):
+        for pre in ("direct", "precompute"):
+            path = os.path.join(d, f"{name}_ears_{maps}_{pre}.json")
+            if os.path.exists(path):
+                runs[(maps, pre)] = json.load(open(path))
+    if len(runs) < 4:
+        return ""
+    body = []
+    for region in ("ears", "body", "box"):
+        row = [region]
+        for key in (("single", "direct"), ("single", "precompute"), ("topology", "direct"),
+                    ("topology", "precompute")):
+            m = runs[key].get("regions", {}).get(region)
+            row.append(f"{pct(m['rel_rmse'])} ({pct(m['rel_bias'], True)})" if m else "–")
+        row.append(runs[("single", "direct")]["regions"].get(region, {}).get("points", "–"))
+        body.append(row)
+    return ("\n### The ears: precomputed irradiance without normals\n"
+            "Relative RMSE (bias) per part of the scene, at the base photon count, from "
+            "`pmlab irradiance` and `pmlab compare`.\n" +
+            table(["part", "single", "single + precompute", "topology",
+                   "topology + precompute", "points"], body))
+
+
 def scene_sections(d):
     out, summary = [], []
     for name in scenes(d):
@@ -180,6 +206,7 @@ def scene_sections(d):
             out.append("single keeps a normal per precomputed photon (normal_cos); topology "
                        "keeps none, trusting one map per orientation.\n")
             out.append(pre)
+        out.append(ears_section(d, name))
         summary.append((name, single_vs_topology(rows), pays_text(rows, photons, k), rows))
     return out, summary
 
