@@ -15,6 +15,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <fstream>
 #include <map>
 #include <tuple>
 
@@ -339,6 +340,9 @@ class SceneSweep : public SweepKind {
     if (!p.none("max_dist") && !(p.number("max_dist") > 0))
       throw UsageError("max_dist must be > 0 or \"none\"" + at(p));
     if (!(p.number("disc") > 0)) throw UsageError("disc must be > 0" + at(p));
+    // Before any work; the file's rows are checked against the scene when read.
+    if (p.str("reference") != "none" && !std::ifstream(p.str("reference")))
+      throw InputError(p.str("reference") + ": cannot read the reference file" + at(p));
   }
 
   std::unique_ptr<SweepBuild> build(const Params& p) override {

@@ -335,6 +335,16 @@ TEST(Sweep, ReferenceOfAnotherSceneIsRefusedBeforeAnyRow) {
         << e.what();
   }
   EXPECT_FALSE(std::filesystem::exists(dir + "/s.csv"));
+  c = parse_sweep_config(
+      "name = \"s\"\nkind = \"scene\"\n[fixed]\nreference = \"" + dir + "/absent.csv\"\n",
+      "s.toml");
+  try {
+    run(c, dir);
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("absent.csv: cannot read"), std::string::npos) << e.what();
+  }
+  EXPECT_FALSE(std::filesystem::exists(dir + "/s.csv"));
 }
 
 TEST(Environment, FieldsAreFilled) {
