@@ -51,7 +51,9 @@ Partition partition_polygons(const Mesh& mesh, const EdgeTable& edges,
            params.alpha_deg;
   };
 
-  for (const Edge& e : edges.edges) {
+  part.edge_class.assign(edges.edges.size(), EdgeClass::boundary);
+  for (size_t i = 0; i < edges.edges.size(); ++i) {
+    const Edge& e = edges.edges[i];
     if (e.count < 2) continue;
     const EdgeUse* uses = &edges.uses[e.first];
     long forward = 0;
@@ -65,6 +67,7 @@ Partition partition_polygons(const Mesh& mesh, const EdgeTable& edges,
         }
     }
     part.connected_edges += connected;
+    part.edge_class[i] = connected ? EdgeClass::connected : EdgeClass::crease;
     const long backward = long(e.count) - forward;
     part.inconsistent_edges += std::abs(forward - backward) > 1;
   }
@@ -76,7 +79,16 @@ Partition partition_polygons(const Mesh& mesh, const EdgeTable& edges,
       const uint32_t q = edges.uses[edges.edges[o.edge_b].first].polygon;
       ++part.seam_overlaps;
       part.inconsistent_seam_edges += o.same_direction;
-      if (passes(p, q)) {
+      const bool pass = passes(p, q);
+      // An overlap makes both edges shared; one that passes connects them.
+      for (const uint32_t edge : {o.edge_a, o.edge_b}) {
+        EdgeClass& c = part.edge_class[edge];
+        if (pass)
+          c = EdgeClass::connected;
+        else if (c == EdgeClass::boundary)
+          c = EdgeClass::crease;
+      }
+      if (pass) {
         sets.unite(p, q);
         ++part.seam_edges;
       }

@@ -26,8 +26,21 @@ struct PartitionParams {
   double seam_tolerance = 1e-4;
 };
 
+// How the partition rule classes an edge of the edge table (the sample sets'
+// regions build on it, src/sample_set.h).
+enum class EdgeClass : uint8_t {
+  // Used by one polygon and, with --seams, overlapping no other edge.
+  boundary,
+  // Shared (by >= 2 polygons, or with --seams overlapping another boundary
+  // edge) and at least one pair of its polygons passed the angle test.
+  connected,
+  // Shared, but no pair passed: the surface folds by more than alpha there.
+  crease,
+};
+
 struct Partition {
   std::vector<int32_t> map_of_polygon;  // -1 for degenerate polygons
+  std::vector<EdgeClass> edge_class;    // per EdgeTable::edges
   uint32_t maps = 0;
   std::vector<uint32_t> polygons_per_map;
   uint32_t largest_map_polygons = 0;
