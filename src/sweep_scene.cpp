@@ -28,6 +28,7 @@
 #include "sampling.h"
 #include "scene.h"
 #include "stopwatch.h"
+#include "surface_area.h"
 #include "sweep.h"
 
 namespace pmlab {
@@ -47,28 +48,13 @@ std::string at(const Params& p) {
 }
 
 std::vector<SurfaceQuery> sample_surface(const Mesh& mesh, size_t n) {
-  std::vector<double> cdf;
-  std::vector<uint32_t> tris;
-  double sum = 0;
-  for (uint32_t t = 0; t < mesh.triangles.size(); ++t) {
-    const uint32_t poly = mesh.triangle_polygon[t];
-    const Rgb& e = mesh.material_of(poly).emission;
-    if (mesh.degenerate[poly] || e.r > 0 || e.g > 0 || e.b > 0) continue;
-    const auto& tr = mesh.triangles[t];
-    const Vec3d a(mesh.positions[tr[0]]), b(mesh.positions[tr[1]]), c(mesh.positions[tr[2]]);
-    sum += 0.5 * length(cross(b - a, c - a));
-    cdf.push_back(sum);
-    tris.push_back(t);
-  }
-  if (tris.empty() || sum <= 0) throw InputError("scene has no non-emitting surface to query");
+  const SurfaceArea area = surface_area(mesh);
   Rng rng(kQuerySeed, 0);
   std::vector<SurfaceQuery> out;
   for (size_t i = 0; i < n; ++i) {
-    const double u = double(rng.uniform()) * sum;
-    size_t j = size_t(std::upper_bound(cdf.begin(), cdf.end(), u) - cdf.begin());
-    j = std::min(j, tris.size() - 1);
-    const auto& tr = mesh.triangles[tris[j]];
-    const uint32_t poly = mesh.triangle_polygon[tris[j]];
+    const uint32_t t = area.triangle_at(double(rng.uniform()) * area.total());
+    const auto& tr = mesh.triangles[t];
+    const uint32_t poly = mesh.triangle_polygon[t];
     const Vec3f p = uniform_on_triangle(mesh.positions[tr[0]], mesh.positions[tr[1]],
                                         mesh.positions[tr[2]], rng);
     out.push_back({p, Vec3f(mesh.normals[poly]), poly});
