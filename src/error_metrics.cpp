@@ -59,9 +59,16 @@ ErrorMetrics error_metrics(const std::vector<ErrorPoint>& points) {
       ++m.p95_excluded;
     }
   }
-  if (m.scored == 0) return m;
-  const double n = double(m.scored);
   const double nan = std::numeric_limits<double>::quiet_NaN();
+  if (m.scored == 0) {
+    // Nothing to score is no figure, not a perfect one (an all-NaN estimate
+    // would otherwise report rmse 0).
+    for (double* f : {&m.reference_mean, &m.rmse, &m.rmse_corrected, &m.rel_rmse, &m.bias,
+                      &m.rel_bias, &m.bias_se, &m.p95_rel, &m.reference_se_rms})
+      *f = nan;
+    return m;
+  }
+  const double n = double(m.scored);
   const double mse = sq / n;
   m.reference_mean = ref / n;
   m.rmse = std::sqrt(mse);

@@ -57,7 +57,9 @@ struct ErrorMetrics {
   bool p95_reference_limited = false;
 };
 
-// Over all the points (their regions ignored). No points: all zero.
+// Over all the points (their regions ignored). With no point scored (none
+// given, or every estimate NaN or infinite) the counts are filled in, every
+// figure is NaN and no flag is set.
 ErrorMetrics error_metrics(const std::vector<ErrorPoint>& points);
 
 // "all" first, then each region present: interior, crease, boundary in that
