@@ -150,13 +150,19 @@ void CsvReader::fail(size_t col, const std::string& what) const {
   throw InputError(located(path_, line_, "column '" + columns_.at(col) + "': " + what));
 }
 
-double CsvReader::number(size_t col) const {
+double CsvReader::any_number(size_t col) const {
   const std::string& s = text(col);
   if (s.empty()) fail(col, "empty field");
-  errno = 0;
   char* end = nullptr;
-  double d = std::strtod(s.c_str(), &end);
+  const double d = std::strtod(s.c_str(), &end);
   if (*end != '\0') fail(col, "not a number: '" + s + "'");
+  return d;
+}
+
+double CsvReader::number(size_t col) const {
+  const std::string& s = text(col);
+  errno = 0;
+  const double d = any_number(col);
   if (std::isnan(d)) fail(col, "NaN");
   if (std::isinf(d)) fail(col, (errno == ERANGE ? "out of range: '" : "infinite: '") + s + "'");
   return d;

@@ -41,6 +41,9 @@ class CsvReader {
   // The field as a finite number; InputError naming line and column when it
   // is empty, not a number, NaN or infinite.
   double number(size_t col) const;
+  // The same with NaN and infinities accepted ("nan", "inf", "-inf" as printf
+  // writes them): for results that may be unusable and are to be counted.
+  double any_number(size_t col) const;
   long integer(size_t col) const;
 
  private:

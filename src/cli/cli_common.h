@@ -57,5 +57,7 @@ void add_irradiance_command(CLI::App& app);
 void add_render_command(CLI::App& app);
 void add_sweep_command(CLI::App& app);
 void add_info_command(CLI::App& app);
+void add_samples_command(CLI::App& app);
+void add_compare_command(CLI::App& app);
 
 }  // namespace pmlab::cli

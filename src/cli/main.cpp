@@ -19,6 +19,8 @@ int main(int argc, char** argv) {
   pmlab::cli::add_render_command(app);
   pmlab::cli::add_sweep_command(app);
   pmlab::cli::add_info_command(app);
+  pmlab::cli::add_samples_command(app);
+  pmlab::cli::add_compare_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
