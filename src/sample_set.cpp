@@ -18,6 +18,8 @@ namespace pmlab {
 
 namespace {
 
+// The most points a set holds (as random:N of the point files): tens of GB.
+constexpr size_t kMaxPoints = 1000000000;
 // Streams of the edge points start here, after any count of area points.
 constexpr uint64_t kEdgeStreams = uint64_t(1) << 48;
 // Tries to place one edge point inside its polygon before giving up.
@@ -119,10 +121,6 @@ struct EdgeSide {
   bool forward;
 };
 
-bool sampled(const Mesh& mesh, uint32_t polygon) {
-  return !mesh.degenerate[polygon] && mesh.material_of(polygon).emission.is_black();
-}
-
 // Stratum i of m of the area CDF, then a uniform point in its triangle.
 SamplePoint area_point(const Mesh& mesh, const SurfaceArea& area, size_t i, size_t m,
                        uint64_t seed) {
@@ -199,13 +197,9 @@ bool edge_point(const Mesh& mesh, const EdgeTable& edges, const std::vector<Edge
   return false;
 }
 
-void write_number(std::ostream& os, double v) {
-  char buf[32];
-  const auto r = std::to_chars(buf, buf + sizeof buf, v);
-  os.write(buf, r.ptr - buf);
-}
-
-void write_number(std::ostream& os, float v) {
+// The shortest text that reads back to the same value of its type.
+template <typename T>
+void write_number(std::ostream& os, T v) {
   char buf[32];
   const auto r = std::to_chars(buf, buf + sizeof buf, v);
   os.write(buf, r.ptr - buf);
@@ -236,7 +230,8 @@ std::vector<Region> classify_regions(const Mesh& mesh, const EdgeTable& edges,
 }
 
 void check_sample_set_params(const SampleSetParams& p) {
-  if (p.n < 1) throw UsageError("--n must be at least 1");
+  if (p.n < 1 || p.n > kMaxPoints)
+    throw UsageError("--n must be in [1, 1e9], got " + std::to_string(p.n));
   if (!(p.edge_dist > 0) || !std::isfinite(p.edge_dist))
     throw UsageError("--edge-dist must be a positive distance in scene units, got " +
                      text(p.edge_dist));
@@ -266,7 +261,7 @@ SampleSet make_sample_set(const Mesh& mesh, const SampleSetParams& params) {
     bool counted = false;
     for (uint32_t u = e.first; u < e.first + e.count; ++u) {
       const EdgeUse& use = edges.uses[u];
-      if (!sampled(mesh, use.polygon)) continue;
+      if (!queryable(mesh, use.polygon)) continue;
       sides.push_back({i, use.polygon, use.forward});
       cdf.push_back((cdf.empty() ? 0 : cdf.back()) + len);
       if (!counted) set.edge_length += len, counted = true;

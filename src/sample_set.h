@@ -43,7 +43,7 @@ std::vector<Region> classify_regions(const Mesh& mesh, const EdgeTable& edges,
 
 // Field names are the CLI flag names.
 struct SampleSetParams {
-  size_t n = 1000;       // --n: points, >= 1
+  size_t n = 1000;       // --n: points, in [1, 1e9]
   double edge_dist = 0;  // --edge-dist d: scene units, > 0
   // --edge-fraction F in [0, 1]: the share of points drawn near edges. The
   // edge bands are a small part of the area, so area sampling alone puts

@@ -11,12 +11,16 @@ uint32_t SurfaceArea::triangle_at(double u) const {
   return triangles[std::min(j, triangles.size() - 1)];
 }
 
+bool queryable(const Mesh& mesh, uint32_t polygon) {
+  return !mesh.degenerate[polygon] && mesh.material_of(polygon).emission.is_black();
+}
+
 SurfaceArea surface_area(const Mesh& mesh) {
   SurfaceArea s;
   double sum = 0;
   for (uint32_t t = 0; t < mesh.triangles.size(); ++t) {
     const uint32_t poly = mesh.triangle_polygon[t];
-    if (mesh.degenerate[poly] || !mesh.material_of(poly).emission.is_black()) continue;
+    if (!queryable(mesh, poly)) continue;
     const auto& tr = mesh.triangles[t];
     const Vec3d a(mesh.positions[tr[0]]), b(mesh.positions[tr[1]]), c(mesh.positions[tr[2]]);
     sum += 0.5 * length(cross(b - a, c - a));

@@ -22,6 +22,9 @@ struct SurfaceArea {
   uint32_t triangle_at(double u) const;
 };
 
+// Whether queries are drawn from this polygon: not degenerate, not emitting.
+bool queryable(const Mesh& mesh, uint32_t polygon);
+
 // InputError when the scene has no such triangle or their area is 0.
 SurfaceArea surface_area(const Mesh& mesh);
 

@@ -290,8 +290,9 @@ TEST(Samples, BadFlagsExitTwoAndWriteNothing) {
     args.insert(args.end(), flags.begin(), flags.end());
     return samples(args);
   };
-  expect_failure(run({"--n", "0"}), 2, "--n must be at least 1");
-  expect_failure(run({"--n", "-5"}), 2, "--n must be at least 1, got -5");
+  expect_failure(run({"--n", "0"}), 2, "--n must be in [1, 1e9], got 0");
+  expect_failure(run({"--n", "-5"}), 2, "--n must be in [1, 1e9], got -5");
+  expect_failure(run({"--n", "2000000000"}), 2, "--n must be in [1, 1e9], got 2000000000");
   expect_failure(run({"--n", "many"}), 2, "--n");
   expect_failure(run({"--edge-dist", "0"}), 2, "--edge-dist must be a positive distance");
   expect_failure(run({"--edge-dist", "-1"}), 2, "--edge-dist must be a positive distance");

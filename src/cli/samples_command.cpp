@@ -46,7 +46,7 @@ Json sample_set_json(const SampleSetParams& p, const SampleSet& s) {
 void run(const SceneArgs& scene_args, SamplesArgs& a, const OutputArgs& out) {
   Stopwatch total;
   ThreadLimit limit(out.threads);
-  if (a.n < 1) throw UsageError("--n must be at least 1, got " + std::to_string(a.n));
+  if (a.n < 1) throw UsageError("--n must be in [1, 1e9], got " + std::to_string(a.n));
   a.params.n = size_t(a.n);
   check_sample_set_params(a.params);  // before any work or file
   AtomicFile file(a.out);             // an unwritable path fails before the work
