@@ -110,6 +110,17 @@ TEST(CompareCli, ReferenceLimitedFiguresAreMarked) {
   const nlohmann::json j = nlohmann::json::parse(json.out);
   EXPECT_EQ(j["all"]["rmse_reference_limited"], true);
   EXPECT_TRUE(j["regions"].empty());  // no region column
+
+  // The region column of the estimate serves when the reference has none.
+  const std::string tagged = write_file("compare-noisy/E2.csv",
+                                        "x,y,z,face,region,e_r,e_g,e_b\n"
+                                        "0,0,0,0,crease,2,2,2\n"
+                                        "1,0,0,0,interior,3,3,3\n");
+  RunResult by_e = compare(tagged, r);
+  ASSERT_EQ(by_e.exit_code, 0) << by_e.err;
+  const nlohmann::json je = nlohmann::json::parse(by_e.out);
+  EXPECT_EQ(je["regions"]["crease"]["points"], 1);
+  EXPECT_EQ(je["regions"]["interior"]["points"], 1);
 }
 
 TEST(CompareCli, MismatchingRowsExitOneNamingTheLine) {
