@@ -27,8 +27,8 @@
 
 #include "embree_scene.h"
 #include "error.h"
-#include "morton.h"
 #include "knn_heap.h"
+#include "morton.h"
 
 namespace pmlab {
 
@@ -133,25 +133,71 @@ bool on_memory(void* user, ssize_t bytes, bool) {
   return true;
 }
 
+// One Embree device for every index. A process can make only about a
+// thousand devices (error 1 after 1022 here), and topology mode on a finely
+// split scene needs an index per map (the built-in terrain at alpha 30: over
+// 2,000 maps). The device's memory monitor then counts for every index, so
+// the Embree calls of builds and releases take turns under the mutex (Embree
+// still builds each BVH in parallel) and an index's bytes are the monitor's
+// change over its own build. The device lives while some index does.
+struct SharedDevice {
+  std::mutex mutex;
+  RTCDevice device = nullptr;
+  size_t users = 0;
+  std::string error;                   // set by Embree's error callback
+  std::atomic<int64_t> live_bytes{0};  // kept by Embree's memory monitor callback
+};
+
+SharedDevice& shared_device() {
+  static SharedDevice shared;
+  return shared;
+}
+
+// Runs f holding the shared device's mutex, isolated: while Embree's build
+// waits for its TBB tasks, this thread must not pick up a task of an
+// enclosing parallel loop (another map's build) that would wait for the
+// mutex it holds.
+template <typename F>
+void with_shared_device(const F& f) {
+  SharedDevice& shared = shared_device();
+  std::lock_guard<std::mutex> lock(shared.mutex);
+  tbb::this_task_arena::isolate(f);
+}
+
 class EmbreeIndex final : public PointIndex {
  public:
   explicit EmbreeIndex(RTCBuildQuality quality) : quality_(quality) {
-    // A device per index, so that its memory monitor sees this index alone.
-    device_ = new_embree_device(error_);
-    rtcSetDeviceMemoryMonitorFunction(device_, on_memory, &live_bytes_);
+    with_shared_device([&] {
+      SharedDevice& shared = shared_device();
+      if (!shared.device) {
+        shared.device = new_embree_device(shared.error);
+        rtcSetDeviceMemoryMonitorFunction(shared.device, on_memory, &shared.live_bytes);
+      }
+      ++shared.users;
+      device_ = shared.device;
+    });
   }
 
   ~EmbreeIndex() override {
-    if (scene_) rtcReleaseScene(scene_);
-    rtcReleaseDevice(device_);
+    with_shared_device([&] {
+      SharedDevice& shared = shared_device();
+      if (scene_) rtcReleaseScene(scene_);
+      if (--shared.users == 0) {
+        rtcReleaseDevice(shared.device);
+        shared.device = nullptr;
+      }
+    });
   }
 
   EmbreeIndex(const EmbreeIndex&) = delete;
   EmbreeIndex& operator=(const EmbreeIndex&) = delete;
 
   void build(const Vec3f* points, size_t n) override {
-    if (scene_) rtcReleaseScene(scene_), scene_ = nullptr;
+    with_shared_device([&] {
+      if (scene_) rtcReleaseScene(scene_), scene_ = nullptr;
+    });
     n_ = 0;
+    live_bytes_ = 0;
     slots_.clear(), strays_.clear();
     if (n > std::numeric_limits<uint32_t>::max())
       throw std::runtime_error("embree: more than 2^32 - 1 points");
@@ -162,22 +208,32 @@ class EmbreeIndex final : public PointIndex {
     slots_ = morton_sorted(std::move(held));
     strays_.shrink_to_fit();
 
-    scene_ = rtcNewScene(device_);
-    check("creating the scene");
-    rtcSetSceneBuildQuality(scene_, quality_);
-    if (!slots_.empty()) {
-      RTCGeometry geometry = rtcNewGeometry(device_, RTC_GEOMETRY_TYPE_USER);
-      check("creating the user geometry");
-      rtcSetGeometryUserPrimitiveCount(geometry, unsigned(slots_.size()));
-      rtcSetGeometryUserData(geometry, slots_.data());
-      rtcSetGeometryBoundsFunction(geometry, point_bounds, slots_.data());
-      rtcCommitGeometry(geometry);
-      rtcAttachGeometry(scene_, geometry);
-      rtcReleaseGeometry(geometry);
-      check("creating the point geometry");
-    }
-    rtcCommitScene(scene_);
-    check("building the BVH");
+    with_shared_device([&] {
+      const std::atomic<int64_t>& live = shared_device().live_bytes;
+      const int64_t before = live.load();
+      struct Count {  // also when check() throws: what the failed build left
+        const std::atomic<int64_t>& live;
+        int64_t before;
+        int64_t& out;
+        ~Count() { out = live.load() - before; }
+      } count{live, before, live_bytes_};
+      scene_ = rtcNewScene(device_);
+      check("creating the scene");
+      rtcSetSceneBuildQuality(scene_, quality_);
+      if (!slots_.empty()) {
+        RTCGeometry geometry = rtcNewGeometry(device_, RTC_GEOMETRY_TYPE_USER);
+        check("creating the user geometry");
+        rtcSetGeometryUserPrimitiveCount(geometry, unsigned(slots_.size()));
+        rtcSetGeometryUserData(geometry, slots_.data());
+        rtcSetGeometryBoundsFunction(geometry, point_bounds, slots_.data());
+        rtcCommitGeometry(geometry);
+        rtcAttachGeometry(scene_, geometry);
+        rtcReleaseGeometry(geometry);
+        check("creating the point geometry");
+      }
+      rtcCommitScene(scene_);
+      check("building the BVH");
+    });
     n_ = n;
   }
 
@@ -235,10 +291,9 @@ class EmbreeIndex final : public PointIndex {
   }
 
   size_t memory_bytes() const override {
-    // What Embree's memory monitor reported, net of frees, for this device
-    // (BVH nodes, leaves, geometry), plus our copy of the points.
-    int64_t embree = live_bytes_.load(std::memory_order_relaxed);
-    return size_t(std::max<int64_t>(embree, 0)) +
+    // What Embree's memory monitor reported over this index's build, net of
+    // frees (BVH nodes, leaves, geometry), plus our copy of the points.
+    return size_t(std::max<int64_t>(live_bytes_, 0)) +
            (slots_.capacity() + strays_.capacity()) * sizeof(Slot);
   }
   bool counts_nodes() const override { return false; }  // Embree does not report them
@@ -258,12 +313,14 @@ class EmbreeIndex final : public PointIndex {
     rtcPointQuery(scene_, &query, &context, callback, user);
   }
 
+  // Holding the shared device's mutex.
   void check(const char* what) {
+    std::string& error = shared_device().error;
     RTCError code = rtcGetDeviceError(device_);
-    if (code == RTC_ERROR_NONE && error_.empty()) return;
+    if (code == RTC_ERROR_NONE && error.empty()) return;
     std::string message =
-        error_.empty() ? "Embree error " + std::to_string(int(code)) : std::move(error_);
-    error_.clear();
+        error.empty() ? "Embree error " + std::to_string(int(code)) : std::move(error);
+    error.clear();
     if (scene_) rtcReleaseScene(scene_), scene_ = nullptr;
     n_ = 0;  // the index answers as if empty until the next build
     slots_.clear(), strays_.clear();
@@ -271,10 +328,9 @@ class EmbreeIndex final : public PointIndex {
   }
 
   RTCBuildQuality quality_;
-  RTCDevice device_ = nullptr;
+  RTCDevice device_ = nullptr;  // the shared one
   RTCScene scene_ = nullptr;
-  std::string error_;                   // set by Embree's error callback
-  std::atomic<int64_t> live_bytes_{0};  // kept by Embree's memory monitor callback
+  int64_t live_bytes_ = 0;  // the memory monitor's change over the last build
   size_t n_ = 0;
   std::vector<Slot> slots_;   // primitive i of the user geometry is slots_[i]
   std::vector<Slot> strays_;  // the points Embree cannot hold (see embree_can_hold)

@@ -295,7 +295,7 @@ TEST(EmbreeIndex, ConcurrentQueriesMatchSerial) {
 }
 
 TEST(EmbreeIndex, ConcurrentBuilds) {
-  // Many small maps built at once, each index with its own device.
+  // Many small maps built at once, on the one shared device.
   std::vector<std::vector<Vec3f>> points;
   for (unsigned m = 0; m < 8; ++m) points.push_back(uniform_points(2000, 100 + m));
   std::vector<std::unique_ptr<PointIndex>> indexes(points.size());
@@ -310,6 +310,26 @@ TEST(EmbreeIndex, ConcurrentBuilds) {
       brute->knn(q, 10, INFINITY, want, stats);
       expect_same_dist2(got, want, "map " + std::to_string(m));
     }
+  }
+}
+
+// More indexes alive at once than a process can make Embree devices (about
+// a thousand): topology mode on the terrain at alpha 30 needs over 2,000.
+// With a device per index the 1023rd failed with "cannot create device".
+TEST(EmbreeIndex, MoreIndexesThanEmbreeDevices) {
+  const std::vector<Vec3f> points = uniform_points(50, 7);
+  std::vector<std::unique_ptr<PointIndex>> indexes(2500);
+  tbb::parallel_for(size_t(0), indexes.size(),
+                    [&](size_t m) { indexes[m] = built("embree", points); });
+  auto brute = built("brute", points);
+  std::vector<Neighbor> got, want;
+  QueryStats stats;
+  const Vec3f q = uniform_points(1, 8)[0];
+  brute->knn(q, 5, INFINITY, want, stats);
+  for (size_t m = 0; m < indexes.size(); m += 97) {
+    indexes[m]->knn(q, 5, INFINITY, got, stats);
+    expect_same_dist2(got, want, "index " + std::to_string(m));
+    EXPECT_GT(indexes[m]->memory_bytes(), 50 * sizeof(Vec3f)) << "index " << m;
   }
 }
 
