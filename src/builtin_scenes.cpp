@@ -1,9 +1,9 @@
 // Built-in scenes, generated in code so that every study runs without data
-// files. All polygons are quads except the room's holed ceiling. Every
-// polygon's Newell normal (counter-clockwise seen from the front) points to
-// the side light comes from: into the room or box on walls, floors and
-// ceilings, away from blocks and boxes, down on lights. Polygons that meet
-// edge to edge share vertex ids.
+// files. All polygons are quads except the room's holed ceiling and the
+// terrain's triangles. Every polygon's Newell normal (counter-clockwise seen
+// from the front) points to the side light comes from: into the room or box
+// on walls, floors and ceilings, away from blocks and boxes, up on the
+// terrain, down on lights. Polygons that meet edge to edge share vertex ids.
 //
 // POLYGON ORDER (the face index of query and output files)
 //
@@ -40,6 +40,19 @@
 // furnace (6 polygons; the cube [-0.5,0.5]^3, one material):
 //    0 x_min  1 x_max  2 y_min  3 y_max  4 z_min  5 z_max
 //
+// terrain (2 n^2 + 6 polygons, metres; a fractal heightfield over x, z in
+// [-5, 5] inside a closed box, the paper's bad case of many small, sharply
+// angled triangles; all terrain polygons are triangles):
+//    0 .. 2n^2-1    terrain   cell (i, j), i along x and j along z, row by row
+//                             (polygon 2 (j n + i) and 2 (j n + i) + 1): the
+//                             triangles (v00, v01, v11) and (v00, v11, v10),
+//                             v_ab the grid vertex (i + a, j + b), facing up
+//    2n^2 + 0..3    walls     x = -5, x = 5, z = -5, z = 5, facing in, from 1 m
+//                             below the lowest point to the ceiling
+//    2n^2 + 4       ceiling   4 m above the highest point, facing down
+//    2n^2 + 5       light     2 x 2 m, x, z in [-1, 1], 1 cm below the ceiling,
+//                             facing down
+//
 // Sides of a block or box over its top ring t0..t3 (counter-clockwise seen
 // from above) come in the order of the edges t0-t1, t1-t2, t2-t3, t3-t0.
 //
@@ -57,11 +70,21 @@
 //   the indirect part (light after at least one bounce) is pi L R / (1 - R);
 //   the emitted power is 6 pi L and the stored indirect powers sum to
 //   6 pi L R / (1 - R). R = 1 would never converge.
+// terrain:n=N,rough=R,seed=S,le=L  a midpoint-displacement (diamond-square)
+//   heightfield of N x N cells (N a power of 2, 1..1024, default 64). The
+//   corners start at height 0; each step displaces the new midpoints by a
+//   uniform random amount in [-a, a] (Rng(seed, 0)), a = 2 m at the first
+//   step and times R (0 < R <= 1, default 0.6) at each next one: larger R is
+//   rougher. S (default 1, >= 0) picks the terrain. Terrain albedo 0.5,
+//   walls and ceiling 0.6, the light radiance 10 L (default 1, L >= 0, power
+//   pi * 4 m^2 * 10 L per channel) and albedo 0.78.
 #include "builtin_scenes.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "error.h"
+#include "rng.h"
 #include "spec.h"
 
 namespace pmlab {
@@ -296,10 +319,99 @@ BuiltinScene make_furnace(SpecReader& reader, const std::string& text) {
   return scene;
 }
 
+// Diamond-square heights on an (n + 1) x (n + 1) grid, index j (n + 1) + i.
+std::vector<double> terrain_heights(long n, double rough, uint64_t seed) {
+  const long m = n + 1;
+  std::vector<double> h(size_t(m * m), 0.0);
+  Rng rng(seed, 0);
+  auto at = [&](long i, long j) -> double& { return h[size_t(j * m + i)]; };
+  auto displace = [&](double a) { return a * (2 * double(rng.uniform()) - 1); };
+  double a = 2;
+  for (long step = n; step > 1; step /= 2, a *= rough) {
+    const long half = step / 2;
+    for (long j = half; j < n; j += step)  // diamond: the squares' centres
+      for (long i = half; i < n; i += step)
+        at(i, j) = (at(i - half, j - half) + at(i + half, j - half) + at(i - half, j + half) +
+                    at(i + half, j + half)) /
+                       4 +
+                   displace(a);
+    for (long j = 0; j <= n; j += half)  // square: the edges' midpoints
+      for (long i = (j / half) % 2 == 0 ? half : 0; i <= n; i += step) {
+        double sum = 0;
+        int count = 0;
+        if (i >= half) sum += at(i - half, j), ++count;
+        if (i + half <= n) sum += at(i + half, j), ++count;
+        if (j >= half) sum += at(i, j - half), ++count;
+        if (j + half <= n) sum += at(i, j + half), ++count;
+        at(i, j) = sum / count + displace(a);
+      }
+  }
+  return h;
+}
+
+BuiltinScene make_terrain(SpecReader& reader, const std::string& text) {
+  const long n = reader.integer("n", 64);
+  const double rough = reader.number("rough", 0.6);
+  const long seed = reader.integer("seed", 1);
+  double le = scale_parameter(reader, text);
+  reader.finish();
+  if (n < 1 || n > 1024 || (n & (n - 1)) != 0)
+    throw UsageError("'" + text + "': n must be a power of 2 in 1..1024 (cells per side)");
+  if (!(rough > 0 && rough <= 1))
+    throw UsageError("'" + text +
+                     "': rough must be in (0, 1] (the displacement's factor per step)");
+  if (seed < 0) throw UsageError("'" + text + "': seed must be >= 0");
+
+  BuiltinScene scene;
+  PolygonSoup& soup = scene.soup;
+  uint32_t ground = add_material(soup, make_material("terrain", Rgb(0.5f)));
+  uint32_t wall = add_material(soup, make_material("wall", Rgb(0.6f)));
+  uint32_t light = add_material(soup, make_material("light", Rgb(0.78f), Rgb(float(10 * le))));
+
+  const double half_size = 5;
+  std::vector<double> h = terrain_heights(n, rough, uint64_t(seed));
+  const double lo = *std::min_element(h.begin(), h.end()) - 1;
+  const double hi = *std::max_element(h.begin(), h.end()) + 4;
+  std::vector<uint32_t> v;
+  for (long j = 0; j <= n; ++j)
+    for (long i = 0; i <= n; ++i)
+      v.push_back(soup.add_vertex({-half_size + 2 * half_size * double(i) / double(n),
+                                   h[size_t(j * (n + 1) + i)],
+                                   -half_size + 2 * half_size * double(j) / double(n)}));
+  uint32_t g = soup.group_id("terrain");
+  for (long j = 0; j < n; ++j)
+    for (long i = 0; i < n; ++i) {
+      auto id = [&](long a, long b) { return v[size_t((j + b) * (n + 1) + i + a)]; };
+      soup.add_polygon({id(0, 0), id(0, 1), id(1, 1)}, ground, g);
+      soup.add_polygon({id(0, 0), id(1, 1), id(1, 0)}, ground, g);
+    }
+
+  // The box's corners: k has x high if k & 1, y high if k & 2, z high if k & 4.
+  std::vector<uint32_t> c;
+  for (int k = 0; k < 8; ++k)
+    c.push_back(soup.add_vertex(
+        {k & 1 ? half_size : -half_size, k & 2 ? hi : lo, k & 4 ? half_size : -half_size}));
+  // The room's winding (make_room), without its floor.
+  soup.add_polygon({c[0], c[2], c[6], c[4]}, wall, soup.group_id("wall_x_min"));
+  soup.add_polygon({c[1], c[5], c[7], c[3]}, wall, soup.group_id("wall_x_max"));
+  soup.add_polygon({c[0], c[1], c[3], c[2]}, wall, soup.group_id("wall_z_min"));
+  soup.add_polygon({c[4], c[6], c[7], c[5]}, wall, soup.group_id("wall_z_max"));
+  soup.add_polygon({c[2], c[3], c[7], c[6]}, wall, soup.group_id("ceiling"));
+  const double y = hi - 0.01;
+  std::vector<uint32_t> l = add_vertices(soup, {{-1, y, -1}, {1, y, -1}, {1, y, 1}, {-1, y, 1}});
+  soup.add_polygon(l, light, soup.group_id("light"));
+
+  scene.camera.eye = {0, hi - 1, -4.5};
+  scene.camera.look = {0, (lo + hi) / 2 - 1, 0};
+  scene.camera.up = {0, 1, 0};
+  scene.camera.fov_deg = 70;
+  return scene;
+}
+
 }  // namespace
 
 const std::vector<std::string>& builtin_names() {
-  static const std::vector<std::string> names = {"cornell", "room", "furnace"};
+  static const std::vector<std::string> names = {"cornell", "room", "furnace", "terrain"};
   return names;
 }
 
@@ -315,6 +427,7 @@ BuiltinScene make_builtin(const std::string& text) {
   if (reader.name() == "cornell") return make_cornell(reader, text);
   if (reader.name() == "room") return make_room(reader, text);
   if (reader.name() == "furnace") return make_furnace(reader, text);
+  if (reader.name() == "terrain") return make_terrain(reader, text);
   std::string list;
   for (const std::string& n : builtin_names()) list += (list.empty() ? "" : ", ") + n;
   throw UsageError("'" + text + "': unknown built-in scene '" + reader.name() +

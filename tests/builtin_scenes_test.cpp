@@ -120,7 +120,8 @@ const Topology kTopology[] = {
 };
 
 TEST(BuiltinScenes, Names) {
-  EXPECT_EQ(builtin_names(), (std::vector<std::string>{"cornell", "room", "furnace"}));
+  EXPECT_EQ(builtin_names(), (std::vector<std::string>{"cornell", "room", "furnace", "terrain"}));
+  EXPECT_TRUE(is_builtin("terrain:n=16,rough=0.5,seed=2"));
   EXPECT_TRUE(is_builtin("cornell"));
   EXPECT_TRUE(is_builtin("room:le=2"));
   EXPECT_TRUE(is_builtin("furnace:le=1,rho=0.5"));
@@ -323,6 +324,75 @@ TEST(BuiltinScenes, Emission) {
       EXPECT_TRUE(a.min_component() >= 0 && a.max_component() < 1) << c.spec << " polygon " << p;
     }
   }
+}
+
+// terrain: 2 n^2 triangles facing up, a heightfield sharing its grid
+// vertices (3 n^2 - 2 n manifold edges, 4 n on its rim), in a box whose 4
+// walls and ceiling share their 8 edges (the walls' 4 bottom edges and the
+// light's 4 are boundary).
+TEST(BuiltinScenes, TerrainIsAHeightfieldInAClosedBox) {
+  for (long n : {1, 8, 32}) {
+    const std::string spec = "terrain:n=" + std::to_string(n) + ",seed=3";
+    SCOPED_TRACE(spec);
+    BuiltinScene scene = make_builtin(spec);
+    Mesh mesh = build_mesh(scene.soup);
+    const uint32_t tris = uint32_t(2 * n * n);
+    ASSERT_EQ(mesh.polygon_count(), tris + 6);
+    std::vector<std::string> tail;
+    for (uint32_t p = tris; p < tris + 6; ++p) tail.push_back(group_of(mesh, p));
+    EXPECT_EQ(tail, (std::vector<std::string>{"wall_x_min", "wall_x_max", "wall_z_min",
+                                              "wall_z_max", "ceiling", "light"}));
+    double area = 0;
+    for (uint32_t p = 0; p < tris; ++p) {
+      EXPECT_EQ(mesh.polygons[p].count, 3u) << "polygon " << p;
+      EXPECT_FALSE(mesh.degenerate[p]) << "polygon " << p;
+      EXPECT_GT(mesh.normals[p].y, 0) << "polygon " << p;
+      area += mesh.areas[p] * mesh.normals[p].y;  // projected on the ground plane
+    }
+    EXPECT_NEAR(area, 100.0, 1e-6);
+    EdgeTable edges = build_edge_table(mesh);
+    EXPECT_EQ(edges.nonmanifold, 0u);
+    EXPECT_EQ(edges.inconsistent, 0u);
+    EXPECT_EQ(edges.boundary, size_t(4 * n + 8));
+    EXPECT_EQ(edges.manifold, size_t(3 * n * n - 2 * n + 8));
+    // The walls and ceiling face in, the light down, with the camera inside.
+    auto [lo, hi] = bounds(mesh);
+    Vec3d centre = (lo + hi) * 0.5;
+    for (uint32_t p = tris; p < tris + 5; ++p)
+      EXPECT_GT(dot(mesh.normals[p], normalize(centre - centroid(mesh, p))), 0.1) << p;
+    EXPECT_LT(mesh.normals[tris + 5].y, -0.999999);
+    EXPECT_EQ(mesh.material_of(tris + 5).emission, Rgb(10));
+    for (int i = 0; i < 3; ++i) {
+      EXPECT_GT(scene.camera.eye[i], lo[i]);
+      EXPECT_LT(scene.camera.eye[i], hi[i]);
+    }
+  }
+  // The same spec gives the same terrain, another seed another one.
+  auto heights = [](const std::string& spec) {
+    std::vector<double> y;
+    for (const Vec3d& p : make_builtin(spec).soup.positions) y.push_back(p.y);
+    return y;
+  };
+  EXPECT_EQ(heights("terrain:n=16,seed=4"), heights("terrain:n=16,seed=4"));
+  EXPECT_NE(heights("terrain:n=16,seed=4"), heights("terrain:n=16,seed=5"));
+  // Rougher is steeper: the mean slope of the finest triangles grows with rough.
+  auto mean_tilt = [](const std::string& spec) {
+    Mesh mesh = build_mesh(make_builtin(spec).soup);
+    double sum = 0;
+    for (uint32_t p = 0; p < 2 * 64 * 64; ++p) sum += std::acos(mesh.normals[p].y);
+    return sum / (2 * 64 * 64);
+  };
+  EXPECT_LT(mean_tilt("terrain:n=64,rough=0.4"), mean_tilt("terrain:n=64,rough=0.7"));
+  EXPECT_EQ(make_builtin("terrain:le=2").soup.materials.back().emission, Rgb(20));
+
+  EXPECT_NE(usage_error("terrain:n=48").find("power of 2"), std::string::npos);
+  EXPECT_NE(usage_error("terrain:n=0").find("n must"), std::string::npos);
+  EXPECT_NE(usage_error("terrain:n=2048").find("n must"), std::string::npos);
+  EXPECT_NE(usage_error("terrain:rough=0").find("rough"), std::string::npos);
+  EXPECT_NE(usage_error("terrain:rough=1.5").find("rough"), std::string::npos);
+  EXPECT_NE(usage_error("terrain:seed=-1").find("seed"), std::string::npos);
+  EXPECT_NE(usage_error("terrain:le=-1").find("le"), std::string::npos);
+  EXPECT_NE(usage_error("terrain:alpha=1").find("alpha"), std::string::npos);
 }
 
 TEST(BuiltinScenes, CamerasLookIntoTheScene) {

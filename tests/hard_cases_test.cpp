@@ -646,5 +646,37 @@ TEST(HardCase, AlphaExactlyAtTheEdgesAngle) {
   EXPECT_TRUE(tally.clean()) << tally.str();
 }
 
+TEST(HardCase, FractalTerrainSplitsIntoManySmallMaps) {
+  CheckReport report(
+      "the built-in terrain:n=64,rough=0.6,seed=1 (8192 small, sharply angled triangles in a "
+      "closed box), alpha = 30, 50k photons, k = 100; every mode x brute and exact back ends x "
+      "disc/hull at a point of every 4th triangle",
+      "the partition splits the terrain into many small maps (over 100); every estimate finite "
+      "and non-negative in every mode; exact back ends equal brute within 1e-5; what auto "
+      "chose recorded");
+  auto t = trace(load_scene("terrain:n=64,rough=0.6,seed=1"), 50000);
+  std::vector<uint64_t> per_map = photons_per_map(t->partition, t->traced.photons);
+  size_t below_min = 0, empty = 0;
+  for (uint64_t c : per_map) below_min += c < MapSetParams{}.min_photons, empty += c == 0;
+  std::vector<uint64_t> sorted = per_map;
+  std::sort(sorted.begin(), sorted.end());
+  MapSetParams mp;
+  mp.mode = MapMode::automatic;
+  PhotonMapSet automatic(t->traced.photons, t->partition.map_of_polygon, t->partition.maps, mp);
+  std::vector<SurfaceQuery> queries = surface_points(t->scene.mesh, 1, 2048);
+  Sweep s = sweep(t->traced.photons, t->partition, queries, params_for(t->scene.mesh));
+  report.outcome(strprintf(
+      "%u maps (largest %u polygons), photons per map: median %llu, max %llu, %zu below auto's "
+      "%zu, %zu empty; auto: %zu own maps, %zu partitions shared (%s: %s); %zu points; %s",
+      t->partition.maps, t->partition.largest_map_polygons,
+      (unsigned long long)sorted[sorted.size() / 2], (unsigned long long)sorted.back(), below_min,
+      MapSetParams{}.min_photons, empty, automatic.auto_choice().own_maps,
+      automatic.auto_choice().shared_partitions, automatic.auto_choice().chose.c_str(),
+      automatic.auto_choice().reason.c_str(), queries.size(), s.str().c_str()));
+  EXPECT_GT(t->partition.maps, 100u);
+  EXPECT_TRUE(s.tally.clean()) << s.tally.str();
+  EXPECT_LT(s.worst_vs_brute, 1e-5);
+}
+
 }  // namespace
 }  // namespace pmlab

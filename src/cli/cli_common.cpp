@@ -18,7 +18,8 @@ SceneOptions SceneArgs::options() const {
 
 void add_scene_args(CLI::App& cmd, SceneArgs& args) {
   cmd.add_option("--scene", args.scene,
-                 "A built-in (cornell, room, furnace[:le=1,rho=0.5]), an .obj or a .toml file")
+                 "A built-in (cornell, room, furnace[:le=1,rho=0.5], terrain[:n=64,rough=0.6]), an "
+                 ".obj or a .toml file")
       ->required();
   cmd.add_option("--weld", args.weld,
                  "Merge positions closer than this fraction of the bounding-box diagonal");
