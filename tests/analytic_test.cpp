@@ -173,6 +173,23 @@ double numeric_form_factor(double px, double py, double x0, double x1, double y0
   return sum * dx * dy;
 }
 
+// The mean of the unit light's F over the disc of radius r about (px, 0) on
+// the floor (polar midpoint rule).
+double disc_mean_form_factor(double px, double r) {
+  const int nr = 32, na = 64;
+  double sum = 0, weight = 0;
+  for (int i = 0; i < nr; ++i) {
+    double rho = (i + 0.5) * r / nr;
+    for (int j = 0; j < na; ++j) {
+      double a = (j + 0.5) * 2 * kPi / na;
+      sum += rho *
+             rect_form_factor(px + rho * std::cos(a), rho * std::sin(a), -0.5, 0.5, -0.5, 0.5, 1);
+      weight += rho;
+    }
+  }
+  return sum / weight;
+}
+
 TEST(Analytic, FormFactorToAParallelRectangle) {
   CheckReport report(
       "point-to-parallel-rectangle form factor (closed form, four signed corner rectangles)",
@@ -250,6 +267,7 @@ TEST(Analytic, SquareLightOverABlackFloorAgainstTheFormFactor) {
   const std::vector<Point> points = {
       {"centre", 0, 0}, {"edge", 0.5, 0}, {"corner", 0.5, 0.5}, {"+1", 1.5, 0}, {"+2", 2.5, 0}};
   const float y0 = float(0 - scene.mesh.offset.y);
+  double emitted = 0;  // mean over the maps: the photon power is pi Le A / emitted
   std::vector<std::vector<std::vector<double>>> ratio(  // [k][point][map]
       ks.size(), std::vector<std::vector<double>>(points.size()));
   size_t bad = 0;
@@ -259,6 +277,7 @@ TEST(Analytic, SquareLightOverABlackFloorAgainstTheFormFactor) {
     tp.seed = 1 + m;
     tp.map = MapKind::global;
     TraceResult t = trace_photons(scene.mesh, embree, tp);
+    emitted += double(t.stats.emitted) / double(maps_n);
     PhotonMapSet maps(t.photons, {0, 1}, 2, MapSetParams{});
     for (size_t ki = 0; ki < ks.size(); ++ki) {
       EstimateParams ep;
@@ -290,7 +309,23 @@ TEST(Analytic, SquareLightOverABlackFloorAgainstTheFormFactor) {
   };
   std::string outcome =
       strprintf("exact E at the centre %.4f; mean error (one map's rel. RMSE):", exact_centre);
-  std::vector<double> centre_bias;
+  // The expected disc estimate: k/(k-1) times the exact E averaged over the
+  // disc that holds k photons on average (density E / photon power).
+  std::vector<double> predicted;
+  const double photon_power = kPi / emitted;
+  for (size_t k : ks) {
+    double lo = 0, hi = 5;
+    for (int it = 0; it < 60; ++it) {
+      double r = (lo + hi) / 2;
+      double expected_count = kPi * r * r * kPi * disc_mean_form_factor(0, r) / photon_power;
+      (expected_count < double(k) ? lo : hi) = r;
+    }
+    double kk = double(k);
+    predicted.push_back(kk / (kk - 1) * disc_mean_form_factor(0, lo) /
+                            rect_form_factor(0, 0, -0.5, 0.5, -0.5, 0.5, 1) -
+                        1);
+  }
+  std::vector<double> centre_bias, centre_stderr;
   for (size_t ki = 0; ki < ks.size(); ++ki) {
     outcome += strprintf(" k=%zu", ks[ki]);
     for (size_t p = 0; p < points.size(); ++p) {
@@ -300,8 +335,9 @@ TEST(Analytic, SquareLightOverABlackFloorAgainstTheFormFactor) {
       rms = std::sqrt(rms / double(r.size()));
       outcome += strprintf(" %s %+.1f%% (%.0f%%)", points[p].name, 100 * (mean(r) - 1), 100 * rms);
     }
-    outcome += ";";
     centre_bias.push_back(mean(ratio[ki][0]) - 1);
+    centre_stderr.push_back(sd(ratio[ki][0]) / std::sqrt(double(maps_n)));
+    outcome += strprintf(", centre predicted %+.1f%%;", 100 * predicted[ki]);
   }
   const double k0 = double(ks[0]), poisson = k0 / (k0 - 1);
   const double spread_theory = poisson / std::sqrt(k0 - 2);
@@ -317,6 +353,8 @@ TEST(Analytic, SquareLightOverABlackFloorAgainstTheFormFactor) {
   for (size_t ki = 1; ki < ks.size(); ++ki)
     EXPECT_LT(centre_bias[ki], centre_bias[ki - 1]) << "k = " << ks[ki];
   EXPECT_LT(centre_bias.back(), -0.02);
+  for (size_t ki = 0; ki < ks.size(); ++ki)
+    EXPECT_NEAR(centre_bias[ki], predicted[ki], 4 * centre_stderr[ki] + 0.01) << "k = " << ks[ki];
 }
 
 // ---------------------------------------------------------------------------
