@@ -525,5 +525,103 @@ TEST(Analytic, HalfAtAStraightMapBoundaryQuarterAtAConvexCorner) {
   }
 }
 
+// A direction of travel into a surface of front normal n: the reverse of a
+// cosine-distributed direction about n.
+Vec3f arriving(const Vec3f& n, std::mt19937& rng) {
+  std::uniform_real_distribution<float> u(0, 1);
+  float r = std::sqrt(u(rng)), phi = float(2 * kPi) * u(rng);
+  Vec3f t = std::fabs(n.x) < 0.5f ? normalize(cross(n, Vec3f(1, 0, 0)))
+                                  : normalize(cross(n, Vec3f(0, 1, 0)));
+  Vec3f b = cross(n, t);
+  return -(t * (r * std::cos(phi)) + b * (r * std::sin(phi)) +
+           n * std::sqrt(std::max(0.0f, 1 - r * r)));
+}
+
+TEST(Analytic, ConcaveCornerSingleModeLeaksThroughTheDisc) {
+  // 16 separate L-shaped pairs: a unit floor (z = 0, facing +z) and a unit
+  // wall (y = y0, facing +y) sharing the floor's edge y = y0, 40,000 photons
+  // on each (E = 1), arriving cosine-distributed.
+  const size_t k = 200;
+  const double strip = (0.1 * std::sqrt(1 - 0.01) + std::asin(0.1)) / (kPi / 2);
+  const double predicted = 0.5 * (1 + 0.5 * strip);
+  CheckReport report(
+      "a concave 90-degree corner: 16 floor/wall pairs (unit squares sharing an edge), 40k "
+      "uniform photons on each, k = 200, disc; 9 floor points on the shared edge and 9 x 5 in "
+      "the floor's middle of every pair; topology (alpha 30: floor and wall in different maps) and "
+      "single mode",
+      strprintf("edge / interior: topology 0.5 +- 0.02 (the floor's half disc); single %.4f "
+                "+- 0.02: the sphere holds the floor's and the wall's half discs (same r as "
+                "inside), and the disc filter (0.1 r) lets through the wall's photons within "
+                "0.1 r of the floor plane (%.2f %% of the wall's) that arrive from the floor's "
+                "front (half of them): 0.5 (1 + %.4f / 2); hull recorded",
+                predicted, 100 * strip, strip));
+  PolygonSoup soup;
+  uint32_t m = soup.material_id("white"), g = soup.group_id("corners");
+  const int pairs = 16;
+  for (int i = 0; i < pairs; ++i) {
+    const double x0 = 3.0 * (i % 4), y0 = 3.0 * (i / 4);
+    uint32_t a = soup.add_vertex({x0, y0, 0}), b = soup.add_vertex({x0 + 1, y0, 0});
+    soup.add_polygon({a, b, soup.add_vertex({x0 + 1, y0 + 1, 0}), soup.add_vertex({x0, y0 + 1, 0})},
+                     m, g);
+    soup.add_polygon({a, soup.add_vertex({x0, y0, 1}), soup.add_vertex({x0 + 1, y0, 1}), b}, m, g);
+  }
+  Mesh mesh = build_mesh(soup);
+  Partition partition = partition_polygons(mesh, build_edge_table(mesh), {});
+  std::mt19937 rng(1);
+  std::uniform_real_distribution<float> u(0, 1);
+  std::vector<Photon> photons;
+  std::vector<SurfaceQuery> edge, inside;
+  for (uint32_t p = 0; p < mesh.polygon_count(); ++p) {
+    const Polygon& poly = mesh.polygons[p];
+    const Vec3f o = mesh.positions[mesh.indices[poly.first]];  // (x0, y0, 0)
+    const Vec3f s = mesh.positions[mesh.indices[poly.first + 1]] - o;
+    const Vec3f t = mesh.positions[mesh.indices[poly.first + 3]] - o;
+    const Vec3f n(mesh.normals[p]);
+    for (int i = 0; i < 40000; ++i)
+      photons.push_back({o + s * u(rng) + t * u(rng), Rgb(2.5e-5f), arriving(n, rng), p});
+    if (p % 2 == 0)  // a floor: its first edge is the shared one
+      for (int j = 1; j <= 9; ++j) {
+        edge.push_back({o + s * (0.1f * float(j)), n, p});
+        for (float y : {0.3f, 0.4f, 0.5f, 0.6f, 0.7f})
+          inside.push_back({o + s * (0.1f * float(j)) + t * y, n, p});
+      }
+  }
+  double ratio[2][2];  // [single][hull]
+  size_t bad = 0;
+  for (MapMode mode : {MapMode::topology, MapMode::single}) {
+    MapSetParams mp;
+    mp.mode = mode;
+    PhotonMapSet maps(photons, partition.map_of_polygon, partition.maps, mp);
+    for (AreaMethod area : {AreaMethod::disc, AreaMethod::hull}) {
+      EstimateParams ep;
+      ep.k = k;
+      ep.max_dist = 0.3f;
+      ep.area = area;
+      IrradianceEstimator est(maps, ep);
+      EstimateScratch scratch;
+      QueryStats stats;
+      double mean[2] = {0, 0};
+      for (int which = 0; which < 2; ++which) {
+        const std::vector<SurfaceQuery>& queries = which ? inside : edge;
+        for (const SurfaceQuery& q : queries) {
+          Rgb e = est.estimate(q, scratch, stats).irradiance;
+          bad += !finite_non_negative(e);
+          mean[which] += e.g / double(queries.size());
+        }
+      }
+      ratio[mode == MapMode::single][area == AreaMethod::hull] = mean[0] / mean[1];
+    }
+  }
+  report.outcome(strprintf(
+      "%u maps in topology; edge / interior: topology disc %.4f, hull %.4f; "
+      "single disc %.4f (predicted %.4f), hull %.4f; %zu NaN/Inf/negative",
+      partition.maps, ratio[0][0], ratio[0][1], ratio[1][0], predicted, ratio[1][1], bad));
+  EXPECT_EQ(partition.maps, uint32_t(2 * pairs));
+  EXPECT_EQ(bad, 0u);
+  EXPECT_NEAR(ratio[0][0], 0.5, 0.02);
+  EXPECT_NEAR(ratio[1][0], predicted, 0.02);
+  EXPECT_GT(ratio[1][0], ratio[0][0]);
+}
+
 }  // namespace
 }  // namespace pmlab
