@@ -1,9 +1,10 @@
 #!/usr/bin/python3
 """Expands experiments/accuracy.toml for one scene (experiments/run accuracy).
 
-  accuracy_configs.py [--quick] STUDY.toml settings
-      prints the scene list and the sample and reference settings as shell
-      assignments (scenes=(...), samples_n=..., reference_paths=...).
+  accuracy_configs.py [--quick] STUDY.toml settings [SCENE]
+      prints the scene list and the sample and reference settings (SCENE's
+      own where it has them) as shell assignments (scenes=(...),
+      samples_n=..., reference_paths=...).
   accuracy_configs.py [--quick] STUDY.toml configs NAME SCENE REFERENCE OUT_DIR
       writes OUT_DIR/accuracy_NAME_STUDY.toml for every study (SCENE: the
       spec pmlab loads, REFERENCE: the scene's reference CSV) and prints the
@@ -37,10 +38,14 @@ def load(path, quick):
     return study
 
 
-def settings(study):
+def settings(study, scene=None):
+    """Shell assignments: the scene list, and the [samples] and [reference]
+    values with the scene's own table (e.g. [reference.cornell]) over them."""
     lines = ["scenes=(" + " ".join(shlex.quote(s) for s in study["scenes"]) + ")"]
     for table in ("samples", "reference"):
-        for key, v in study[table].items():
+        values = {k: v for k, v in study[table].items() if not isinstance(v, dict)}
+        values.update(study[table].get(scene, {}))
+        for key, v in values.items():
             lines.append(f"{table}_{key}={shlex.quote(str(v))}")
     return "\n".join(lines)
 
@@ -75,8 +80,8 @@ def main():
     quick = bool(args) and args[0] == "--quick"
     if quick:
         args = args[1:]
-    if len(args) == 2 and args[1] == "settings":
-        print(settings(load(args[0], quick)))
+    if len(args) in (2, 3) and args[1] == "settings":
+        print(settings(load(args[0], quick), *args[2:]))
     elif len(args) == 6 and args[1] == "configs":
         print("\n".join(configs(load(args[0], quick), *args[2:])))
     else:

@@ -62,9 +62,10 @@ def reference_section(d, name):
     rel = {}
     with open(os.path.join(d, name + "_reference.csv"), newline="") as f:
         for row in csv.DictReader(f):
-            e = sum(float(row[f"e_{c}"]) for c in "rgb")
-            se = math.sqrt(sum(float(row[f"se_{c}"]) ** 2 for c in "rgb"))
-            rel.setdefault(row.get("region", "all"), []).append(se / e if e > 0 else math.inf)
+            # As pmlab reference's median_rel_se: the largest se / e over the channels.
+            r = max(float(row[f"se_{c}"]) / float(row[f"e_{c}"]) if float(row[f"e_{c}"]) > 0
+                    else math.inf for c in "rgb")
+            rel.setdefault(row.get("region", "all"), []).append(r)
     body = []
     for region, v in rel.items():
         v = sorted(v)
