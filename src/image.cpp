@@ -93,6 +93,12 @@ void write_png(const std::string& path, const Image& image, float exposure) {
   file.commit();
 }
 
+void check_image_extension(const std::string& path, const std::string& flag) {
+  std::string ext = lower_extension(path);
+  if (ext != ".png" && ext != ".pfm")
+    throw UsageError(flag + ": '" + path + "' must end in .png or .pfm");
+}
+
 void write_image(const std::string& path, const Image& image, float exposure) {
   std::string ext = lower_extension(path);
   if (ext == ".png") return write_png(path, image, exposure);

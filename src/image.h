@@ -27,6 +27,10 @@ void write_pfm(const std::string& path, const Image& image);
 // written black. InputError naming `path` on failure, no partial file.
 void write_png(const std::string& path, const Image& image, float exposure);
 
+// UsageError naming `flag` unless `path` ends in .png or .pfm (any case): for
+// a command to check its image path before the work.
+void check_image_extension(const std::string& path, const std::string& flag);
+
 // By the extension of `path` (.png or .pfm, any case); UsageError naming --out
 // for any other. `exposure` applies to PNG only: a PFM keeps the radiance.
 void write_image(const std::string& path, const Image& image, float exposure);

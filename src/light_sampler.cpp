@@ -20,6 +20,7 @@ uint32_t pick(const float* cdf, size_t n, float u) {
 
 LightSampler::LightSampler(const Mesh& mesh) {
   std::vector<int> light_of(mesh.polygon_count(), -1);
+  std::vector<uint32_t> polygon_of;  // per light
   double total = 0;
   std::vector<double> weights;
   for (uint32_t p = 0; p < mesh.polygon_count(); ++p) {
@@ -32,6 +33,7 @@ LightSampler::LightSampler(const Mesh& mesh) {
     light.power = power;
     light.normal = Vec3f(mesh.normals[p]);
     lights_.push_back(light);
+    polygon_of.push_back(p);
     weights.push_back(w);
     total += w;
   }
@@ -41,6 +43,7 @@ LightSampler::LightSampler(const Mesh& mesh) {
     const int l = light_of[mesh.triangle_polygon[t]];
     if (l >= 0) triangles[size_t(l)].push_back(uint32_t(t));
   }
+  pdf_area_.assign(mesh.polygon_count(), 0.0f);
   double cumulative = 0;
   for (size_t l = 0; l < lights_.size(); ++l) {
     Light& light = lights_[l];
@@ -62,6 +65,7 @@ LightSampler::LightSampler(const Mesh& mesh) {
       corners_.push_back({mesh.positions[tri[0]], mesh.positions[tri[1]], mesh.positions[tri[2]]});
     }
     light.inv_pdf = float(area * scale);
+    pdf_area_[polygon_of[l]] = float(1 / (area * scale));
     double running = 0;
     for (double a : areas) triangle_cdf_.push_back(float((running += a) / area));
     if (!triangle_cdf_.empty()) triangle_cdf_.back() = 1;

@@ -26,6 +26,11 @@ class LightSampler {
   explicit LightSampler(const Mesh& mesh);
   bool empty() const { return lights_.empty(); }
   LightSample sample(Rng& rng) const;
+  // The density by area with which sample() returns a point on this polygon
+  // (its selection probability / its area; 0 for a polygon that does not
+  // emit), for weighing a ray that hit the light by multiple importance
+  // sampling.
+  float pdf_area(uint32_t polygon) const { return pdf_area_[polygon]; }
 
  private:
   struct Light {
@@ -39,6 +44,7 @@ class LightSampler {
   std::vector<float> light_cdf_;
   std::vector<std::array<Vec3f, 3>> corners_;
   std::vector<float> triangle_cdf_;
+  std::vector<float> pdf_area_;  // per polygon
 };
 
 }  // namespace pmlab

@@ -7,6 +7,7 @@
 
 #include "atomic_file.h"
 #include "error.h"
+#include "fnv1a.h"
 
 namespace pmlab {
 
@@ -20,22 +21,6 @@ static_assert(sizeof(Photon) == 40 && offsetof(Photon, power) == 12 &&
 namespace {
 
 constexpr char kMagic[4] = {'P', 'M', 'P', 'H'};
-
-class Fnv1a {
- public:
-  void add(const void* data, size_t n) {
-    const auto* p = static_cast<const unsigned char*>(data);
-    for (size_t i = 0; i < n; ++i) hash_ = (hash_ ^ p[i]) * 0x100000001b3ull;
-  }
-  template <typename T>
-  void add(const T& v) {
-    add(&v, sizeof v);
-  }
-  uint64_t value() const { return hash_; }
-
- private:
-  uint64_t hash_ = 0xcbf29ce484222325ull;
-};
 
 // The header, field by field at fixed offsets (little-endian host).
 class Header {

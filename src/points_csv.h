@@ -58,6 +58,10 @@ class CsvReader {
 // it back unchanged (comma, quote, leading or trailing space, empty).
 std::string csv_field(const std::string& text);
 
+// A number for a result CSV: %.9g, enough digits for any float to read back
+// exactly (pmlab irradiance, pmlab reference).
+std::string csv_number(double v);
+
 // The x, y, z columns of a CSV file (other columns are ignored). InputError
 // also for values outside float range and for a file without rows.
 std::vector<Vec3f> read_points_csv(const std::string& path);

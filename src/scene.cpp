@@ -115,6 +115,15 @@ Scene load_scene(const std::string& spec, const SceneOptions& options) {
   return scene;
 }
 
+Camera default_camera(const Scene& scene) {
+  if (scene.camera) return *scene.camera;
+  const Mesh& m = scene.mesh;
+  Camera c;
+  c.look = (m.bbox_min + m.bbox_max) * 0.5;
+  c.eye = c.look + Vec3d(0, 0, 1.2 * length(m.bbox_max - m.bbox_min));
+  return c;
+}
+
 void check_traceable(const Scene& scene) {
   const Mesh& mesh = scene.mesh;
   for (const Material& m : mesh.materials)

@@ -37,6 +37,10 @@ Scene load_scene(const std::string& spec, const SceneOptions& options = {});
 // Parses "MATERIAL=R[,G,B]" (a single value is grey). Throws UsageError.
 EmitterOverride parse_emitter(const std::string& text);
 
+// The scene's camera, or for a scene without one a view from in front (+z)
+// of its bounding box (pmlab render and pmlab reference --image).
+Camera default_camera(const Scene& scene);
+
 // For every command that traces photons: throws InputError when the scene has
 // no emitter or an albedo above 1.
 void check_traceable(const Scene& scene);

@@ -55,6 +55,7 @@ void add_trace_command(CLI::App& app);
 void add_partition_command(CLI::App& app);
 void add_irradiance_command(CLI::App& app);
 void add_render_command(CLI::App& app);
+void add_reference_command(CLI::App& app);
 void add_sweep_command(CLI::App& app);
 void add_info_command(CLI::App& app);
 

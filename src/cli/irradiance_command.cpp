@@ -6,7 +6,6 @@
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
 
-#include <cstdio>
 #include <iostream>
 #include <optional>
 
@@ -27,12 +26,6 @@ struct IrradianceArgs {
   std::string queries, out;
   bool precompute = false;
 };
-
-std::string number(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.9g", v);
-  return buf;
-}
 
 void run(IrradianceArgs& a, const OutputArgs& out) {
   Stopwatch total;
@@ -77,8 +70,8 @@ void run(IrradianceArgs& a, const OutputArgs& out) {
   for (size_t i = 0; i < n; ++i) {
     for (const std::string& f : queries.rows[i]) os << csv_field(f) << ",";
     const Estimate& e = results[i];
-    os << number(e.irradiance.r) << "," << number(e.irradiance.g) << "," << number(e.irradiance.b)
-       << "," << e.n_found << "," << number(e.r2) << "\n";
+    os << csv_number(e.irradiance.r) << "," << csv_number(e.irradiance.g) << ","
+       << csv_number(e.irradiance.b) << "," << e.n_found << "," << csv_number(e.r2) << "\n";
   }
   file.commit();
 

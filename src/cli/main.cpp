@@ -17,6 +17,7 @@ int main(int argc, char** argv) {
   pmlab::cli::add_partition_command(app);
   pmlab::cli::add_irradiance_command(app);
   pmlab::cli::add_render_command(app);
+  pmlab::cli::add_reference_command(app);
   pmlab::cli::add_sweep_command(app);
   pmlab::cli::add_info_command(app);
   try {

@@ -3,8 +3,6 @@
 // partition (--show partitions) and the polygons' edges (--show wireframe).
 #include <tbb/enumerable_thread_specific.h>
 
-#include <algorithm>
-#include <cctype>
 #include <iostream>
 
 #include "atomic_file.h"
@@ -27,31 +25,13 @@ struct RenderArgs {
   bool precompute = true;
 };
 
-// A scene without a camera is seen from in front (+z) of its bounding box.
-Camera default_camera(const Scene& scene) {
-  if (scene.camera) return *scene.camera;
-  const Mesh& m = scene.mesh;
-  Camera c;
-  c.look = (m.bbox_min + m.bbox_max) * 0.5;
-  c.eye = c.look + Vec3d(0, 0, 1.2 * length(m.bbox_max - m.bbox_min));
-  return c;
-}
-
-void check_extension(const std::string& path) {
-  std::string ext = path.size() >= 4 ? path.substr(path.size() - 4) : "";
-  std::transform(ext.begin(), ext.end(), ext.begin(),
-                 [](unsigned char c) { return std::tolower(c); });
-  if (ext != ".png" && ext != ".pfm")
-    throw UsageError("--out: '" + path + "' must end in .png or .pfm");
-}
-
 void run(RenderArgs& a, const OutputArgs& out) {
   Stopwatch total;
   ThreadLimit limit(out.threads);
   a.render.show = parse_show(a.show);
   a.render.seed = a.pipeline.photons.params.seed;  // one --seed for the photons and the pixels
   check_render_params(a.render);
-  check_extension(a.out);
+  check_image_extension(a.out, "--out");
   std::unique_ptr<Pipeline> p =
       load_stage(a.pipeline, a.render.show != Show::partitions && a.precompute);
   Camera camera = default_camera(p->scene);
