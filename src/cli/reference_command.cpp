@@ -185,7 +185,10 @@ void add_reference_command(CLI::App& app) {
   add_scene_args(*cmd, args->scene);
   ReferenceParams& p = args->params;
   cmd->add_option("--paths", p.paths, "Paths per point (--image: per pixel), at least 1")
-      ->required();
+      ->required()
+      ->check([](const std::string& text) {  // else "-1" wraps to 2^64 - 1
+        return text.find('-') == std::string::npos ? "" : "must be at least 1, got " + text;
+      });
   cmd->add_option("--seed", p.seed, "Random seed");
   cmd->add_option("--max-depth", p.max_depth,
                   "Path vertices after the point (bounces of the light) before a path is cut");
