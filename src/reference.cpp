@@ -3,9 +3,11 @@
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 
+#include "direct_light.h"
 #include "error.h"
 #include "light_sampler.h"
 #include "photon_tracer.h"
@@ -80,24 +82,13 @@ struct PathTracer {
   }
 
   // Direct light at y (normal n of the side) from one light sample, times its
-  // MIS weight against cosine sampling: Le G / pdf_area, w.
+  // MIS weight against cosine sampling.
   Rgb next_event(const Vec3f& y, const Vec3f& n, Rng& rng, Counts& counts) const {
     if (params.strategy == ReferenceStrategy::cosine) return {};
-    const LightSample light = lights.sample(rng);
-    const Vec3f to_light = light.point - y;
-    const float d2 = length_squared(to_light);
-    if (!(d2 > 0)) return {};
-    const Vec3f wi = to_light / std::sqrt(d2);
-    const float cos_y = dot(n, wi), cos_light = -dot(light.normal, wi);  // one-sided light
-    if (cos_y <= 0 || cos_light <= 0) return {};
-    const Vec3f from = y + n * offset, to = light.point + light.normal * offset;
-    const Vec3f path = to - from;
-    const float dist = length(path);
-    ++counts.rays;
-    if (dist > 0 && scene.occluded(from, path / dist, 0, dist)) return {};
-    const float pdf_light = d2 / (cos_light * light.inv_pdf);  // per solid angle
-    const float w = light_weight(params.strategy, pdf_light, cos_y / kPi);
-    return light.radiance * (cos_y * cos_light / d2 * light.inv_pdf * w);
+    const DirectSample d = sample_direct_light(lights, scene, y, n, offset, rng);
+    counts.rays += d.shadow_ray;
+    if (!(d.pdf_solid_angle > 0)) return {};
+    return d.irradiance * light_weight(params.strategy, d.pdf_solid_angle, d.cos_x / kPi);
   }
 
   // The radiance leaving the hit `y` back along `dir` (the ray that found it),

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "direct_light.h"
 #include "error.h"
 #include "light_sampler.h"
 #include "progress.h"
@@ -23,23 +24,6 @@ constexpr float kPi = 3.14159265358979323846f;
 constexpr double kRayOffset = 1e-4;
 constexpr int kMaxSide = 16384;
 constexpr long kMaxPixels = 1L << 26;
-
-// Irradiance at x (normal n, unit) from one light sample, shadow ray included.
-Rgb direct_sample(const LightSampler& lights, const EmbreeScene& scene, const Vec3f& x,
-                  const Vec3f& n, float offset, Rng& rng) {
-  const LightSample light = lights.sample(rng);
-  Vec3f to_light = light.point - x;
-  float d2 = length_squared(to_light);
-  if (!(d2 > 0)) return {};
-  Vec3f wi = to_light / std::sqrt(d2);
-  float cos_x = dot(n, wi), cos_y = -dot(light.normal, wi);  // one-sided light
-  if (cos_x <= 0 || cos_y <= 0) return {};
-  Vec3f from = x + n * offset, to = light.point + light.normal * offset;
-  Vec3f path = to - from;
-  float dist = length(path);
-  if (dist > 0 && scene.occluded(from, path / dist, 0, dist)) return {};
-  return light.radiance * (cos_x * cos_y / d2 * light.inv_pdf);
-}
 
 // Whether the ray from the eye along `dir` passes within half a pixel of an
 // edge of `polygon` (the hit point x is on it): the angle between the ray and
@@ -85,7 +69,8 @@ struct Renderer {
   Rgb direct(const Vec3f& x, const Vec3f& n, int count, Rng& rng) const {
     if (lights.empty() || count <= 0) return {};
     Rgb sum;
-    for (int i = 0; i < count; ++i) sum += direct_sample(lights, scene, x, n, offset, rng);
+    for (int i = 0; i < count; ++i)
+      sum += sample_direct_light(lights, scene, x, n, offset, rng).irradiance;
     return sum * (1.0f / count);
   }
 

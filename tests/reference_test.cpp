@@ -323,7 +323,7 @@ TEST(ReferenceCli, DefaultCacheDirAndNoCache) {
 TEST(ReferenceCli, ImageMatchesTheFurnaceAndIsCached) {
   const std::string dir = fresh_dir("ref-image"), cache = fresh_dir("ref-image-cache");
   const Args args{"--scene", "furnace", "--width", "8",           "--height",
-                  "6",       "--paths", "32",      "--cache-dir", cache};
+                  "6",       "--paths", "256",     "--cache-dir", cache};
   Args a = args;
   a.insert(a.end(), {"--image", dir + "/a.pfm"});
   nlohmann::json j = run_json(a);
