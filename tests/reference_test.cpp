@@ -309,6 +309,11 @@ TEST(ReferenceCli, DefaultCacheDirAndNoCache) {
   EXPECT_EQ(j["cache"], "off");
   EXPECT_EQ(j["cache_path"], "");
   EXPECT_FALSE(fs::exists(xdg_home()));  // nothing written anywhere
+  const std::string given = fresh_dir("ref-xdg-given");
+  Args off_given = off;
+  off_given.insert(off_given.end(), {"--cache-dir", given});
+  ASSERT_EQ(reference(off_given).exit_code, 0);
+  EXPECT_EQ(stray_files(given), "");
 
   Args on = base;
   on.insert(on.end(), {"--out", dir + "/on.csv", "--json"});
