@@ -58,26 +58,29 @@ def pick(rows, **kv):
 
 
 def reference_section(d, name):
+    """The reference's noise per region: a point's se / E is its largest over
+    the channels, as pmlab reference's median_rel_se."""
     j = json.load(open(os.path.join(d, name + "_reference.json")))
     rel = {}
     with open(os.path.join(d, name + "_reference.csv"), newline="") as f:
         for row in csv.DictReader(f):
-            # As pmlab reference's median_rel_se: the largest se / e over the channels.
             r = max(float(row[f"se_{c}"]) / float(row[f"e_{c}"]) if float(row[f"e_{c}"]) > 0
                     else math.inf for c in "rgb")
             rel.setdefault(row.get("region", "all"), []).append(r)
     body = []
     for region, v in rel.items():
-        v = sorted(v)
-        body.append([region, len(v), pct(statistics.median(v)), pct(v[int(0.95 * (len(v) - 1))]),
-                     sum(1 for x in v if x < 0.01)])
+        finite = sorted(x for x in v if math.isfinite(x))
+        body.append([region, len(v), len(v) - len(finite),
+                     pct(statistics.median(finite)) if finite else "–",
+                     pct(finite[int(0.95 * (len(finite) - 1))]) if finite else "–",
+                     sum(1 for x in finite if x < 0.01)])
     cache = j.get("cache", "?")
     t = j.get("time_s", {}).get("total")
     text = (f"Reference: {j.get('points', '?')} points, {j.get('paths', '?')} paths each, "
             f"cache {cache}" + (f", {secs(t)} this run" if t is not None else "") +
             (f" (computed in {secs(j['computed_s'])})" if j.get("computed_s") else "") + ".\n\n")
-    return text + table(["region", "points", "median se / E", "95th pct se / E",
-                         "points with se < 1 %"], body)
+    return text + table(["region", "points", "E = 0 in a channel", "median se / E",
+                         "95th pct se / E", "points with se < 1 %"], body)
 
 
 def pareto_section(rows):
@@ -115,32 +118,6 @@ def bias_table(rows, photons, k):
                  [f"RMSE {x}" for x in REGIONS] + ["cost"], body)
 
 
-def auto_text(rows, photons, k):
-    g = [r for r in rows if r["study"] == "grid" and r["photons"] == photons and r["k"] == k]
-    a, s, t = (pick(g, maps=m) for m in ("auto", "single", "topology"))
-    if not (a and s and t):
-        return ""
-    chose = "single" if a["map_count"] == 1 else (
-        "topology" if a["map_count"] == t["map_count"] else f"a mix ({int(a['map_count'])} maps)")
-    faster = s if s["cost_s"] <= t["cost_s"] else t
-    return (f"`auto` built {int(a['map_count'])} maps ({chose}); the faster of the two is "
-            f"{faster['maps']} ({secs(faster['cost_s'])}). auto: {secs(a['cost_s'])}, "
-            f"{a['cost_s'] / faster['cost_s']:.2f}x the faster's cost, rel. RMSE "
-            f"{pct(a['err_rel_rmse'])} against {pct(s['err_rel_rmse'])} (single) and "
-            f"{pct(t['err_rel_rmse'])} (topology).")
-
-
-def pays_text(rows, photons, k):
-    g = [r for r in rows if r["study"] == "grid" and r["photons"] == photons and r["k"] == k]
-    s, t = pick(g, maps="single"), pick(g, maps="topology")
-    if not (s and t):
-        return None
-    return (t["cost_s"] / s["cost_s"], t["err_rel_rmse"] / s["err_rel_rmse"],
-            int(t["map_count"]), t["largest_map"] / max(1, s["largest_map"]),
-            (t["balance_median_s"] or 0) / max(1e-12, s["balance_median_s"] or 0),
-            t["estimate_median_s"] / s["estimate_median_s"])
-
-
 def precompute_table(rows):
     p = [r for r in rows if r["study"] == "precompute"]
     body = []
@@ -168,7 +145,7 @@ def ears_section(d, name):
     if len(runs) < 4:
         return ""
     body = []
-    for region in ("ears", "body", "box"):
+    for region in ("ears", "body"):
         row = [region]
         for key in (("single", "direct"), ("single", "precompute"), ("topology", "direct"),
                     ("topology", "precompute")):
@@ -176,9 +153,12 @@ def ears_section(d, name):
             row.append(f"{pct(m['rel_rmse'])} ({pct(m['rel_bias'], True)})" if m else "–")
         row.append(runs[("single", "direct")]["regions"].get(region, {}).get("points", "–"))
         body.append(row)
+    ref = json.load(open(os.path.join(d, f"{name}_ears_reference.json")))
     return ("\n### The ears: precomputed irradiance without normals\n"
-            "Relative RMSE (bias) per part of the scene, at the base photon count, from "
-            "`pmlab irradiance` and `pmlab compare`.\n" +
+            f"Points on the bunny alone ({ref.get('points')} points, reference of "
+            f"{ref.get('paths')} paths, median se / E {pct(ref.get('median_rel_se'))}); relative "
+            "RMSE (bias) per part, at the base photon count, from `pmlab irradiance` and "
+            "`pmlab compare`.\n" +
             table(["part", "single", "single + precompute", "topology",
                    "topology + precompute", "points"], body))
 
@@ -198,9 +178,6 @@ def scene_sections(d):
         out.append(f"\n### By map mode at {int(photons):,} photons, k = {int(k)}\n")
         out.append("Bias and RMSE per region, relative to the reference's mean there.\n")
         out.append(bias_table(rows, photons, k))
-        a = auto_text(rows, photons, k)
-        if a:
-            out.append("\n" + a + "\n")
         pre = precompute_table(rows)
         if pre:
             out.append("\n### Precomputed irradiance (Christensen), with and without normals\n")
@@ -208,30 +185,114 @@ def scene_sections(d):
                        "keeps none, trusting one map per orientation.\n")
             out.append(pre)
         out.append(ears_section(d, name))
-        summary.append((name, single_vs_topology(rows), pays_text(rows, photons, k), rows))
+        g = [r for r in rows if r["study"] == "grid" and r["photons"] == photons and r["k"] == k]
+        summary.append((name, single_vs_topology(rows),
+                        {m: pick(g, maps=m) for m in ("single", "topology", "auto")}))
     return out, summary
 
 
-def answers(summary):
-    out = ["## Answers\n"]
-    body = []
-    for name, ratios, pays, _ in summary:
-        if not ratios or not pays:
+def ratio(a, b):
+    return a / b if a is not None and b else None
+
+
+def x2(v):
+    return "–" if v is None else f"{v:.2f}"
+
+
+def answers(summary, d):
+    """The issue's five questions, answered from every scene's grid middle."""
+    out = ["## Answers\n", "Per scene at its grid's middle (photons and k as in its section); "
+           "ratios are topology's (or auto's) over single's.\n"]
+    # 1. Is topology as accurate as single, and does it pay?
+    body, same, worse, slow = [], [], [], []
+    for name, ratios, mid in summary:
+        s, t = mid.get("single"), mid.get("topology")
+        if not (s and t and ratios):
             continue
         body.append([name, f"{statistics.median(ratios):.2f} ({min(ratios):.2f} … {max(ratios):.2f})",
-                     f"{pays[1]:.2f}", f"{pays[0]:.2f}", f"{pays[4]:.2f}", f"{pays[5]:.2f}", pays[2]])
-    out.append("**Is topology as accurate as single?** The ratio of topology's relative RMSE "
-               "to single's over the grid (median, range), and at its middle point; with the "
-               "cost ratio (cost, balance, lookup) and topology's map count there.\n")
-    out.append(table(["scene", "RMSE ratio over the grid", "RMSE ratio (middle)", "cost ratio",
-                      "balance ratio", "lookup ratio", "topology maps"], body))
-    same = [n for n, r, p, _ in summary if r and max(r) < 1.1]
-    worse = [n for n, r, p, _ in summary if r and statistics.median(r) >= 1.1]
-    out.append(f"\nWithin 10 % of single's error at every grid point: {', '.join(same) or 'none'}. "
-               f"Worse by 10 % or more (median): {', '.join(worse) or 'none'}.\n")
-    slow = [n for n, r, p, _ in summary if p and (p[0] > 1 or p[1] > 1.1)]
-    out.append(f"\n**Where the paper's method does not pay** (topology costlier, or 10 % less "
-               f"accurate, at the grid's middle): {', '.join(slow) or 'nowhere'}.\n")
+                     x2(ratio(t["err_rel_rmse"], s["err_rel_rmse"])),
+                     x2(ratio(t.get("err_rel_rmse_interior"), s.get("err_rel_rmse_interior"))),
+                     x2(ratio(t["cost_s"], s["cost_s"])),
+                     x2(ratio(t["balance_median_s"], s["balance_median_s"])),
+                     x2(ratio(t["estimate_median_s"], s["estimate_median_s"])),
+                     int(t["map_count"]), f"{t['photons'] / t['map_count']:,.0f}"])
+        (same if max(ratios) < 1.1 else worse).append(name)
+        if t["cost_s"] > s["cost_s"] or ratio(t["err_rel_rmse"], s["err_rel_rmse"]) > 1.1:
+            slow.append(name)
+    out.append("**1. Is topology as accurate as single?** Relative RMSE ratio over the whole "
+               "grid (median and range) and at the middle, overall and at interior points; the "
+               "cost, balance and lookup ratios; topology's maps and photons per map.\n")
+    out.append(table(["scene", "RMSE ratio, grid", "RMSE ratio", "interior", "cost", "balance",
+                      "lookup", "maps", "photons / map"], body))
+    out.append(f"\nWithin 10 % of single's error at every grid point: {', '.join(same) or 'none'}; "
+               f"worse by 10 % or more somewhere: {', '.join(worse) or 'none'}.\n")
+    # 2. Where is each biased?
+    body = []
+    for name, _, mid in summary:
+        row = [name]
+        for mode in ("single", "topology"):
+            r = mid.get(mode)
+            row += [pct(r.get(f"err_rel_bias_{x}") if r else None, True) for x in REGIONS]
+        body.append(row)
+    out.append("\n**2. Where is each biased?** Relative bias per region (positive: too bright, "
+               "as leaking light would be; negative: too dark, as a disc that is partly empty "
+               "of photons is).\n")
+    out.append(table(["scene"] + [f"{m} {x}" for m in ("single", "topology") for x in REGIONS],
+                     body))
+    signs = {}
+    for mode in ("single", "topology"):
+        for x in ("crease", "boundary"):
+            v = [mid[mode].get(f"err_rel_bias_{x}") for _, _, mid in summary if mid.get(mode)]
+            v = [b for b in v if b is not None]
+            if v:
+                signs[(mode, x)] = (sum(b < 0 for b in v), len(v), min(v), max(v))
+    text = []
+    for (mode, x), (neg, n, lo, hi) in signs.items():
+        text.append(f"{mode} at {x.replace('y', 'ie')}s: negative in {neg} of {n} scenes ({pct(lo, True)} … "
+                    f"{pct(hi, True)})")
+    out.append("\n" + "; ".join(text) + ".\n")
+    # 3. Does auto pick the faster without losing accuracy?
+    body, good = [], []
+    for name, _, mid in summary:
+        a, s, t = mid.get("auto"), mid.get("single"), mid.get("topology")
+        if not (a and s and t):
+            continue
+        faster = s if s["cost_s"] <= t["cost_s"] else t
+        better = s if s["err_rel_rmse"] <= t["err_rel_rmse"] else t
+        chose = "single" if a["map_count"] == 1 else (
+            "topology" if a["map_count"] == t["map_count"] else "mixed")
+        c, e = a["cost_s"] / faster["cost_s"], a["err_rel_rmse"] / better["err_rel_rmse"]
+        body.append([name, int(a["map_count"]), chose, faster["maps"], x2(c), better["maps"], x2(e)])
+        if c <= 1.1 and e <= 1.05:
+            good.append(name)
+    out.append("\n**3. Does auto pick the faster of the two without losing accuracy?** Its "
+               "maps, what that amounts to, and its cost over the faster mode's and error over "
+               "the more accurate mode's.\n")
+    out.append(table(["scene", "auto's maps", "amounts to", "faster", "auto's cost ratio",
+                      "more accurate", "auto's error ratio"], body))
+    out.append(f"\nWithin 10 % of the faster's cost and 5 % of the better error: "
+               f"{', '.join(good) or 'none'} of {len(body)} scenes.\n")
+    # 4. Where does the paper's method not pay?
+    out.append(f"\n**4. Where does the paper's method not pay?** Topology costlier than single, "
+               f"or 10 % less accurate, at the middle: {', '.join(slow) or 'nowhere'} (the "
+               "photons per map in table 1 show how finely each scene splits).\n")
+    # 5. Precomputed photons without a normal on thin curved objects.
+    ears = [name for name, _, _ in summary
+            if os.path.exists(os.path.join(d, f"{name}_ears_topology_precompute.json"))]
+    for name in ears:
+        runs = {(m, p): json.load(open(os.path.join(d, f"{name}_ears_{m}_{p}.json")))
+                for m in ("single", "topology") for p in ("direct", "precompute")}
+        def rel(m, p, region="ears"):
+            return runs[(m, p)]["regions"].get(region, {}).get("rel_rmse")
+        out.append(f"\n**5. What does dropping the precomputed photons' normal cost on thin "
+                   f"curved objects?** On {name}'s ears, precomputation multiplies the relative "
+                   f"RMSE by {x2(ratio(rel('topology', 'precompute'), rel('topology', 'direct')))} "
+                   f"in topology (no normal) and by "
+                   f"{x2(ratio(rel('single', 'precompute'), rel('single', 'direct')))} in single "
+                   f"(a normal per precomputed photon); on the body by "
+                   f"{x2(ratio(rel('topology', 'precompute', 'body'), rel('topology', 'direct', 'body')))} "
+                   f"and {x2(ratio(rel('single', 'precompute', 'body'), rel('single', 'direct', 'body')))}. "
+                   f"Table in the {name} section.\n")
     return "\n".join(out)
 
 
@@ -268,7 +329,7 @@ def main():
             f"{acc.LOOKUPS:,} lookups at the measured seconds per lookup, divided by the "
             "threads (plots/accuracy.py).\n"]
     if summary:
-        head.append(answers(summary))
+        head.append(answers(summary, d))
     head += sections
     write_report(d, head, [("checks.json", checks_section)])
 
