@@ -262,14 +262,16 @@ def answers(summary, d):
         chose = "single" if a["map_count"] == 1 else (
             "topology" if a["map_count"] == t["map_count"] else "mixed")
         c, e = a["cost_s"] / faster["cost_s"], a["err_rel_rmse"] / better["err_rel_rmse"]
-        body.append([name, int(a["map_count"]), chose, faster["maps"], x2(c), better["maps"], x2(e)])
+        body.append([name, int(a["map_count"]), chose, faster["maps"], x2(c),
+                     x2(a["cost_s"] / s["cost_s"]), better["maps"], x2(e)])
         if c <= 1.1 and e <= 1.05:
             good.append(name)
     out.append("\n**3. Does auto pick the faster of the two without losing accuracy?** Its "
                "maps, what that amounts to, and its cost over the faster mode's and error over "
                "the more accurate mode's.\n")
-    out.append(table(["scene", "auto's maps", "amounts to", "faster", "auto's cost ratio",
-                      "more accurate", "auto's error ratio"], body))
+    out.append(table(["scene", "auto's maps", "amounts to", "faster", "auto's cost / faster's",
+                      "auto's cost / single's", "more accurate", "auto's error / better's"],
+                     body))
     out.append(f"\nWithin 10 % of the faster's cost and 5 % of the better error: "
                f"{', '.join(good) or 'none'} of {len(body)} scenes.\n")
     # 4. Where does the paper's method not pay?
@@ -282,8 +284,8 @@ def answers(summary, d):
     for name in ears:
         runs = {(m, p): json.load(open(os.path.join(d, f"{name}_ears_{m}_{p}.json")))
                 for m in ("single", "topology") for p in ("direct", "precompute")}
-        def rel(m, p, region="ears"):
-            return runs[(m, p)]["regions"].get(region, {}).get("rel_rmse")
+        def rel(m, p, region="ears", what="rel_rmse"):
+            return runs[(m, p)]["regions"].get(region, {}).get(what)
         out.append(f"\n**5. What does dropping the precomputed photons' normal cost on thin "
                    f"curved objects?** On {name}'s ears, precomputation multiplies the relative "
                    f"RMSE by {x2(ratio(rel('topology', 'precompute'), rel('topology', 'direct')))} "
@@ -292,6 +294,13 @@ def answers(summary, d):
                    f"(a normal per precomputed photon); on the body by "
                    f"{x2(ratio(rel('topology', 'precompute', 'body'), rel('topology', 'direct', 'body')))} "
                    f"and {x2(ratio(rel('single', 'precompute', 'body'), rel('single', 'direct', 'body')))}. "
+                   f"Without precomputation the ears are already biased: "
+                   f"{pct(rel('topology', 'direct', 'ears', 'rel_bias'), True)} in topology against "
+                   f"{pct(rel('topology', 'direct', 'body', 'rel_bias'), True)} on the body (consistent with one map "
+                   f"holds both sides, and the k nearest photons include the far side's, which the "
+                   f"front-side filter then drops), "
+                   f"{pct(rel('single', 'direct', 'ears', 'rel_bias'), True)} in single against "
+                   f"{pct(rel('single', 'direct', 'body', 'rel_bias'), True)} (its disc filter). "
                    f"Table in the {name} section.\n")
     return "\n".join(out)
 
