@@ -7,6 +7,7 @@ The cost (cost_s) is that of a frame of LOOKUPS irradiance lookups: trace +
 partition + balance + precompute + LOOKUPS x (seconds per lookup) / threads,
 from the sweep's medians. The same definitions serve the report
 (experiments/accuracy_report.py imports this module)."""
+import os
 import sys
 
 import sweep_csv as sc
@@ -61,7 +62,7 @@ def main():
     rows = scored(sc.read(sys.argv[1]))
     if not rows:
         sys.exit(f"{sys.argv[1]}: no row has both a time and an error")
-    scene = rows[0]["scene"]
+    scene = os.path.splitext(os.path.basename(sys.argv[1]))[0]  # the study's name for it
     fig, ax = plt.subplots(figsize=(8, 5.5))
     markers = {"single": "o", "topology": "s", "auto": "^"}
     for study, rs in sc.group(rows, "study").items():
