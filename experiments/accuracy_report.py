@@ -45,11 +45,15 @@ def rows_of(d, name):
 
 
 def grid_middle(rows):
-    """The grid's middle photons and k (the base of its comparisons)."""
+    """The grid's photons and k nearest the base configuration's (that of the
+    one-factor studies, in log space): where the modes are compared."""
     g = [r for r in rows if r["study"] == "grid"]
-    photons = sorted({r["photons"] for r in g})
-    ks = sorted({r["k"] for r in g})
-    return photons[len(photons) // 2], ks[len(ks) // 2]
+    others = [r for r in rows if r["study"] != "grid"] or g
+    out = []
+    for key in ("photons", "k"):
+        base = statistics.median_low([r[key] for r in others])
+        out.append(min({r[key] for r in g}, key=lambda v: abs(math.log(v / base))))
+    return tuple(out)
 
 
 def pick(rows, **kv):
@@ -200,9 +204,10 @@ def x2(v):
 
 
 def answers(summary, d):
-    """The issue's five questions, answered from every scene's grid middle."""
-    out = ["## Answers\n", "Per scene at its grid's middle (photons and k as in its section); "
-           "ratios are topology's (or auto's) over single's.\n"]
+    """The issue's five questions, answered at every scene's base grid point."""
+    out = ["## Answers\n", "Per scene at the grid point nearest the base configuration "
+           "(photons and k as in its section); ratios are topology's (or auto's) over "
+           "single's.\n"]
     # 1. Is topology as accurate as single, and does it pay?
     body, same, worse, slow = [], [], [], []
     for name, ratios, mid in summary:
