@@ -302,7 +302,7 @@ def answers(summary, d):
                    f"Without precomputation the ears are already biased: "
                    f"{pct(rel('topology', 'direct', 'ears', 'rel_bias'), True)} in topology against "
                    f"{pct(rel('topology', 'direct', 'body', 'rel_bias'), True)} on the body (consistent with one map "
-                   f"holds both sides, and the k nearest photons include the far side's, which the "
+                   f"holding both sides: the k nearest photons include the far side's, which the "
                    f"front-side filter then drops), "
                    f"{pct(rel('single', 'direct', 'ears', 'rel_bias'), True)} in single against "
                    f"{pct(rel('single', 'direct', 'body', 'rel_bias'), True)} (its disc filter). "
