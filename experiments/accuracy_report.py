@@ -65,26 +65,33 @@ def reference_section(d, name):
     """The reference's noise per region: a point's se / E is its largest over
     the channels, as pmlab reference's median_rel_se."""
     j = json.load(open(os.path.join(d, name + "_reference.json")))
-    rel = {}
+    rel, lum = {}, {}
     with open(os.path.join(d, name + "_reference.csv"), newline="") as f:
         for row in csv.DictReader(f):
             r = max(float(row[f"se_{c}"]) / float(row[f"e_{c}"]) if float(row[f"e_{c}"]) > 0
                     else math.inf for c in "rgb")
-            rel.setdefault(row.get("region", "all"), []).append(r)
+            region = row.get("region", "all")
+            rel.setdefault(region, []).append(r)
+            lum.setdefault(region, []).append(sum(float(row[f"e_{c}"]) for c in "rgb"))
     body = []
     for region, v in rel.items():
         finite = sorted(x for x in v if math.isfinite(x))
+        # Lit points: those above 1 % of the region's median (dark ones, such as
+        # the floor under a bottomless block, have se / E near 1 at any count).
+        floor = 0.01 * statistics.median(lum[region])
+        lit = [x for x, e in zip(v, lum[region]) if e > floor]
         body.append([region, len(v), len(v) - len(finite),
                      pct(statistics.median(finite)) if finite else "–",
                      pct(finite[int(0.95 * (len(finite) - 1))]) if finite else "–",
-                     sum(1 for x in finite if x < 0.01)])
+                     sum(1 for x in finite if x < 0.01),
+                     f"{sum(1 for x in lit if x < 0.01)} of {len(lit)} (max {pct(max(lit))})"])
     cache = j.get("cache", "?")
     t = j.get("time_s", {}).get("total")
     text = (f"Reference: {j.get('points', '?')} points, {j.get('paths', '?')} paths each, "
             f"cache {cache}" + (f", {secs(t)} this run" if t is not None else "") +
             (f" (computed in {secs(j['computed_s'])})" if j.get("computed_s") else "") + ".\n\n")
     return text + table(["region", "points", "E = 0 in a channel", "median se / E",
-                         "95th pct se / E", "points with se < 1 %"], body)
+                         "95th pct se / E", "se < 1 %", "lit points with se < 1 %"], body)
 
 
 def pareto_section(rows):
