@@ -8,7 +8,12 @@
   accuracy_configs.py [--quick] STUDY.toml configs NAME SCENE REFERENCE OUT_DIR
       writes OUT_DIR/accuracy_NAME_STUDY.toml for every study (SCENE: the
       spec pmlab loads, REFERENCE: the scene's reference CSV) and prints the
-      config names, one a line."""
+      config names, one a line.
+  accuracy_configs.py join DIR NAME CONFIG...
+      joins the sweeps' DIR/CONFIG.csv into DIR/NAME.csv with a `study`
+      column (the part of CONFIG after its last _), removing them, and moves
+      each DIR/CONFIG.json to DIR/NAME_STUDY.json."""
+import csv
 import os
 import shlex
 import sys
@@ -75,8 +80,28 @@ def configs(study, name, scene, reference, out_dir):
     return names
 
 
+def join(d, name, configs):
+    path = os.path.join(d, name + ".csv")
+    with open(path + ".tmp", "w", newline="") as f:
+        w = None
+        for config in configs:
+            study = config.rsplit("_", 1)[-1]
+            with open(os.path.join(d, config + ".csv"), newline="") as g:
+                for row in csv.DictReader(g):
+                    if w is None:
+                        w = csv.DictWriter(f, ["study"] + list(row))
+                        w.writeheader()
+                    w.writerow(dict(row, study=study))
+            os.replace(os.path.join(d, config + ".json"), os.path.join(d, f"{name}_{study}.json"))
+    os.replace(path + ".tmp", path)
+    for config in configs:
+        os.remove(os.path.join(d, config + ".csv"))
+
+
 def main():
     args = sys.argv[1:]
+    if len(args) >= 3 and args[0] == "join":
+        return join(args[1], args[2], args[3:])
     quick = bool(args) and args[0] == "--quick"
     if quick:
         args = args[1:]

@@ -83,10 +83,14 @@ TEST(Plots, SceneFiguresAndTheReport) {
                    "16", "--height", "12", "--out", dir + "/" + mode + ".pfm"});
     ASSERT_EQ(r.exit_code, 0) << r.err;
   }
-  ASSERT_EQ(run_script("plots/fig9_10.py",
-                       dir + "/single.pfm " + dir + "/topology.pfm " + dir + "/fig9_10"),
+  test::RunResult r =
+      run_pmlab({"reference", "--scene", "cornell", "--image", dir + "/reference.pfm", "--width",
+                 "16", "--height", "12", "--paths", "4", "--no-cache"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  ASSERT_EQ(run_script("plots/fig9_10.py", dir + "/single.pfm " + dir + "/topology.pfm " + dir +
+                                               "/fig9_10 " + dir + "/reference.pfm"),
             0);
-  for (const char* part : {"single", "topology", "difference"})
+  for (const char* part : {"single", "topology", "difference", "reference"})
     EXPECT_TRUE(is_png(dir + "/fig9_10-" + part + ".png")) << part;
 
   // The report writes a section for each experiment whose CSV is there.
@@ -94,6 +98,46 @@ TEST(Plots, SceneFiguresAndTheReport) {
   const std::string report = test::read_file(dir + "/report.md");
   EXPECT_NE(report.find("## Figure 8"), std::string::npos) << report;
   EXPECT_EQ(report.find("## Figure 7"), std::string::npos);
+}
+
+// The accuracy group's pipeline on cornell at toy sizes, as experiments/run
+// runs it: sample points, their reference, the sweeps accuracy_configs.py
+// writes (--quick), joined, plotted and reported.
+TEST(Plots, AccuracyFiguresAndTheReport) {
+  PMLAB_REQUIRE_MATPLOTLIB();
+  const std::string dir = test::fresh_dir("plots_accuracy");
+  const std::string samples = dir + "/cornell_samples.csv", ref = dir + "/cornell_reference.csv";
+  test::RunResult r = run_pmlab({"samples", "--scene", "cornell", "--n", "60", "--alpha", "30",
+                                 "--edge-dist", "20", "--out", samples});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  r = run_pmlab({"reference", "--scene", "cornell", "--queries", samples, "--paths", "64",
+                 "--no-cache", "--out", ref, "--json"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  std::ofstream(dir + "/cornell_reference.json") << r.out;
+  const std::string list = dir + "/configs.txt";
+  ASSERT_EQ(std::system((kPython + " " + PMLAB_SOURCE_DIR + "/experiments/accuracy_configs.py " +
+                         "--quick " + PMLAB_SOURCE_DIR + "/experiments/accuracy.toml configs " +
+                         "cornell cornell " + ref + " " + dir + " >" + list)
+                            .c_str()),
+            0);
+  std::ifstream names(list);
+  std::string name, joined;
+  while (std::getline(names, name)) {
+    r = run_pmlab({"sweep", dir + "/" + name + ".toml", "--out", dir});
+    ASSERT_EQ(r.exit_code, 0) << name << ": " << r.err;
+    joined += " " + name;
+  }
+  EXPECT_NE(joined.find("accuracy_cornell_grid"), std::string::npos) << joined;
+  ASSERT_EQ(run_script("experiments/accuracy_configs.py", "join " + dir + " cornell" + joined), 0);
+  EXPECT_FALSE(fs::exists(dir + "/accuracy_cornell_grid.csv"));  // joined into cornell.csv
+  EXPECT_TRUE(fs::exists(dir + "/cornell_grid.json"));
+  ASSERT_EQ(run_script("plots/accuracy.py", dir + "/cornell.csv " + dir + "/cornell.png"), 0);
+  EXPECT_TRUE(is_png(dir + "/cornell.png"));
+  ASSERT_EQ(run_script("experiments/accuracy_report.py", dir), 0);
+  const std::string report = test::read_file(dir + "/report.md");
+  for (const char* part :
+       {"## Answers", "**3. Does auto", "## cornell", "Pareto-optimal", "lit points with se < 1 %"})
+    EXPECT_NE(report.find(part), std::string::npos) << part << "\n" << report;
 }
 
 // The cache group's plots and report on tiny sweeps (the cachegrind ones
