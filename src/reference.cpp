@@ -24,8 +24,10 @@ constexpr float kPi = 3.14159265358979323846f;
 
 // Power heuristic (beta = 2) weight of the strategy of density a against b.
 float power_heuristic(float a, float b) {
-  const float a2 = a * a, b2 = b * b;
-  return a2 + b2 > 0 ? a2 / (a2 + b2) : 0;
+  if (!(a > 0)) return 0;
+  if (!(b > 0)) return 1;
+  const float r = b / a;  // a ratio: squaring a grazing density would overflow to inf / inf
+  return 1 / (1 + r * r);
 }
 
 // Mean and sample variance per channel (Welford), in double.

@@ -12,8 +12,11 @@
 #include <sstream>
 
 #include "atomic_file.h"
+#include "embree_scene.h"
 #include "fnv1a.h"
 #include "photon_file.h"
+#include "reference_file.h"
+#include "scene.h"
 
 namespace pmlab {
 
@@ -34,13 +37,10 @@ std::string exact(double v) {
   return buf;
 }
 
-// The loaded mesh (scene_hash) and where it sits in the world (queries and
-// cameras are in world coordinates).
+// The loaded mesh and where it sits in the world (queries and cameras are in
+// world coordinates).
 std::string scene_part(const Mesh& mesh) {
-  Fnv1a h;
-  h.add(scene_hash(mesh));
-  for (double v : {mesh.offset.x, mesh.offset.y, mesh.offset.z}) h.add(v);
-  return "scene=" + hex(h.value());
+  return "scene=" + scene_id(mesh);
 }
 
 std::string params_part(const ReferenceParams& params) {
@@ -61,8 +61,34 @@ ReferenceKey make_key(const std::string& material, size_t count) {
   return key;
 }
 
+// What this build's estimator computes for a fixed small problem (the
+// furnace: three points and a 2 x 2 image, 16 paths each), so that a change
+// to the code that changes the numbers changes every key, without relying on
+// kReferenceCacheVersion being bumped; builds that agree share entries.
+std::string estimator_part() {
+  static const std::string part = [] {
+    const Scene scene = load_scene("furnace:le=1,rho=0.5");
+    const EmbreeScene embree(scene.mesh);
+    const std::vector<SurfaceQuery> points = {{{-0.5f, 0.1f, 0.2f}, {1, 0, 0}, 0},
+                                              {{0.2f, -0.5f, 0.3f}, {0, 1, 0}, 2},
+                                              {{0.4f, 0.1f, 0.5f}, {0, 0, -1}, 5}};
+    ReferenceParams params;
+    params.paths = 16;
+    Fnv1a h;
+    for (const ReferenceResult& r :
+         {reference_irradiance(scene.mesh, embree, points, params),
+          reference_image(scene.mesh, embree, default_camera(scene), 2, 2, params)})
+      for (size_t i = 0; i < r.value.size(); ++i)
+        for (const Rgb& c : {r.value[i], r.se[i]})
+          for (float v : {c.r, c.g, c.b}) h.add(double(v));
+    return "estimator=" + hex(h.value());
+  }();
+  return part;
+}
+
 std::string version_part(const char* kind) {
-  return "version=" + std::to_string(kReferenceCacheVersion) + " kind=" + kind;
+  return "version=" + std::to_string(kReferenceCacheVersion) + " " + estimator_part() +
+         " kind=" + kind;
 }
 
 std::string payload(const ReferenceResult& r) {

@@ -4,7 +4,8 @@
 // that fresh checkouts and other worktrees reuse them.
 //
 // The key hashes (FNV-1a 64) everything that changes the numbers: a format
-// version (bumped whenever the estimator changes), the loaded scene (welded
+// version (bumped when the layout changes), what this build's estimator
+// computes on a fixed small problem (so that changed code misses), the loaded scene (welded
 // positions, polygons, materials, the recentring offset: not the file name),
 // the sample set (every query as read and its file's rows; or the camera and
 // image size) and the parameters (paths, seed, max depth). The file name is
@@ -25,7 +26,8 @@
 
 namespace pmlab {
 
-// Bump when the estimator or the file layout changes: old entries go stale.
+// Bump when the file layout changes: old entries go stale. (A change of the
+// estimator's numbers changes the keys by itself: reference_cache.cpp.)
 constexpr int kReferenceCacheVersion = 1;
 
 // $XDG_CACHE_HOME/pmlab/references when XDG_CACHE_HOME is set and non-empty,

@@ -1,10 +1,24 @@
 #include "reference_file.h"
 
+#include <cinttypes>
+#include <cstdio>
+
 #include "error.h"
+#include "fnv1a.h"
+#include "photon_file.h"
 #include "points_csv.h"
 #include "surface_queries.h"
 
 namespace pmlab {
+
+std::string scene_id(const Mesh& mesh) {
+  Fnv1a h;
+  h.add(scene_hash(mesh));
+  for (double v : {mesh.offset.x, mesh.offset.y, mesh.offset.z}) h.add(v);
+  char buf[17];
+  std::snprintf(buf, sizeof buf, "%016" PRIx64, h.value());
+  return buf;
+}
 
 ReferenceSet read_reference_file(const std::string& path, const Mesh& mesh,
                                  const EmbreeScene& scene) {
@@ -18,7 +32,13 @@ ReferenceSet read_reference_file(const std::string& path, const Mesh& mesh,
     se[c] = csv.column(std::string("se_") + channel[c]);
   }
   const std::optional<size_t> region = csv.find_column("region");
+  const std::optional<size_t> id = csv.find_column("scene_id");
+  const std::string ours = scene_id(mesh);
   while (csv.next()) {
+    if (id && csv.text(*id) != ours)
+      throw InputError(located(path, csv.line(),
+                               "scene_id " + csv.text(*id) + " is another scene's (this scene's: " +
+                                   ours + "): compute its reference with pmlab reference"));
     float v[3], s[3];
     for (int c = 0; c < 3; ++c) {
       v[c] = float(csv.number(e[c]));

@@ -129,7 +129,14 @@ TEST(CompareCli, MismatchingRowsExitOneNamingTheLine) {
   moved.replace(moved.find("2,0,0,0,1,0,0,crease"), 1, "2.5");
   const std::string e = write_file("compare-bad/moved.csv", moved);
   expect_failure(compare(e, r), 1,
-                 e + ":4: point differs from " + r + ":4 (2.5,0,0 face 0 vs 2,0,0 face 0)");
+                 e + ":4: point differs from " + r +
+                     ":4 (2.5,0,0 face 0 normal 0,1,0 vs 2,0,0 face 0 normal 0,1,0)");
+
+  // The other side of the same point is another question.
+  std::string flipped = kEstimate;
+  flipped.replace(flipped.find("2,0,0,0,1,0,0,crease"), 20, "2,0,0,0,-1,0,0,crease");
+  const std::string eb = write_file("compare-bad/flipped.csv", flipped);
+  expect_failure(compare(eb, r), 1, eb + ":4: point differs from " + r + ":4");
 
   std::string face = kEstimate;
   face.replace(face.find("0,1,0,0,crease"), 14, "0,1,0,1,crease");

@@ -197,7 +197,7 @@ TEST(ReferenceCli, WritesTheQueryColumnsAndTheContract) {
   CsvReader csv(dir + "/R.csv");
   EXPECT_EQ(csv.columns(),
             (std::vector<std::string>{"region", "x", "y", "z", "nx", "ny", "nz", "face", "e_r",
-                                      "e_g", "e_b", "se_r", "se_g", "se_b"}));
+                                      "e_g", "e_b", "se_r", "se_g", "se_b", "scene_id"}));
   std::vector<std::string> regions, faces;
   while (csv.next()) {
     regions.push_back(csv.text(0));

@@ -335,6 +335,22 @@ TEST(Sweep, ReferenceOfAnotherSceneIsRefusedBeforeAnyRow) {
         << e.what();
   }
   EXPECT_FALSE(std::filesystem::exists(dir + "/s.csv"));
+
+  // The same polygons, but the id of another scene (its materials, say).
+  std::istringstream rows(furnace_reference());
+  std::string line, tagged;
+  for (bool header = true; std::getline(rows, line); header = false)
+    tagged += line + (header ? ",scene_id\n" : ",0123456789abcdef\n");
+  test::write_file(ref, tagged);
+  try {
+    run(c, dir);
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("ref.csv:2: scene_id 0123456789abcdef is another scene's"),
+              std::string::npos)
+        << e.what();
+  }
+  EXPECT_FALSE(std::filesystem::exists(dir + "/s.csv"));
   c = parse_sweep_config(
       "name = \"s\"\nkind = \"scene\"\n[fixed]\nreference = \"" + dir + "/absent.csv\"\n",
       "s.toml");

@@ -26,11 +26,13 @@ struct CompareArgs {
 // The columns both files must agree on, and the values of one of them.
 struct Columns {
   size_t x, y, z, face;
+  std::optional<size_t> n[3];  // the normal, when the file has one: the side asked about
   size_t value[3];
   std::optional<size_t> se[3];
 
   Columns(const CsvReader& csv, bool with_se)
       : x(csv.column("x")), y(csv.column("y")), z(csv.column("z")), face(csv.column("face")) {
+    n[0] = csv.find_column("nx"), n[1] = csv.find_column("ny"), n[2] = csv.find_column("nz");
     const char* const names[3][2] = {{"e_r", "se_r"}, {"e_g", "se_g"}, {"e_b", "se_b"}};
     for (int c = 0; c < 3; ++c) {
       value[c] = csv.column(names[c][0]);
@@ -58,7 +60,11 @@ bool same(double a, double b, double scale) {
 }
 
 std::string point_text(const CsvReader& csv, const Columns& c) {
-  return csv.text(c.x) + "," + csv.text(c.y) + "," + csv.text(c.z) + " face " + csv.text(c.face);
+  std::string t =
+      csv.text(c.x) + "," + csv.text(c.y) + "," + csv.text(c.z) + " face " + csv.text(c.face);
+  if (c.n[0] && c.n[1] && c.n[2])
+    t += " normal " + csv.text(*c.n[0]) + "," + csv.text(*c.n[1]) + "," + csv.text(*c.n[2]);
+  return t;
 }
 
 // Rows matched by position: the same count and, row by row, the same point
@@ -89,6 +95,15 @@ std::vector<ErrorPoint> read_csv_pair(const std::string& e_path, const std::stri
     for (int c = 0; c < 3; ++c) scale = std::max({scale, std::fabs(ep[c]), std::fabs(rp[c])});
     bool match = e.integer(ec.face) == r.integer(rc.face);
     for (int c = 0; c < 3; ++c) match = match && same(ep[c], rp[c], scale);
+    if (ec.n[0] && ec.n[1] && ec.n[2] && rc.n[0] && rc.n[1] && rc.n[2]) {
+      // The same side: a back-side query is another question about the point.
+      double dot = 0, ee = 0, rr = 0;
+      for (int c = 0; c < 3; ++c) {
+        const double a = e.number(*ec.n[c]), b = r.number(*rc.n[c]);
+        dot += a * b, ee += a * a, rr += b * b;
+      }
+      match = match && dot > 0.999 * std::sqrt(ee * rr);
+    }
     if (!match)
       throw InputError(located(e_path, e.line(),
                                "point differs from " + r_path + ":" + std::to_string(r.line()) +
@@ -126,8 +141,12 @@ std::vector<ErrorPoint> read_image_pair(const std::string& e_path, const std::st
                      ", " + r_path + " is " + std::to_string(r.width) + " x " +
                      std::to_string(r.height) + ": the images must be the same size");
   std::vector<ErrorPoint> points(e.pixels.size());
-  for (size_t i = 0; i < points.size(); ++i)
+  for (size_t i = 0; i < points.size(); ++i) {
+    if (!r.pixels[i].isfinite())  // as a CSV reference's values must be
+      throw InputError(r_path + ": pixel (" + std::to_string(i % size_t(r.width)) + ", " +
+                       std::to_string(i / size_t(r.width)) + ") is not finite");
     points[i].estimate = e.pixels[i], points[i].reference = r.pixels[i];
+  }
   return points;
 }
 

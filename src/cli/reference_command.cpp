@@ -16,6 +16,7 @@
 #include "points_csv.h"
 #include "reference.h"
 #include "reference_cache.h"
+#include "reference_file.h"
 #include "render.h"
 #include "stopwatch.h"
 #include "surface_queries.h"
@@ -39,6 +40,8 @@ void check_usage(ReferenceArgs& a) {
   if (a.image.empty() == a.queries.empty())
     throw UsageError("give --queries Q.csv with --out R.csv, or --image OUT.pfm|.png");
   if (!a.queries.empty() && a.out.empty()) throw UsageError("--queries needs --out R.csv");
+  if (!a.queries.empty() && a.params.paths < 2)
+    throw UsageError("--paths must be at least 2 with --queries: a standard error needs two");
   if (!a.image.empty() && !a.out.empty())
     throw UsageError("--out is for --queries; --image names the image file");
   if (!a.image.empty()) {
@@ -77,15 +80,24 @@ void se_figures(const ReferenceResult& r, Json& j) {
   j["max_rel_se"] = rel.back();
 }
 
-void write_points(AtomicFile& file, const SurfaceQueryFile& q, const ReferenceResult& r) {
+// The query columns (but a scene_id of their own: this file's is written),
+// the values and their standard errors, and the scene's id (reference_file.h).
+void write_points(AtomicFile& file, const SurfaceQueryFile& q, const ReferenceResult& r,
+                  const std::string& scene) {
   std::ostream& os = file.stream();
-  for (const std::string& c : q.columns) os << csv_field(c) << ",";
-  os << "e_r,e_g,e_b,se_r,se_g,se_b\n";
+  std::vector<bool> keep;
+  for (const std::string& c : q.columns) {
+    keep.push_back(c != "scene_id");
+    if (keep.back()) os << csv_field(c) << ",";
+  }
+  os << "e_r,e_g,e_b,se_r,se_g,se_b,scene_id\n";
   for (size_t i = 0; i < q.rows.size(); ++i) {
-    for (const std::string& f : q.rows[i]) os << csv_field(f) << ",";
+    for (size_t c = 0; c < q.rows[i].size(); ++c)
+      if (keep[c]) os << csv_field(q.rows[i][c]) << ",";
     const Rgb &e = r.value[i], &se = r.se[i];
     os << csv_number(e.r) << "," << csv_number(e.g) << "," << csv_number(e.b) << ","
-       << csv_number(se.r) << "," << csv_number(se.g) << "," << csv_number(se.b) << "\n";
+       << csv_number(se.r) << "," << csv_number(se.g) << "," << csv_number(se.b) << "," << scene
+       << "\n";
   }
   file.commit();
 }
@@ -135,7 +147,7 @@ void run(ReferenceArgs& a, const OutputArgs& out) {
   });
   time_s[points ? "estimate" : "render"] = work.seconds();
   if (points)
-    write_points(*file, *queries, r);
+    write_points(*file, *queries, r, scene_id(mesh));
   else
     write_image(a.image, to_image(r, a.render.width, a.render.height), a.render.exposure);
 
