@@ -84,12 +84,14 @@ def reference_section(d, name):
                      pct(statistics.median(finite)) if finite else "–",
                      pct(finite[int(0.95 * (len(finite) - 1))]) if finite else "–",
                      sum(1 for x in finite if x < 0.01),
-                     f"{sum(1 for x in lit if x < 0.01)} of {len(lit)} (max {pct(max(lit))})"])
+                     f"{sum(1 for x in lit if x < 0.01)} of {len(lit)}" +
+                     (f" (max {pct(max(lit))})" if lit else "")])
     cache = j.get("cache", "?")
     t = j.get("time_s", {}).get("total")
     text = (f"Reference: {j.get('points', '?')} points, {j.get('paths', '?')} paths each, "
             f"cache {cache}" + (f", {secs(t)} this run" if t is not None else "") +
-            (f" (computed in {secs(j['computed_s'])})" if j.get("computed_s") else "") + ".\n\n")
+            (f" (computed in {secs(j['seconds'])} when it was missed)"
+             if cache == "hit" and j.get("seconds") else "") + ".\n\n")
     return text + table(["region", "points", "E = 0 in a channel", "median se / E",
                          "95th pct se / E", "se < 1 %", "lit points with se < 1 %"], body)
 
@@ -210,6 +212,23 @@ def x2(v):
     return "–" if v is None else f"{v:.2f}"
 
 
+def ears_bias_text(rel):
+    """The ears' bias without precomputation, against the body's; the
+    mechanism named only when the data shows the ears darker."""
+    text = []
+    for mode in ("topology", "single"):
+        ears, body = rel(mode, "direct", "ears", "rel_bias"), rel(mode, "direct", "body", "rel_bias")
+        if ears is None or body is None:
+            continue
+        clause = f"{mode}: ears {pct(ears, True)}, body {pct(body, True)}"
+        if mode == "topology" and ears < body - 0.05:
+            clause += (" (darker, consistent with one map holding both sides of an ear: the k "
+                       "nearest photons include the far side's, which the front-side filter "
+                       "then drops)")
+        text.append(clause)
+    return ("Bias without precomputation: " + "; ".join(text) + ". ") if text else ""
+
+
 def answers(summary, d):
     """The issue's five questions, answered at every scene's base grid point."""
     out = ["## Answers\n", "Per scene at the grid point nearest the base configuration "
@@ -229,15 +248,16 @@ def answers(summary, d):
                      x2(ratio(t["estimate_median_s"], s["estimate_median_s"])),
                      int(t["map_count"]), f"{t['photons'] / t['map_count']:,.0f}"])
         (same if max(ratios) < 1.1 else worse).append(name)
-        if t["cost_s"] > s["cost_s"] or ratio(t["err_rel_rmse"], s["err_rel_rmse"]) > 1.1:
+        if t["cost_s"] > s["cost_s"] or (ratio(t["err_rel_rmse"], s["err_rel_rmse"]) or 0) > 1.1:
             slow.append(name)
     out.append("**1. Is topology as accurate as single?** Relative RMSE ratio over the whole "
                "grid (median and range) and at the middle, overall and at interior points; the "
                "cost, balance and lookup ratios; topology's maps and photons per map.\n")
     out.append(table(["scene", "RMSE ratio, grid", "RMSE ratio", "interior", "cost", "balance",
                       "lookup", "maps", "photons / map"], body))
-    out.append(f"\nWithin 10 % of single's error at every grid point: {', '.join(same) or 'none'}; "
-               f"worse by 10 % or more somewhere: {', '.join(worse) or 'none'}.\n")
+    out.append(f"\nNo more than 10 % worse than single at every grid point: "
+               f"{', '.join(same) or 'none'}; worse by 10 % or more somewhere: "
+               f"{', '.join(worse) or 'none'}.\n")
     # 2. Where is each biased?
     body = []
     for name, _, mid in summary:
@@ -273,10 +293,10 @@ def answers(summary, d):
         better = s if s["err_rel_rmse"] <= t["err_rel_rmse"] else t
         chose = "single" if a["map_count"] == 1 else (
             "topology" if a["map_count"] == t["map_count"] else "mixed")
-        c, e = a["cost_s"] / faster["cost_s"], a["err_rel_rmse"] / better["err_rel_rmse"]
+        c, e = ratio(a["cost_s"], faster["cost_s"]), ratio(a["err_rel_rmse"], better["err_rel_rmse"])
         body.append([name, int(a["map_count"]), chose, faster["maps"], x2(c),
-                     x2(a["cost_s"] / s["cost_s"]), better["maps"], x2(e)])
-        if c <= 1.1 and e <= 1.05:
+                     x2(ratio(a["cost_s"], s["cost_s"])), better["maps"], x2(e)])
+        if c is not None and e is not None and c <= 1.1 and e <= 1.05:
             good.append(name)
     out.append("\n**3. Does auto pick the faster of the two without losing accuracy?** Its "
                "maps, what that amounts to, and its cost over the faster mode's and error over "
@@ -306,13 +326,7 @@ def answers(summary, d):
                    f"(a normal per precomputed photon); on the body by "
                    f"{x2(ratio(rel('topology', 'precompute', 'body'), rel('topology', 'direct', 'body')))} "
                    f"and {x2(ratio(rel('single', 'precompute', 'body'), rel('single', 'direct', 'body')))}. "
-                   f"Without precomputation the ears are already biased: "
-                   f"{pct(rel('topology', 'direct', 'ears', 'rel_bias'), True)} in topology against "
-                   f"{pct(rel('topology', 'direct', 'body', 'rel_bias'), True)} on the body (consistent with one map "
-                   f"holding both sides: the k nearest photons include the far side's, which the "
-                   f"front-side filter then drops), "
-                   f"{pct(rel('single', 'direct', 'ears', 'rel_bias'), True)} in single against "
-                   f"{pct(rel('single', 'direct', 'body', 'rel_bias'), True)} (its disc filter). "
+                   f"{ears_bias_text(rel)}"
                    f"Table in the {name} section.\n")
     return "\n".join(out)
 

@@ -48,7 +48,7 @@ def fig9_10(d):
          (f"Against a path-traced reference (`pmlab reference --image`, fig9_10-reference.png): "
           f"single {100 * float(single['relative_rmse_reference']):.1f} %, topology "
           f"{100 * float(topo['relative_rmse_reference']):.1f} % relative RMSE; the reference's "
-          "own noise adds the same to both.\n") if topo.get("relative_rmse_reference") else "",
+          "own noise adds the same to both images' mean squared errors.\n") if topo.get("relative_rmse_reference") else "",
          "![single](fig9_10-single.png) ![topology](fig9_10-topology.png) "
          "![difference](fig9_10-difference.png)\n",
          f"The claim holds here: the images agree within {100 * rel:.1f} % RMSE; the difference "

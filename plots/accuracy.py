@@ -34,7 +34,8 @@ def scored(rows):
 
 
 def pareto(rows, x="cost_s", y="err_rel_rmse"):
-    """The rows no other row beats on both x and y (ties kept), by x."""
+    """The rows no other row beats on both x and y, by x (of rows equal in
+    both, the first)."""
     front, best = [], float("inf")
     for r in sorted(rows, key=lambda r: (r[x], r[y])):
         if r[y] < best:

@@ -6,7 +6,7 @@ writes OUT_PREFIX-single.png, -topology.png, -difference.png (|a - b| scaled so
 that the largest difference is white) and prints a JSON line with the RMSE,
 the mean pixel value and the RMSE relative to it; given a path-traced
 REFERENCE (pmlab reference --image), also -reference.png and each image's
-RMSE against it (the reference's own noise adds the same to both)."""
+RMSE against it (the reference's own noise adds the same to both MSEs)."""
 import json
 import sys
 

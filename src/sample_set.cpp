@@ -291,9 +291,10 @@ SampleSet make_sample_set(const Mesh& mesh, const SampleSetParams& params) {
     }
   });
   if (failed)
-    throw InputError("samples: an edge point did not land inside its polygon in " +
-                     std::to_string(kEdgeTries) +
-                     " tries (self-intersecting polygons?): use --edge-fraction 0");
+    throw InputError(
+        "samples: an edge point did not land inside its polygon in " + std::to_string(kEdgeTries) +
+        " tries (self-intersecting polygons, or --edge-dist much wider than the polygons next to "
+        "the edges?): use --edge-fraction 0");
 
   std::vector<Vec3f> positions;
   positions.reserve(set.points.size());

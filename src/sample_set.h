@@ -74,10 +74,11 @@ struct SampleSet {
   // non-emitting polygons) in proportion to the edge's length, a point along
   // it and an in-plane offset in [0, d) perpendicular to it into the polygon,
   // redrawn while the point falls outside the polygon: uniform within d of
-  // the edge set, each side of an edge counted (overlapping bands near
-  // corners get more). Without such edges every point is stratified (and a
-  // warning says so). Point i is drawn from its own stream Rng(seed, ...):
-  // the set does not depend on the thread count.
+  // the edge set where the polygons next to it are wider than d, each side
+  // of an edge counted (overlapping bands near corners get more); where they
+  // are narrower (scanned meshes) the points crowd into those polygons. Without such edges every
+  // point is stratified (and a warning says so). Point i is drawn from its own stream Rng(seed,
+  // ...): the set does not depend on the thread count.
   std::vector<SamplePoint> points;
   size_t area_points = 0, edge_points = 0;
   std::array<size_t, kRegions> region_points{};                      // indexed by Region
