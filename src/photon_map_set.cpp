@@ -136,7 +136,7 @@ void PhotonMapSet::gather(const std::vector<Photon>& photons, const std::vector<
   };
   std::vector<uint32_t> next(chunks * maps, 0);  // counts, then each range's next row
   tbb::parallel_for(size_t(0), chunks, [&](size_t c) {
-    uint32_t* count = &next[c * maps];
+    uint32_t* count = next.data() + c * maps;  // data(): with no maps next is empty
     for (size_t i = chunk_begin(c); i < chunk_begin(c + 1); ++i)
       if (int m = map_of(photons[i]); m >= 0) ++count[m];
   });
@@ -154,7 +154,7 @@ void PhotonMapSet::gather(const std::vector<Photon>& photons, const std::vector<
     map.photon.resize(total), map.polygon.resize(total);
   }
   tbb::parallel_for(size_t(0), chunks, [&](size_t c) {
-    uint32_t* row = &next[c * maps];
+    uint32_t* row = next.data() + c * maps;
     for (size_t i = chunk_begin(c); i < chunk_begin(c + 1); ++i) {
       const Photon& p = photons[i];
       int m = map_of(p);
