@@ -3,8 +3,9 @@
 
   accuracy_configs.py [--quick] STUDY.toml settings [SCENE]
       prints the scene list and the sample and reference settings (SCENE's
-      own where it has them) as shell assignments (scenes=(...),
-      samples_n=..., reference_paths=...).
+      own where it has them) and the base configuration as shell
+      assignments (scenes=(...), base_photons=..., samples_n=...,
+      reference_paths=...).
   accuracy_configs.py [--quick] STUDY.toml configs NAME SCENE REFERENCE OUT_DIR
       writes OUT_DIR/accuracy_NAME_STUDY.toml for every study (SCENE: the
       spec pmlab loads, REFERENCE: the scene's reference CSV) and prints the
@@ -44,10 +45,11 @@ def load(path, quick):
 
 
 def settings(study, scene=None):
-    """Shell assignments: the scene list, and the [samples] and [reference]
-    values with the scene's own table (e.g. [reference.cornell]) over them."""
+    """Shell assignments: the scene list, the [base] values, and the
+    [samples] and [reference] values with the scene's own table (e.g.
+    [reference.cornell]) over them."""
     lines = ["scenes=(" + " ".join(shlex.quote(s) for s in study["scenes"]) + ")"]
-    for table in ("samples", "reference"):
+    for table in ("base", "samples", "reference"):
         values = {k: v for k, v in study[table].items() if not isinstance(v, dict)}
         values.update(study[table].get(scene, {}))
         for key, v in values.items():
