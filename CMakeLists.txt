@@ -37,17 +37,76 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(LZ4 REQUIRED IMPORTED_TARGET liblz4)  # FLANN's headers call LZ4
 pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)     # stb_image_write, implemented in libstb
 
-# Sources are globbed: one concept per file, so adding a file adds a concept.
-file(GLOB PMLAB_CORE_SOURCES CONFIGURE_DEPENDS src/*.cpp indexes/*.cpp)
-add_library(pmlab_core STATIC ${PMLAB_CORE_SOURCES})
-target_include_directories(pmlab_core PUBLIC src indexes)
-target_link_libraries(pmlab_core
-  PUBLIC embree TBB::tbb
-  PRIVATE tinyobjloader::tinyobjloader tomlplusplus::tomlplusplus nanoflann::nanoflann
-          flann::flann_cpp_s PkgConfig::LZ4 PkgConfig::STB)
+# The layers, lowest first, each a static library over the folder of its name
+# that links only the layers below it (tests/check-layers keeps the includes
+# in the same order): base -> indexes -> scene -> photon -> accuracy -> study
+# -> cli. Sources are globbed: one concept per file, so adding a file adds a
+# concept. Includes name their layer from src/ or the top ("base/vec3.h",
+# "indexes/index.h").
+function(pmlab_layer name)
+  cmake_parse_arguments(PARSE_ARGV 1 L "" "" "SOURCES;PUBLIC;PRIVATE")
+  add_library(${name} STATIC ${L_SOURCES})
+  target_include_directories(${name} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(${name} PUBLIC ${L_PUBLIC} PRIVATE ${L_PRIVATE})
+endfunction()
+
+# base: vectors, RGB, RNG streams, hashing, errors, spec strings, CSV, atomic
+# files, progress, union-find, Morton order, memory budget, aligned storage.
+# The Embree device is its own target, linked by the Embree users only.
+file(GLOB PMLAB_BASE_SOURCES CONFIGURE_DEPENDS src/base/*.cpp)
+list(FILTER PMLAB_BASE_SOURCES EXCLUDE REGEX "/embree_device\\.cpp$")
+pmlab_layer(pmlab_base SOURCES ${PMLAB_BASE_SOURCES} PUBLIC TBB::tbb PRIVATE PkgConfig::STB)
+pmlab_layer(pmlab_embree_device SOURCES src/base/embree_device.cpp PUBLIC embree)
+
+# indexes: the index interface, the registry and one back end per file.
+file(GLOB PMLAB_INDEX_SOURCES CONFIGURE_DEPENDS indexes/*.cpp)
+set(PMLAB_INDEX_LIBRARIES nanoflann::nanoflann flann::flann_cpp_s PkgConfig::LZ4)
+pmlab_layer(pmlab_indexes SOURCES ${PMLAB_INDEX_SOURCES} PUBLIC pmlab_base
+  PRIVATE pmlab_embree_device ${PMLAB_INDEX_LIBRARIES})
+
+# The cache study's kernel, run under valgrind's cachegrind
+# (src/study/cachegrind.h): linked from base and an x86-64-v3 build of every
+# back end but embree (close to what a modern build emits, without the
+# AVX-512 valgrind cannot decode; Embree dispatches AVX-512 at run time).
+set(PMLAB_INDEX_V3_SOURCES ${PMLAB_INDEX_SOURCES})
+list(FILTER PMLAB_INDEX_V3_SOURCES EXCLUDE REGEX "/embree\\.cpp$")
+set(PMLAB_KERNEL_BASE pmlab_base)
+if(PMLAB_SANITIZE)
+  # Valgrind cannot run a sanitized program: the kernel's base is built again
+  # without the sanitizers (its sources are sanitized where the tests run them).
+  pmlab_layer(pmlab_base_unsanitized SOURCES ${PMLAB_BASE_SOURCES} PUBLIC TBB::tbb
+    PRIVATE PkgConfig::STB)
+  target_compile_options(pmlab_base_unsanitized PRIVATE -fno-sanitize=all)
+  set(PMLAB_KERNEL_BASE pmlab_base_unsanitized)
+endif()
+pmlab_layer(pmlab_indexes_v3 SOURCES ${PMLAB_INDEX_V3_SOURCES} PUBLIC ${PMLAB_KERNEL_BASE}
+  PRIVATE ${PMLAB_INDEX_LIBRARIES})
+target_compile_definitions(pmlab_indexes_v3 PRIVATE PMLAB_NO_EMBREE)
+target_compile_options(pmlab_indexes_v3 PRIVATE -march=x86-64-v3)
+
+# scene: polygons, meshes, loaders, built-in scenes, cameras, the Embree BVH.
+file(GLOB PMLAB_SCENE_SOURCES CONFIGURE_DEPENDS src/scene/*.cpp)
+pmlab_layer(pmlab_scene SOURCES ${PMLAB_SCENE_SOURCES} PUBLIC pmlab_base pmlab_embree_device
+  PRIVATE tinyobjloader::tinyobjloader tomlplusplus::tomlplusplus)
+
+# photon: tracing, partition, photon map sets, irradiance, precompute, render,
+# and the pipeline that assembles them.
+file(GLOB PMLAB_PHOTON_SOURCES CONFIGURE_DEPENDS src/photon/*.cpp)
+pmlab_layer(pmlab_photon SOURCES ${PMLAB_PHOTON_SOURCES} PUBLIC pmlab_scene pmlab_indexes)
+
+# accuracy: the path-traced reference and its cache, sample sets, metrics,
+# and the files they read and write.
+file(GLOB PMLAB_ACCURACY_SOURCES CONFIGURE_DEPENDS src/accuracy/*.cpp)
+pmlab_layer(pmlab_accuracy SOURCES ${PMLAB_ACCURACY_SOURCES} PUBLIC pmlab_photon)
+
+# study: the sweep engine and its kinds (src/study/kinds/, one file each),
+# the environment columns, cache topology, cachegrind.
+file(GLOB PMLAB_STUDY_SOURCES CONFIGURE_DEPENDS src/study/*.cpp src/study/kinds/*.cpp)
+pmlab_layer(pmlab_study SOURCES ${PMLAB_STUDY_SOURCES} PUBLIC pmlab_accuracy
+  PRIVATE tomlplusplus::tomlplusplus)
 
 # The build's own description, for the environment columns of sweep rows
-# (src/environment.h), fixed at configure time.
+# (src/study/environment.h), fixed at configure time.
 string(TOUPPER "${CMAKE_BUILD_TYPE}" PMLAB_BUILD_TYPE_UPPER)
 set(PMLAB_FLAGS_STRING "${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_${PMLAB_BUILD_TYPE_UPPER}}")
 find_package(Git QUIET)
@@ -67,37 +126,29 @@ if(GIT_FOUND)
     endif()
   endif()
 endif()
-set_source_files_properties(src/environment.cpp PROPERTIES COMPILE_DEFINITIONS
+set_source_files_properties(src/study/environment.cpp PROPERTIES COMPILE_DEFINITIONS
   "PMLAB_COMPILER=\"${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER_VERSION}\";PMLAB_FLAGS=\"${PMLAB_FLAGS_STRING}\";PMLAB_BUILD_TYPE=\"${CMAKE_BUILD_TYPE}\";PMLAB_GIT_REVISION=\"${PMLAB_GIT_REVISION}\"")
 
 file(GLOB PMLAB_CLI_SOURCES CONFIGURE_DEPENDS src/cli/*.cpp)
 add_executable(pmlab ${PMLAB_CLI_SOURCES})
-target_link_libraries(pmlab PRIVATE pmlab_core CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(pmlab PRIVATE pmlab_study CLI11::CLI11 tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json)
 
 find_package(benchmark REQUIRED)
 add_executable(pmlab-bench experiments/index_bench.cpp)
-target_link_libraries(pmlab-bench PRIVATE pmlab_core benchmark::benchmark)
+target_link_libraries(pmlab-bench PRIVATE pmlab_indexes benchmark::benchmark)
 add_executable(pmlab-trace-bench experiments/trace_bench.cpp)
-target_link_libraries(pmlab-trace-bench PRIVATE pmlab_core benchmark::benchmark)
+target_link_libraries(pmlab-trace-bench PRIVATE pmlab_photon benchmark::benchmark)
 add_executable(pmlab-pipeline-bench experiments/pipeline_bench.cpp)
-target_link_libraries(pmlab-pipeline-bench PRIVATE pmlab_core benchmark::benchmark)
+target_link_libraries(pmlab-pipeline-bench PRIVATE pmlab_photon benchmark::benchmark)
 
-# The cache study's kernel, run under valgrind's cachegrind (src/cachegrind.h):
-# compiled for x86-64-v3 (close to what a modern build emits, but without the
-# AVX-512 valgrind cannot decode) from only the sources it needs, not from
-# pmlab_core (built without the flag, and linked to Embree, which dispatches
-# AVX-512 at run time). The jensen*.cpp glob keeps further Jensen layouts in.
-file(GLOB PMLAB_KERNEL_JENSEN_SOURCES CONFIGURE_DEPENDS indexes/jensen*.cpp)
-add_executable(pmlab-cache-kernel experiments/cache_kernel.cpp src/error.cpp src/spec.cpp
-  src/points_csv.cpp indexes/build_indexes.cpp indexes/brute.cpp indexes/nanoflann.cpp
-  ${PMLAB_KERNEL_JENSEN_SOURCES})
-target_include_directories(pmlab-cache-kernel PRIVATE src indexes)
+# The kernel itself is built like its index library (see pmlab_indexes_v3).
+add_executable(pmlab-cache-kernel experiments/cache_kernel.cpp)
 target_compile_options(pmlab-cache-kernel PRIVATE -march=x86-64-v3)
-target_link_libraries(pmlab-cache-kernel PRIVATE TBB::tbb nanoflann::nanoflann CLI11::CLI11)
+target_link_libraries(pmlab-cache-kernel PRIVATE pmlab_indexes_v3 CLI11::CLI11)
 if(PMLAB_SANITIZE)
-  # Valgrind cannot run a sanitized program; the kernel's sources are
-  # sanitized where pmlab_core's tests run them.
-  target_compile_options(pmlab-cache-kernel PRIVATE -fno-sanitize=all)
+  foreach(t pmlab-cache-kernel pmlab_indexes_v3)
+    target_compile_options(${t} PRIVATE -fno-sanitize=all)
+  endforeach()
   target_link_options(pmlab-cache-kernel PRIVATE -fno-sanitize=all)
 endif()
 
@@ -105,14 +156,26 @@ if(PMLAB_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)
   include(GoogleTest)
-  file(GLOB PMLAB_TEST_SOURCES CONFIGURE_DEPENDS tests/*_test.cpp)
-  add_executable(pmlab_tests ${PMLAB_TEST_SOURCES} tests/test_util.cpp)
-  target_link_libraries(pmlab_tests PRIVATE pmlab_core GTest::gtest_main nlohmann_json::nlohmann_json)
-  target_compile_definitions(pmlab_tests PRIVATE
+  add_library(pmlab_test_util STATIC tests/test_util.cpp)
+  target_include_directories(pmlab_test_util PUBLIC tests)
+  target_link_libraries(pmlab_test_util PUBLIC GTest::gtest)
+  target_compile_definitions(pmlab_test_util PUBLIC
     PMLAB_BINARY="$<TARGET_FILE:pmlab>"
     PMLAB_SHARED_DIR="${CMAKE_CURRENT_SOURCE_DIR}/../shared"
     PMLAB_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
     PMLAB_CACHE_KERNEL_BINARY="$<TARGET_FILE:pmlab-cache-kernel>")
-  add_dependencies(pmlab_tests pmlab pmlab-cache-kernel)
-  gtest_discover_tests(pmlab_tests DISCOVERY_TIMEOUT 60)
+  # One test program per layer, linked to that layer alone (and so to the
+  # ones below it): a test that needs a higher layer does not link.
+  foreach(layer base indexes scene photon accuracy study cli)
+    file(GLOB sources CONFIGURE_DEPENDS tests/${layer}/*_test.cpp)
+    set(lib pmlab_${layer})
+    if(layer STREQUAL "cli")
+      set(lib pmlab_study)  # the CLI tests run the pmlab binary
+    endif()
+    add_executable(pmlab_tests_${layer} ${sources})
+    target_link_libraries(pmlab_tests_${layer} PRIVATE ${lib} pmlab_test_util GTest::gtest_main
+                          nlohmann_json::nlohmann_json)
+    add_dependencies(pmlab_tests_${layer} pmlab pmlab-cache-kernel)
+    gtest_discover_tests(pmlab_tests_${layer} DISCOVERY_TIMEOUT 60)
+  endforeach()
 endif()

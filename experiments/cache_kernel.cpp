@@ -1,9 +1,9 @@
 // pmlab-cache-kernel: one kernel of the cache study, small enough to run under
 // valgrind's cachegrind (src/cachegrind.h, sweep kind `cachesim`).
 //
-// Built with -march=x86-64-v3 from only the sources it needs (the spec parser,
-// random points, build_indexes and the brute, jensen and nanoflann back ends),
-// not from pmlab_core: no Embree, no AVX-512, which valgrind cannot decode.
+// Linked from pmlab_base and pmlab_indexes_v3, an x86-64-v3 build of every
+// back end but embree (CMakeLists.txt): no Embree, no AVX-512, which valgrind
+// cannot decode.
 //
 //   pmlab-cache-kernel --kernel balance|lookup [--index SPEC] [--points N] [--maps M]
 //                      [--queries Q] [--k K] [--seed S] [--setup-only]
@@ -45,39 +45,17 @@
 #include <string>
 #include <vector>
 
-#include "build_indexes.h"
-#include "error.h"
-#include "index.h"
-#include "point_maps.h"
-#include "points_csv.h"
-#include "spec.h"
+#include "base/error.h"
+#include "base/points_csv.h"
+#include "base/spec.h"
+#include "indexes/build_indexes.h"
+#include "indexes/index.h"
+#include "indexes/registry.h"
+#include "study/point_maps.h"
 
 namespace pmlab {
 
-// The back ends compiled into the kernel (indexes/<name>.cpp).
-std::unique_ptr<PointIndex> make_brute(SpecReader& params);
-std::unique_ptr<PointIndex> make_jensen(SpecReader& params);
-std::unique_ptr<PointIndex> make_nanoflann(SpecReader& params);
-
 namespace {
-
-// make_index (indexes/registry.cpp) over the back ends this program holds:
-// the spec is passed through, so every parameter the back end takes works.
-std::unique_ptr<PointIndex> make_kernel_index(const std::string& text) {
-  Spec spec = parse_spec(text);
-  using Make = std::unique_ptr<PointIndex> (*)(SpecReader&);
-  const std::pair<const char*, Make> backends[] = {
-      {"brute", make_brute}, {"jensen", make_jensen}, {"nanoflann", make_nanoflann}};
-  for (const auto& [name, make] : backends) {
-    if (spec.name != name) continue;
-    SpecReader reader(spec);
-    std::unique_ptr<PointIndex> index = make(reader);
-    index->set_query_params(reader);
-    reader.finish();
-    return index;
-  }
-  throw UsageError("--index '" + text + "': pmlab-cache-kernel holds brute, jensen, nanoflann");
-}
 
 struct Args {
   std::string kernel, index = "jensen";
@@ -104,7 +82,7 @@ int run(const Args& a) {
   std::vector<IndexBuild> builds;
   for (size_t m = 0; m < a.maps; ++m) {
     points.push_back(random_points(map_points(a.points, a.maps, m), map_seed(a.seed, m)));
-    indexes.push_back(make_kernel_index(a.index));
+    indexes.push_back(make_index(a.index));
   }
   for (size_t m = 0; m < a.maps; ++m)
     builds.push_back({indexes[m].get(), points[m].data(), points[m].size()});

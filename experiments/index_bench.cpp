@@ -21,9 +21,9 @@
 #include <string>
 #include <vector>
 
-#include "build_indexes.h"
-#include "points_csv.h"
-#include "registry.h"
+#include "base/points_csv.h"
+#include "indexes/build_indexes.h"
+#include "indexes/registry.h"
 
 namespace {
 
@@ -227,11 +227,11 @@ int main(int argc, char** argv) {
       sq->Args({maps, total, 500});
     }
     benchmark::RegisterBenchmark(("BuildMany/" + name).c_str(), build_many, spec)
-          ->ArgNames({"maps", "n", "threads"})
-          ->Args({100, 10000, 1})
-          ->Args({100, 10000, 2})
-          ->UseRealTime()
-          ->Unit(benchmark::kMillisecond);
+        ->ArgNames({"maps", "n", "threads"})
+        ->Args({100, 10000, 1})
+        ->Args({100, 10000, 2})
+        ->UseRealTime()
+        ->Unit(benchmark::kMillisecond);
   }
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 2;

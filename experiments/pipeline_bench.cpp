@@ -25,14 +25,14 @@
 #include <string>
 #include <vector>
 
-#include "edge_table.h"
-#include "embree_scene.h"
-#include "irradiance.h"
-#include "partition.h"
-#include "photon_map_set.h"
-#include "photon_tracer.h"
-#include "precompute.h"
-#include "scene.h"
+#include "photon/irradiance.h"
+#include "photon/partition.h"
+#include "photon/photon_map_set.h"
+#include "photon/photon_tracer.h"
+#include "photon/precompute.h"
+#include "scene/edge_table.h"
+#include "scene/embree_scene.h"
+#include "scene/scene.h"
 
 namespace {
 
@@ -84,8 +84,7 @@ void map_counters(benchmark::State& state, const PhotonMapSet& maps) {
 
 void balance(benchmark::State& state, std::string scene, MapMode mode, std::string index) {
   const Traced& t = traced(scene);
-  tbb::global_control threads(tbb::global_control::max_allowed_parallelism,
-                              size_t(state.range(1)));
+  tbb::global_control threads(tbb::global_control::max_allowed_parallelism, size_t(state.range(1)));
   std::unique_ptr<PhotonMapSet> maps;
   for (auto _ : state) {
     maps = make_maps(t, mode, index);
@@ -104,8 +103,7 @@ void precompute(benchmark::State& state, std::string scene, MapMode mode, std::s
   EstimateParams ep;
   ep.max_dist = t.max_dist;
   IrradianceEstimator estimator(*maps, ep);
-  tbb::global_control threads(tbb::global_control::max_allowed_parallelism,
-                              size_t(state.range(1)));
+  tbb::global_control threads(tbb::global_control::max_allowed_parallelism, size_t(state.range(1)));
   size_t count = 0;
   for (auto _ : state) {
     PrecomputedIrradiance pre(estimator, t.scene.mesh, PrecomputeParams{});
@@ -152,8 +150,7 @@ bool identical_estimates(const PhotonMapSet& a, const PhotonMapSet& b,
 void rebuild(benchmark::State& state, bool partial, std::string index) {
   const Traced& t = traced("room");
   const std::vector<Photon> frame2 = moved_crate(t.photons);
-  tbb::global_control threads(tbb::global_control::max_allowed_parallelism,
-                              size_t(state.range(1)));
+  tbb::global_control threads(tbb::global_control::max_allowed_parallelism, size_t(state.range(1)));
   size_t rebuilt = 0;
   bool identical = true;
   if (partial) {  // once: the partial rebuild answers as maps built from scratch
@@ -174,7 +171,8 @@ void rebuild(benchmark::State& state, bool partial, std::string index) {
     } else {
       MapSetParams p;
       p.index = index;
-      fresh = std::make_unique<PhotonMapSet>(frame2, t.partition.map_of_polygon, t.partition.maps, p);
+      fresh =
+          std::make_unique<PhotonMapSet>(frame2, t.partition.map_of_polygon, t.partition.maps, p);
       rebuilt = fresh->maps();
     }
     benchmark::DoNotOptimize(maps.get());
@@ -217,9 +215,10 @@ int main(int argc, char** argv) {
     for (MapMode mode : {MapMode::single, MapMode::topology})
       for (const std::string& index : indexes)
         for (const char* stage : {"Balance", "Precompute"}) {
-          std::string name = std::string(stage) + "/" + scene + "/" + map_mode_name(mode) + "/" + index;
-          auto* b = benchmark::RegisterBenchmark(name.c_str(), stage[0] == 'B' ? balance : precompute,
-                                                 scene, mode, index);
+          std::string name =
+              std::string(stage) + "/" + scene + "/" + map_mode_name(mode) + "/" + index;
+          auto* b = benchmark::RegisterBenchmark(
+              name.c_str(), stage[0] == 'B' ? balance : precompute, scene, mode, index);
           b->ArgNames({"photons", "threads"})
               ->Args({int64_t(g_photons), 1})
               ->Args({int64_t(g_photons), 2})

@@ -31,11 +31,11 @@
 #include <string>
 #include <vector>
 
-#include "embree_scene.h"
-#include "photon_tracer.h"
-#include "rng.h"
-#include "sampling.h"
-#include "scene.h"
+#include "base/rng.h"
+#include "base/sampling.h"
+#include "photon/photon_tracer.h"
+#include "scene/embree_scene.h"
+#include "scene/scene.h"
 
 namespace {
 

@@ -2,7 +2,7 @@
 // back ends are tested against it.
 #include <memory>
 
-#include "knn_heap.h"
+#include "indexes/knn_heap.h"
 
 namespace pmlab {
 

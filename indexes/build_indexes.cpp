@@ -1,4 +1,4 @@
-#include "build_indexes.h"
+#include "indexes/build_indexes.h"
 
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>

@@ -25,10 +25,10 @@
 #include <utility>
 #include <vector>
 
-#include "embree_scene.h"
-#include "error.h"
-#include "knn_heap.h"
-#include "morton.h"
+#include "base/embree_device.h"
+#include "base/error.h"
+#include "base/morton.h"
+#include "indexes/knn_heap.h"
 
 namespace pmlab {
 

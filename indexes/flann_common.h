@@ -14,8 +14,8 @@
 #include <string>
 #include <vector>
 
-#include "error.h"
-#include "index.h"
+#include "base/error.h"
+#include "indexes/index.h"
 
 namespace pmlab::flann_common {
 

@@ -50,7 +50,7 @@
 #include <memory>
 #include <string>
 
-#include "flann_common.h"
+#include "indexes/flann_common.h"
 
 namespace pmlab {
 

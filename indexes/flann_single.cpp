@@ -10,7 +10,7 @@
 #include <memory>
 #include <string>
 
-#include "flann_common.h"
+#include "indexes/flann_common.h"
 
 namespace pmlab {
 

@@ -10,8 +10,8 @@
 #include <string>
 #include <vector>
 
-#include "spec.h"
-#include "vec3.h"
+#include "base/spec.h"
+#include "base/vec3.h"
 
 namespace pmlab {
 

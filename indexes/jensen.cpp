@@ -1,10 +1,10 @@
 // The PointIndex adaptor of JensenTree: spec "jensen:record=16|28|40|soa".
-#include "jensen.h"
+#include "indexes/jensen.h"
 
 #include <memory>
 #include <string>
 
-#include "error.h"
+#include "base/error.h"
 
 namespace pmlab {
 

@@ -18,46 +18,15 @@
 #include <type_traits>
 #include <vector>
 
-#ifdef __linux__
-#include <sys/mman.h>
-#endif
-
 #include <tbb/parallel_invoke.h>
 
-#include "index.h"
-#include "photon_records.h"
+#include "base/huge_pages.h"
+#include "indexes/index.h"
+#include "indexes/photon_records.h"
 
 namespace pmlab {
 
 namespace jensen_detail {
-
-struct FreeDeleter {
-  void operator()(void* p) const { std::free(p); }
-};
-template <class T>
-using Buffer = std::unique_ptr<T[], FreeDeleter>;
-
-// Uninitialised storage for n trivial T, 64-byte aligned. Blocks of 2 MiB
-// and more are 2 MiB-aligned and offered transparent huge pages: on this VM a 4 KiB page
-// fault costs several microseconds, which is most of a build's time.
-template <class T>
-Buffer<T> allocate(size_t n) {
-  constexpr size_t kHuge = size_t(2) << 20;
-  size_t bytes = std::max<size_t>(n * sizeof(T), 1);
-  void* p;
-  if (bytes >= kHuge) {
-    bytes = (bytes + kHuge - 1) / kHuge * kHuge;
-    p = std::aligned_alloc(kHuge, bytes);
-#ifdef MADV_HUGEPAGE
-    if (p) madvise(p, bytes, MADV_HUGEPAGE);
-#endif
-  } else {
-    bytes = (bytes + 63) / 64 * 64;  // cache-line aligned: the SoA arrays rely on it
-    p = std::aligned_alloc(64, bytes);
-  }
-  if (!p) throw std::bad_alloc();
-  return Buffer<T>(static_cast<T*>(p));
-}
 
 // The size of the left subtree of a left-balanced (complete) tree of m nodes:
 // photonmap.cc's median computation, relative to the segment's start.
@@ -296,35 +265,35 @@ class JensenTree {
   void search(const Vec3f& q, Sink& sink, QueryStats& stats) const;
 
   uint32_t n_ = 0;
-  jensen_detail::Buffer<Record> records_;  // AoS
-  jensen_detail::Buffer<float> soa_;  // SoA: x, y, z, stride_ floats each (a padding float first)
+  AlignedBuffer<Record> records_;  // AoS
+  AlignedBuffer<float> soa_;       // SoA: x, y, z, stride_ floats each (a padding float first)
   size_t stride_ = 0;
-  jensen_detail::Buffer<uint8_t> axes_;  // slots < n/2, when the record has no room
-  jensen_detail::Buffer<uint32_t> order_;
+  AlignedBuffer<uint8_t> axes_;  // slots < n/2, when the record has no room
+  AlignedBuffer<uint32_t> order_;
 };
 
 template <class Record>
 void JensenTree<Record>::build(const Vec3f* pts, size_t n) {
   if (n > std::numeric_limits<uint32_t>::max()) throw std::length_error("jensen: over 2^32 points");
   // Allocate first: a bad_alloc must not leave a size that the arrays lack.
-  jensen_detail::Buffer<Record> records;
-  jensen_detail::Buffer<float> soa;
+  AlignedBuffer<Record> records;
+  AlignedBuffer<float> soa;
   // Each coordinate array: one float of padding, then n, rounded up to whole
   // lines, so that every array starts one float into a line.
   const size_t stride = (n + 1 + 15) / 16 * 16;
   if constexpr (kSoA)
-    soa = jensen_detail::allocate<float>(3 * stride);
+    soa = allocate_aligned<float>(3 * stride);
   else
-    records = jensen_detail::allocate<Record>(n);
-  auto order = jensen_detail::allocate<uint32_t>(n);
-  jensen_detail::Buffer<uint8_t> axes;
-  if constexpr (!kAxisInRecord) axes = jensen_detail::allocate<uint8_t>(n / 2);
+    records = allocate_aligned<Record>(n);
+  auto order = allocate_aligned<uint32_t>(n);
+  AlignedBuffer<uint8_t> axes;
+  if constexpr (!kAxisInRecord) axes = allocate_aligned<uint8_t>(n / 2);
   records_ = std::move(records), soa_ = std::move(soa), order_ = std::move(order),
   axes_ = std::move(axes);
   stride_ = kSoA ? stride : 0;
   n_ = uint32_t(n);
   if (n == 0) return;
-  auto items = jensen_detail::allocate<Item>(n);
+  auto items = allocate_aligned<Item>(n);
   Box box;
   for (int a = 0; a < 3; ++a) box.lo[a] = box.hi[a] = pts[0][a];
   for (size_t i = 0; i < n; ++i) {

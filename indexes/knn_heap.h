@@ -6,7 +6,7 @@
 #include <algorithm>
 #include <vector>
 
-#include "index.h"
+#include "indexes/index.h"
 
 namespace pmlab {
 

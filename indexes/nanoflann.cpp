@@ -14,8 +14,8 @@
 #include <utility>
 #include <vector>
 
-#include "error.h"
-#include "index.h"
+#include "base/error.h"
+#include "indexes/index.h"
 
 namespace pmlab {
 

@@ -31,8 +31,8 @@
 #include <cstdint>
 #include <cstring>
 
-#include "rgb.h"
-#include "vec3.h"
+#include "base/rgb.h"
+#include "base/vec3.h"
 
 namespace pmlab {
 

@@ -1,6 +1,6 @@
-#include "registry.h"
+#include "indexes/registry.h"
 
-#include "error.h"
+#include "base/error.h"
 
 namespace pmlab {
 
@@ -21,7 +21,9 @@ const std::vector<IndexBackend>& index_backends() {
       {"flann-single", "FLANN KDTreeSingleIndex (exact)", make_flann_single},
       {"flann-kdtree", "FLANN randomized kd-trees (approximate, not deterministic)",
        make_flann_kdtree},
+#ifndef PMLAB_NO_EMBREE  // pmlab-cache-kernel: built without Embree for valgrind
       {"embree", "Embree 3 BVH over the points, rtcPointQuery (exact)", make_embree_points},
+#endif
   };
   return backends;
 }

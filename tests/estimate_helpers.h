@@ -8,9 +8,9 @@
 #include <random>
 #include <vector>
 
-#include "irradiance.h"
-#include "mesh.h"
-#include "photon.h"
+#include "photon/irradiance.h"
+#include "photon/photon.h"
+#include "scene/mesh.h"
 
 namespace pmlab::test {
 

@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "index.h"
+#include "indexes/index.h"
 
 namespace pmlab::test {
 

@@ -9,7 +9,7 @@
 #include <cstdlib>
 #include <string>
 
-#include "rng.h"
+#include "base/rng.h"
 #include "test_util.h"
 
 namespace pmlab {

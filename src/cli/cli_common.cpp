@@ -1,10 +1,11 @@
-#include "cli_common.h"
+#include "cli/cli_common.h"
 
+#include <algorithm>
 #include <iostream>
 
 #include <tbb/info.h>
 
-#include "error.h"
+#include "base/error.h"
 
 namespace pmlab::cli {
 
@@ -50,6 +51,12 @@ void print_warnings(const std::vector<std::string>& warnings) {
 
 void print_json(const Json& j) {
   std::cout << j.dump(2) << std::endl;
+}
+
+std::string flag_name(const std::string& param) {
+  std::string flag = "--" + param;
+  std::replace(flag.begin(), flag.end(), '_', '-');
+  return flag;
 }
 
 }  // namespace pmlab::cli

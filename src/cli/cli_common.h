@@ -11,7 +11,7 @@
 
 #include <tbb/global_control.h>
 
-#include "scene.h"
+#include "scene/scene.h"
 
 namespace pmlab::cli {
 
@@ -42,6 +42,10 @@ class ThreadLimit {
 };
 
 // Warnings go to stderr, always (stdout may hold the JSON).
+// The flag that sets a library parameter: "max_dist" -> "--max-dist" (a
+// ParamError names the parameter; the CLI names the flag).
+std::string flag_name(const std::string& param);
+
 void print_warnings(const std::vector<std::string>& warnings);
 
 // One JSON object on stdout.

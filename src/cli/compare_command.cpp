@@ -8,12 +8,12 @@
 #include <iostream>
 #include <optional>
 
-#include "cli_common.h"
-#include "error.h"
-#include "error_metrics.h"
-#include "image.h"
-#include "points_csv.h"
-#include "stopwatch.h"
+#include "accuracy/error_metrics.h"
+#include "base/csv.h"
+#include "base/error.h"
+#include "base/image.h"
+#include "base/stopwatch.h"
+#include "cli/cli_common.h"
 
 namespace pmlab::cli {
 

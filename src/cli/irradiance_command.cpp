@@ -9,13 +9,13 @@
 #include <iostream>
 #include <optional>
 
-#include "atomic_file.h"
-#include "cli_common.h"
-#include "pipeline.h"
-#include "points_csv.h"
-#include "progress.h"
-#include "stopwatch.h"
-#include "surface_queries.h"
+#include "base/atomic_file.h"
+#include "base/csv.h"
+#include "base/progress.h"
+#include "base/stopwatch.h"
+#include "cli/cli_common.h"
+#include "cli/pipeline.h"
+#include "photon/surface_queries.h"
 
 namespace pmlab::cli {
 
@@ -98,8 +98,8 @@ void run(IrradianceArgs& a, const OutputArgs& out) {
 void add_irradiance_command(CLI::App& app) {
   auto args = std::make_shared<IrradianceArgs>();
   auto out = std::make_shared<OutputArgs>();
-  CLI::App* cmd = app.add_subcommand(
-      "irradiance", "Indirect irradiance at surface points from the photon maps");
+  CLI::App* cmd = app.add_subcommand("irradiance",
+                                     "Indirect irradiance at surface points from the photon maps");
   add_pipeline_args(*cmd, args->pipeline);
   cmd->add_flag("--precompute", args->precompute,
                 "Answer from the precomputed irradiance (Christensen) instead of estimating");

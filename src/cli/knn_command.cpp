@@ -26,12 +26,13 @@
 #include <optional>
 #include <sstream>
 
-#include "atomic_file.h"
-#include "cli_common.h"
-#include "error.h"
-#include "points_csv.h"
-#include "registry.h"
-#include "stopwatch.h"
+#include "base/atomic_file.h"
+#include "base/error.h"
+#include "base/points_csv.h"
+#include "base/stopwatch.h"
+#include "cli/cli_common.h"
+#include "indexes/neighbours_csv.h"
+#include "indexes/registry.h"
 
 namespace pmlab::cli {
 

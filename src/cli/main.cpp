@@ -4,8 +4,8 @@
 
 #include <iostream>
 
-#include "cli_common.h"
-#include "error.h"
+#include "base/error.h"
+#include "cli/cli_common.h"
 
 int main(int argc, char** argv) {
   CLI::App app{"pmlab: a performance-study framework for photon maps with pluggable indexes"};
@@ -27,6 +27,9 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     int code = app.exit(e);
     return code == 0 ? 0 : 2;
+  } catch (const pmlab::ParamError& e) {
+    std::cerr << "pmlab: " << pmlab::cli::flag_name(e.param()) << e.detail() << "\n";
+    return 2;
   } catch (const pmlab::UsageError& e) {
     std::cerr << "pmlab: " << e.what() << "\n";
     return 2;

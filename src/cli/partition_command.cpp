@@ -7,13 +7,13 @@
 #include <iostream>
 #include <optional>
 
-#include "atomic_file.h"
-#include "cli_common.h"
-#include "embree_scene.h"
-#include "partition.h"
-#include "photon_args.h"
-#include "pipeline.h"
-#include "stopwatch.h"
+#include "base/atomic_file.h"
+#include "cli/cli_common.h"
+#include "scene/embree_scene.h"
+#include "photon/partition.h"
+#include "cli/photon_args.h"
+#include "cli/pipeline.h"
+#include "base/stopwatch.h"
 
 namespace pmlab::cli {
 

@@ -1,13 +1,13 @@
-#include "photon_args.h"
+#include "cli/photon_args.h"
 
 #include <cmath>
 #include <filesystem>
 #include <iomanip>
 #include <sstream>
 
-#include "error.h"
-#include "memory_budget.h"
-#include "photon_file.h"
+#include "base/error.h"
+#include "base/memory_budget.h"
+#include "photon/photon_file.h"
 
 namespace pmlab::cli {
 

@@ -7,10 +7,10 @@
 
 #include <string>
 
-#include "cli_common.h"
-#include "embree_scene.h"
-#include "photon_tracer.h"
-#include "scene.h"
+#include "cli/cli_common.h"
+#include "scene/embree_scene.h"
+#include "photon/photon_tracer.h"
+#include "scene/scene.h"
 
 namespace pmlab::cli {
 

@@ -1,13 +1,13 @@
-#include "pipeline.h"
+#include "cli/pipeline.h"
 
 #include <cmath>
 #include <sstream>
 
-#include "edge_table.h"
-#include "error.h"
-#include "points_csv.h"
-#include "registry.h"
-#include "stopwatch.h"
+#include "scene/edge_table.h"
+#include "base/error.h"
+#include "base/points_csv.h"
+#include "indexes/registry.h"
+#include "base/stopwatch.h"
 
 namespace pmlab::cli {
 

@@ -8,14 +8,14 @@
 #include <memory>
 #include <string>
 
-#include "cli_common.h"
-#include "embree_scene.h"
-#include "irradiance.h"
-#include "partition.h"
-#include "photon_args.h"
-#include "photon_map_set.h"
-#include "precompute.h"
-#include "scene.h"
+#include "cli/cli_common.h"
+#include "scene/embree_scene.h"
+#include "photon/irradiance.h"
+#include "photon/partition.h"
+#include "cli/photon_args.h"
+#include "photon/photon_map_set.h"
+#include "photon/precompute.h"
+#include "scene/scene.h"
 
 namespace pmlab::cli {
 

@@ -8,18 +8,18 @@
 #include <iostream>
 #include <optional>
 
-#include "atomic_file.h"
-#include "cli_common.h"
-#include "embree_scene.h"
-#include "error.h"
-#include "image.h"
-#include "points_csv.h"
-#include "reference.h"
-#include "reference_cache.h"
-#include "reference_file.h"
-#include "render.h"
-#include "stopwatch.h"
-#include "surface_queries.h"
+#include "accuracy/reference.h"
+#include "accuracy/reference_cache.h"
+#include "accuracy/reference_file.h"
+#include "base/atomic_file.h"
+#include "base/csv.h"
+#include "base/error.h"
+#include "base/image.h"
+#include "base/stopwatch.h"
+#include "cli/cli_common.h"
+#include "photon/render.h"
+#include "photon/surface_queries.h"
+#include "scene/embree_scene.h"
 
 namespace pmlab::cli {
 

@@ -5,14 +5,14 @@
 
 #include <iostream>
 
-#include "atomic_file.h"
-#include "camera.h"
-#include "cli_common.h"
-#include "error.h"
-#include "image.h"
-#include "pipeline.h"
-#include "render.h"
-#include "stopwatch.h"
+#include "base/atomic_file.h"
+#include "scene/camera.h"
+#include "cli/cli_common.h"
+#include "base/error.h"
+#include "base/image.h"
+#include "cli/pipeline.h"
+#include "photon/render.h"
+#include "base/stopwatch.h"
 
 namespace pmlab::cli {
 

@@ -4,12 +4,12 @@
 // --queries` and `pmlab reference --queries`, scored by `pmlab compare`.
 #include <iostream>
 
-#include "atomic_file.h"
-#include "cli_common.h"
-#include "error.h"
-#include "pipeline.h"
-#include "sample_set.h"
-#include "stopwatch.h"
+#include "base/atomic_file.h"
+#include "cli/cli_common.h"
+#include "base/error.h"
+#include "cli/pipeline.h"
+#include "accuracy/sample_set.h"
+#include "base/stopwatch.h"
 
 namespace pmlab::cli {
 

@@ -12,12 +12,12 @@
 #include <sstream>
 #include <thread>
 
-#include "cli_common.h"
-#include "environment.h"
-#include "error.h"
-#include "progress.h"
-#include "stopwatch.h"
-#include "sweep.h"
+#include "cli/cli_common.h"
+#include "study/environment.h"
+#include "base/error.h"
+#include "base/progress.h"
+#include "base/stopwatch.h"
+#include "study/sweep.h"
 
 namespace pmlab::cli {
 

@@ -4,11 +4,11 @@
 #include <iostream>
 #include <optional>
 
-#include "atomic_file.h"
-#include "cli_common.h"
-#include "photon_args.h"
-#include "photon_file.h"
-#include "stopwatch.h"
+#include "base/atomic_file.h"
+#include "cli/cli_common.h"
+#include "cli/photon_args.h"
+#include "photon/photon_file.h"
+#include "base/stopwatch.h"
 
 namespace pmlab::cli {
 

@@ -1,0 +1,28 @@
+// Point sets: CSV files of points (docs/formats.md) and the random:N[:seed]
+// generator.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "base/vec3.h"
+
+namespace pmlab {
+
+// The x, y, z columns of a CSV file (other columns are ignored). InputError
+// also for values outside float range and for a file without rows.
+std::vector<Vec3f> read_points_csv(const std::string& path);
+
+// n points uniform in [0, 1)^3, the same on every platform and thread count:
+// coordinate c of point i is the top 24 bits of output 3i + c of splitmix64
+// seeded with `seed`, times 2^-24.
+std::vector<Vec3f> random_points(size_t n, uint64_t seed);
+
+// A --points or --queries argument: "random:N[:seed]" (1 <= N <= 1e9, N and
+// seed decimal integers, seed default_seed when absent), else a CSV path
+// (./random:5 names a file). UsageError for a bad N or seed.
+std::vector<Vec3f> load_points(const std::string& source, uint64_t default_seed);
+
+}  // namespace pmlab

@@ -1,0 +1,225 @@
+#include "photon/photon_map_set.h"
+
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <cstdio>
+
+#include "base/error.h"
+#include "indexes/build_indexes.h"
+#include "indexes/registry.h"
+
+namespace pmlab {
+
+MapMode parse_map_mode(const std::string& text) {
+  if (text == "single") return MapMode::single;
+  if (text == "topology") return MapMode::topology;
+  if (text == "auto") return MapMode::automatic;
+  throw ParamError("maps", ": unknown mode '" + text + "' (known: single, topology, auto)");
+}
+
+const char* map_mode_name(MapMode mode) {
+  switch (mode) {
+    case MapMode::single:
+      return "single";
+    case MapMode::topology:
+      return "topology";
+    default:
+      return "auto";
+  }
+}
+
+namespace {
+
+std::string percent(double part, double whole) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.1f %%", whole > 0 ? 100 * part / whole : 0.0);
+  return buf;
+}
+
+}  // namespace
+
+PhotonMapSet::PhotonMapSet(const std::vector<Photon>& photons,
+                           const std::vector<int32_t>& partition_of_polygon, uint32_t partitions,
+                           const MapSetParams& params)
+    : params_(params), map_of_polygon_(partition_of_polygon.size(), -1) {
+  const size_t polygons = partition_of_polygon.size();
+  std::vector<uint64_t> count(partitions, 0);
+  for (const Photon& p : photons) {
+    if (p.polygon >= polygons)
+      throw InputError("a photon lies on polygon " + std::to_string(p.polygon) +
+                       ", the scene has " + std::to_string(polygons));
+    int32_t part = partition_of_polygon[p.polygon];
+    if (part < 0)
+      throw InputError("a photon lies on polygon " + std::to_string(p.polygon) +
+                       ", which is degenerate and has no map (photons of another scene?)");
+    ++count[size_t(part)];
+  }
+
+  // map_of_partition[part]: its map, or -1.
+  std::vector<int32_t> map_of_partition(partitions, -1);
+  MapMode mode = params.mode;
+  if (mode == MapMode::automatic) {
+    uint64_t small = 0, total = photons.size();
+    for (uint64_t c : count)
+      if (c > 0 && c < params.min_photons) small += c, ++auto_.shared_partitions;
+    auto_.shared_photons = small;
+    if (double(small) > params.small_fraction * double(total)) {
+      mode = MapMode::single;
+      auto_.chose = "single";
+      auto_.reason = percent(double(small), double(total)) +
+                     " of the photons lie in partitions of fewer than " +
+                     std::to_string(params.min_photons) + " photons (more than " +
+                     percent(params.small_fraction, 1) + "): one map for the scene";
+      auto_.shared_partitions = 0, auto_.shared_photons = 0;
+    } else {
+      auto_.chose = "topology";
+      int32_t shared = -1;
+      for (uint32_t part = 0; part < partitions; ++part) {
+        if (count[part] > 0 && count[part] >= params.min_photons) {
+          map_of_partition[part] = int32_t(maps_.size());
+          maps_.emplace_back();
+          ++auto_.own_maps;
+        } else if (count[part] > 0) {
+          if (shared < 0) {
+            shared = int32_t(maps_.size());
+            maps_.emplace_back().shared = true;
+          }
+          map_of_partition[part] = shared;
+        }
+      }
+      const bool one = auto_.own_maps == 1, one_small = auto_.shared_partitions == 1;
+      auto_.reason = std::to_string(auto_.own_maps) +
+                     (one ? " partition holds" : " partitions hold") + " at least " +
+                     std::to_string(params.min_photons) + " photons and " +
+                     (one ? "gets its own map" : "get their own maps");
+      if (auto_.shared_partitions > 0)
+        auto_.reason += "; " + std::to_string(auto_.shared_partitions) +
+                        (one_small ? " smaller one (" : " smaller ones (") +
+                        percent(double(small), double(total)) + " of the photons) " +
+                        (one_small ? "goes to" : "share") + " one map with the single-map filters";
+    }
+  }
+  if (mode == MapMode::single) {
+    maps_.clear();
+    maps_.emplace_back().shared = true;
+    for (uint32_t part = 0; part < partitions; ++part) map_of_partition[part] = 0;
+  } else if (mode == MapMode::topology) {
+    for (uint32_t part = 0; part < partitions; ++part)
+      if (count[part] > 0) {
+        map_of_partition[part] = int32_t(maps_.size());
+        maps_.emplace_back();
+      }
+  }
+  for (size_t poly = 0; poly < polygons; ++poly) {
+    int32_t part = partition_of_polygon[poly];
+    if (part >= 0) map_of_polygon_[poly] = map_of_partition[size_t(part)];
+  }
+
+  std::vector<uint8_t> wanted(maps_.size(), 1);
+  gather(photons, wanted);
+  std::vector<uint32_t> all(maps_.size());
+  for (uint32_t m = 0; m < all.size(); ++m) all[m] = m;
+  build(all);
+}
+
+void PhotonMapSet::gather(const std::vector<Photon>& photons, const std::vector<uint8_t>& wanted) {
+  // A parallel counting sort, chunk by chunk: count each chunk's photons per
+  // map, give each (chunk, map) its range in chunk order, scatter. Every map
+  // keeps the tracer's order, whatever the chunks. Few chunks when there are
+  // many maps, so that the count table stays small.
+  const size_t n = photons.size(), maps = maps_.size();
+  const size_t chunks = std::max<size_t>(
+      1, std::min({n / 65536, size_t(64), (size_t(1) << 22) / std::max<size_t>(maps, 1)}));
+  auto chunk_begin = [&](size_t c) { return n * c / chunks; };
+  auto map_of = [&](const Photon& p) {
+    int m = p.polygon < map_of_polygon_.size() ? map_of_polygon_[p.polygon] : -1;
+    return m >= 0 && wanted[size_t(m)] ? m : -1;
+  };
+  std::vector<uint32_t> next(chunks * maps, 0);  // counts, then each range's next row
+  tbb::parallel_for(size_t(0), chunks, [&](size_t c) {
+    uint32_t* count = next.data() + c * maps;  // data(): with no maps next is empty
+    for (size_t i = chunk_begin(c); i < chunk_begin(c + 1); ++i)
+      if (int m = map_of(photons[i]); m >= 0) ++count[m];
+  });
+  for (size_t m = 0; m < maps; ++m) {
+    if (!wanted[m]) continue;
+    uint32_t total = 0;
+    for (size_t c = 0; c < chunks; ++c) {
+      uint32_t k = next[c * maps + m];
+      next[c * maps + m] = total;
+      total += k;
+    }
+    PhotonMap& map = maps_[m];
+    map.index.reset();  // it may reference the positions about to be replaced
+    map.positions.resize(total), map.power.resize(total), map.direction.resize(total);
+    map.photon.resize(total), map.polygon.resize(total);
+  }
+  tbb::parallel_for(size_t(0), chunks, [&](size_t c) {
+    uint32_t* row = next.data() + c * maps;
+    for (size_t i = chunk_begin(c); i < chunk_begin(c + 1); ++i) {
+      const Photon& p = photons[i];
+      int m = map_of(p);
+      if (m < 0) continue;
+      PhotonMap& map = maps_[size_t(m)];
+      const uint32_t r = row[m]++;
+      map.positions[r] = p.position;
+      map.power[r] = p.power;
+      map.direction[r] = p.direction;
+      map.photon[r] = uint32_t(i);
+      map.polygon[r] = p.polygon;
+    }
+  });
+}
+
+void PhotonMapSet::build(const std::vector<uint32_t>& which) {
+  std::vector<IndexBuild> builds;
+  for (uint32_t m : which) {
+    PhotonMap& map = maps_[m];
+    map.index = make_index(params_.index);
+    ++map.builds;
+    builds.push_back({map.index.get(), map.positions.data(), map.positions.size()});
+  }
+  build_indexes(builds);
+}
+
+std::vector<uint32_t> PhotonMapSet::update(const std::vector<Photon>& photons,
+                                           const std::vector<uint32_t>& polygons) {
+  for (const Photon& p : photons)
+    if (p.polygon >= map_of_polygon_.size())
+      throw InputError("update: a photon lies on polygon " + std::to_string(p.polygon) +
+                       ", the scene has " + std::to_string(map_of_polygon_.size()));
+  std::vector<uint8_t> wanted(maps_.size(), 0);
+  for (uint32_t poly : polygons) {
+    if (poly >= map_of_polygon_.size())
+      throw InputError("update: polygon " + std::to_string(poly) + " is not in the scene (" +
+                       std::to_string(map_of_polygon_.size()) + " polygons)");
+    if (map_of_polygon_[poly] >= 0) wanted[size_t(map_of_polygon_[poly])] = 1;
+  }
+  std::vector<uint32_t> which;
+  for (uint32_t m = 0; m < maps_.size(); ++m)
+    if (wanted[m]) which.push_back(m);
+  gather(photons, wanted);
+  build(which);
+  return which;
+}
+
+size_t PhotonMapSet::photons() const {
+  size_t n = 0;
+  for (const PhotonMap& m : maps_) n += m.size();
+  return n;
+}
+
+size_t PhotonMapSet::index_bytes() const {
+  size_t n = 0;
+  for (const PhotonMap& m : maps_) n += m.index ? m.index->memory_bytes() : 0;
+  return n;
+}
+
+size_t PhotonMapSet::payload_bytes() const {
+  size_t n = 0;
+  for (const PhotonMap& m : maps_) n += m.payload_bytes();
+  return n;
+}
+
+}  // namespace pmlab

@@ -1,0 +1,100 @@
+// The photon maps of a scene: one for all photons (`single`, the usual
+// method), one per partition (`topology`, the paper), or `auto`, which gives
+// a partition its own map only when it holds enough photons to be worth one.
+// Every map is a PointIndex of the registry, built in parallel, largest first.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "indexes/index.h"
+#include "photon/photon.h"
+
+namespace pmlab {
+
+enum class MapMode { single, topology, automatic };
+MapMode parse_map_mode(
+    const std::string& text);  // "single|topology|auto"; UsageError naming --maps
+const char* map_mode_name(MapMode mode);
+
+struct MapSetParams {
+  MapMode mode = MapMode::topology;
+  std::string index = "jensen";  // a registry spec (indexes/registry.h)
+  // auto: a partition with fewer photons goes to one shared map, searched
+  // with the single-map filters, and when more than `small_fraction` of the
+  // photons would be in such partitions the whole scene uses one map.
+  size_t min_photons = 1000;
+  double small_fraction = 0.5;
+};
+
+// One map: the photons' payload by local row (the index's build input, in
+// tracer order) and the index over their positions.
+struct PhotonMap {
+  std::vector<Vec3f> positions;   // kept: back ends may reference them
+  std::vector<Rgb> power;         // incident flux
+  std::vector<Vec3f> direction;   // of travel, for the front-side filter
+  std::vector<uint32_t> photon;   // its index in the tracer's list (the precompute stride)
+  std::vector<uint32_t> polygon;  // the polygon it hit (the precomputation's normal)
+  std::unique_ptr<PointIndex> index;
+  // Holds photons of differently oriented surfaces (single mode, auto's
+  // shared map): lookups add the disc filter, precomputed photons a normal.
+  bool shared = false;
+  size_t builds = 0;  // how often its index was built (the partial-rebuild test reads it)
+
+  // Bytes a photon takes in the arrays above.
+  static constexpr size_t kPayloadBytes =
+      sizeof(Vec3f) + sizeof(Rgb) + sizeof(Vec3f) + 2 * sizeof(uint32_t);
+  size_t size() const { return positions.size(); }
+  size_t payload_bytes() const { return size() * kPayloadBytes; }
+};
+
+// What `auto` chose, and why, for the JSON.
+struct AutoChoice {
+  std::string chose;  // "single" or "topology"
+  std::string reason;
+  size_t own_maps = 0, shared_partitions = 0;
+  uint64_t shared_photons = 0;
+};
+
+class PhotonMapSet {
+ public:
+  // partition_of_polygon: a partition id per polygon (-1: none, such as a
+  // degenerate polygon), `partitions` ids in all; single mode uses only the
+  // -1s. InputError for a photon on a polygon out of range.
+  PhotonMapSet(const std::vector<Photon>& photons, const std::vector<int32_t>& partition_of_polygon,
+               uint32_t partitions, const MapSetParams& params);
+
+  MapMode mode() const { return params_.mode; }
+  const MapSetParams& params() const { return params_; }
+  size_t maps() const { return maps_.size(); }
+  const PhotonMap& map(size_t i) const { return maps_[i]; }
+  // The map a lookup on this polygon searches; -1 when it has none (a
+  // degenerate polygon, or a partition no photon reached).
+  int map_of(uint32_t polygon) const { return map_of_polygon_[polygon]; }
+  const std::vector<int32_t>& map_of_polygon() const { return map_of_polygon_; }
+  const AutoChoice& auto_choice() const { return auto_; }
+  size_t photons() const;
+
+  // The paper's animation point: the photons of `polygons` changed, so the
+  // maps they belong to are gathered again from `photons` and rebuilt; the
+  // other maps are left as they are (their photons are taken as unchanged).
+  // Returns the maps rebuilt. Which maps exist is not revisited.
+  std::vector<uint32_t> update(const std::vector<Photon>& photons,
+                               const std::vector<uint32_t>& polygons);
+
+  size_t index_bytes() const;
+  size_t payload_bytes() const;
+
+ private:
+  void gather(const std::vector<Photon>& photons, const std::vector<uint8_t>& wanted);
+  void build(const std::vector<uint32_t>& which);
+
+  MapSetParams params_;
+  std::vector<int32_t> map_of_polygon_;
+  std::vector<PhotonMap> maps_;
+  AutoChoice auto_;
+};
+
+}  // namespace pmlab

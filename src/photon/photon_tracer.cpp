@@ -1,0 +1,234 @@
+#include "photon/photon_tracer.h"
+
+#include <tbb/parallel_pipeline.h>
+#include <tbb/task_arena.h>
+
+#include <algorithm>
+#include <array>
+#include <atomic>
+#include <cmath>
+
+#include "base/error.h"
+#include "base/progress.h"
+#include "base/rng.h"
+#include "base/sampling.h"
+#include "base/stopwatch.h"
+#include "scene/light_sampler.h"
+#include "scene/scene.h"
+
+namespace pmlab {
+
+namespace {
+
+// Batches in flight per thread: enough that no thread waits while the
+// in-order merge runs, few enough that little is traced past the end.
+constexpr size_t kBatchesPerThread = 2;
+// The input stage stops issuing when the batches in flight should bring this
+// many batches' worth of photons beyond the count; a shortfall costs one more
+// short pipeline, an excess is traced for nothing.
+constexpr double kIssueMargin = 0.25;
+
+enum class Outcome : uint8_t { absorbed, escaped, depth_capped };
+
+// Where a path's photons end in its batch's vector, and how it went.
+struct PathEnd {
+  uint64_t photon_end = 0;
+  uint32_t rays = 0;
+  Outcome outcome = Outcome::absorbed;
+};
+
+// One batch of paths in flight; its vectors are reused from batch to batch.
+// A cache line each: two threads filling neighbouring slots would otherwise
+// share the line that holds their vectors' end pointers.
+struct alignas(64) Batch {
+  uint64_t first_path = 0;
+  std::vector<Photon> photons;  // unnormalised power
+  std::vector<PathEnd> paths;
+};
+
+struct Tracer {
+  const Mesh& mesh;
+  const EmbreeScene& scene;
+  const TraceParams& params;
+  LightSampler lights;
+  std::vector<Rgb> albedo;  // per polygon
+  float offset;
+
+  Tracer(const Mesh& m, const EmbreeScene& s, const TraceParams& p)
+      : mesh(m), scene(s), params(p), lights(m) {
+    albedo.reserve(mesh.polygon_count());
+    for (uint32_t i = 0; i < mesh.polygon_count(); ++i)
+      albedo.push_back(mesh.material_of(i).albedo);
+    offset = kRayOffset * float(length(mesh.bbox_max - mesh.bbox_min));
+  }
+
+  PathEnd trace_path(uint64_t index, std::vector<Photon>& out) const {
+    Rng rng(params.seed, index);
+    const LightSample light = lights.sample(rng);
+    Rgb power = light.power;
+    Vec3f direction = cosine_direction(light.normal, rng);
+    Vec3f origin = light.point + light.normal * offset;
+    const bool store_direct = params.map == MapKind::global;
+    PathEnd end;
+    for (int bounce = 0;; ++bounce) {
+      ++end.rays;
+      const std::optional<Hit> hit = scene.intersect(origin, direction);
+      if (!hit) {
+        end.outcome = Outcome::escaped;
+        break;
+      }
+      if (bounce > 0 || store_direct) out.push_back({hit->point, power, direction, hit->polygon});
+      const Rgb& rho = albedo[hit->polygon];
+      const float p = rho.max_component();
+      if (!(rng.uniform() < p)) break;  // absorbed
+      if (bounce == params.max_depth) {
+        end.outcome = Outcome::depth_capped;
+        break;
+      }
+      power = power * Rgb(rho.r / p, rho.g / p, rho.b / p);
+      // Off the side it arrived at.
+      const Vec3f side = dot(direction, hit->normal) < 0 ? hit->normal : -hit->normal;
+      direction = cosine_direction(side, rng);
+      origin = hit->point + side * offset;
+    }
+    end.photon_end = out.size();
+    return end;
+  }
+
+  void trace_batch(Batch& batch) const {
+    batch.photons.clear();
+    batch.paths.resize(params.batch);
+    for (uint32_t i = 0; i < params.batch; ++i)
+      batch.paths[i] = trace_path(batch.first_path + i, batch.photons);
+  }
+};
+
+}  // namespace
+
+const char* map_kind_name(MapKind map) {
+  return map == MapKind::global ? "global" : "indirect";
+}
+
+MapKind parse_map_kind(const std::string& name) {
+  if (name == "indirect") return MapKind::indirect;
+  if (name == "global") return MapKind::global;
+  throw ParamError("map", " '" + name + "': expected indirect or global");
+}
+
+void validate(const TraceParams& params) {
+  if (params.photons == 0) throw ParamError("photons", " must be at least 1");
+  if (params.max_depth < 0)
+    throw ParamError("max_depth", " must be >= 0, got " + std::to_string(params.max_depth));
+  if (params.batch == 0) throw ParamError("batch", " must be at least 1");
+  if (params.max_depth == 0 && params.map == MapKind::indirect)
+    throw ParamError("max_depth",
+                     " 0 allows no bounce, so the indirect map would stay empty (use --map global "
+                     "or --max-depth >= 1)");
+}
+
+TraceResult trace_photons(const Mesh& mesh, const EmbreeScene& scene, const TraceParams& params) {
+  validate(params);
+  Stopwatch clock;
+  const Tracer tracer(mesh, scene, params);
+  if (tracer.lights.empty())
+    throw InputError("no emitting polygon: photons need an area light (check_traceable)");
+
+  TraceResult result;
+  TraceStats& stats = result.stats;
+  // A path stores at most max_depth + 1 photons, so this is enough.
+  result.photons.reserve(params.photons + size_t(params.max_depth) + 1);
+  const size_t threads = size_t(std::max(1, tbb::this_task_arena::max_concurrency()));
+  const size_t tokens = std::max<size_t>(2, kBatchesPerThread * threads);
+  const double batch = params.batch;
+  // Tokens leave the in-order merge in the order they entered, at most
+  // `tokens` at a time, so token k can use slot k % tokens.
+  std::vector<Batch> slots(tokens);
+  Progress progress("trace", params.photons, "photons");
+
+  // Written by the merge, read by the input stage to size what it issues.
+  std::atomic<uint64_t> merged_stored{0}, merged_paths{0}, merged_batches{0};
+  std::atomic<bool> done{false};
+  bool barren = false;
+  uint64_t issued = 0;  // batches; the input stage's own
+
+  auto issue = [&](tbb::flow_control& flow) -> Batch* {
+    const uint64_t stored = merged_stored, paths = merged_paths;
+    if (done || (stored == 0 && paths >= kMaxBarrenPaths)) {
+      barren = !done;
+      flow.stop();
+      return nullptr;
+    }
+    // Enough in flight to finish, by the rate seen so far? Then stop this
+    // pipeline; if the guess falls short the loop below starts another.
+    if (stored > 0) {
+      const double rate = double(stored) / double(paths);
+      const double in_flight = double(issued - merged_batches) * batch * rate;
+      if (double(stored) + in_flight >= double(params.photons) + kIssueMargin * batch * rate) {
+        flow.stop();
+        return nullptr;
+      }
+    }
+    Batch* b = &slots[issued % tokens];
+    b->first_path = issued * params.batch;
+    ++issued;
+    return b;
+  };
+  auto trace = [&](Batch* b) {
+    tracer.trace_batch(*b);
+    return b;
+  };
+  // In batch order, up to the first path that completes the count.
+  auto merge = [&](Batch* b) {
+    if (done) return;
+    size_t take_paths = b->paths.size();
+    size_t take_photons = b->photons.size();
+    if (stats.stored + take_photons >= params.photons) {
+      take_paths = 0;
+      while (stats.stored + b->paths[take_paths].photon_end < params.photons) ++take_paths;
+      take_photons = size_t(b->paths[take_paths++].photon_end);
+      done = true;
+    }
+    for (size_t i = 0; i < take_paths; ++i) {
+      const PathEnd& p = b->paths[i];
+      stats.rays += p.rays;
+      stats.escaped += p.outcome == Outcome::escaped;
+      stats.depth_capped += p.outcome == Outcome::depth_capped;
+    }
+    stats.emitted += take_paths;
+    stats.stored += take_photons;
+    result.photons.insert(result.photons.end(), b->photons.begin(),
+                          b->photons.begin() + long(take_photons));
+    progress.add(take_photons);
+    merged_paths = stats.emitted;
+    merged_stored = stats.stored;
+    ++merged_batches;
+  };
+
+  while (!done) {
+    tbb::parallel_pipeline(
+        tokens, tbb::make_filter<void, Batch*>(tbb::filter_mode::serial_in_order, issue) &
+                    tbb::make_filter<Batch*, Batch*>(tbb::filter_mode::parallel, trace) &
+                    tbb::make_filter<Batch*, void>(tbb::filter_mode::serial_in_order, merge));
+    if (barren)
+      throw InputError("no photon stored after " + std::to_string(stats.emitted) +
+                       " paths: do the lights face any surface?" +
+                       (params.map == MapKind::indirect
+                            ? " (--map indirect needs a bounce; --map global keeps direct hits)"
+                            : ""));
+  }
+  progress.finish();
+
+  // Power normalisation, now that emitted is known; stored power in double.
+  const double scale = 1.0 / double(stats.emitted);
+  double sum[3] = {0, 0, 0};
+  for (Photon& p : result.photons) {
+    p.power = Rgb(float(p.power.r * scale), float(p.power.g * scale), float(p.power.b * scale));
+    sum[0] += p.power.r, sum[1] += p.power.g, sum[2] += p.power.b;
+  }
+  stats.stored_power = Rgb(float(sum[0]), float(sum[1]), float(sum[2]));
+  stats.emitted_power = emitted_power(mesh);
+  stats.seconds = clock.seconds();
+  return result;
+}
+
+}  // namespace pmlab

@@ -1,0 +1,35 @@
+// Surface query files (DESIGN.md, "Formats"): x,y,z,nx,ny,nz,face in world
+// coordinates, face = polygon index or -1 to find it by a short ray along
+// -n; extra columns are carried through to the output.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "photon/irradiance.h"
+#include "scene/embree_scene.h"
+#include "scene/mesh.h"
+
+namespace pmlab {
+
+struct SurfaceQueryFile {
+  std::vector<std::string> columns;            // as in the file
+  std::vector<std::vector<std::string>> rows;  // the fields as written (face resolved)
+  std::vector<SurfaceQuery> queries;           // in the mesh's frame
+  size_t face_column = 0;
+};
+
+// How far a query point may lie from its polygon, and how far the ray that
+// finds a face of -1 looks: a fraction of the scene's bounding-box diagonal.
+constexpr double kQueryTolerance = 1e-4;
+
+// InputError naming file and line for: a missing column, a bad number, a zero
+// or non-finite normal, a face out of range or degenerate, a point farther
+// than the tolerance from its polygon, a face of -1 with no polygon found.
+SurfaceQueryFile read_surface_queries(const std::string& path, const Mesh& mesh,
+                                      const EmbreeScene& scene);
+
+// Distance from p to the polygon (its triangles), in the mesh's frame.
+double distance_to_polygon(const Mesh& mesh, uint32_t polygon, const Vec3d& p);
+
+}  // namespace pmlab

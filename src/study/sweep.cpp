@@ -1,0 +1,288 @@
+#include "study/sweep.h"
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <optional>
+#include <set>
+#include <sstream>
+
+#include "base/atomic_file.h"
+#include "base/csv.h"
+#include "base/error.h"
+#include "base/stopwatch.h"
+
+namespace pmlab {
+
+namespace fs = std::filesystem;
+
+const std::vector<std::string>& sweep_kinds() {
+  static const std::vector<std::string> kinds = {"index", "scene", "cachesim"};
+  return kinds;
+}
+
+std::unique_ptr<SweepKind> make_sweep_kind(const std::string& kind) {
+  if (kind == "index") return make_index_sweep();
+  if (kind == "scene") return make_scene_sweep();
+  if (kind == "cachesim") return make_cachesim_sweep();
+  throw UsageError("unknown sweep kind '" + kind + "' (known: index, scene, cachesim)");
+}
+
+const std::vector<ParamDef>& sweep_kind_params(const std::string& kind) {
+  if (kind == "index") return index_sweep_params();
+  if (kind == "scene") return scene_sweep_params();
+  if (kind == "cachesim") return cachesim_sweep_params();
+  throw UsageError("unknown sweep kind '" + kind + "' (known: index, scene, cachesim)");
+}
+
+std::optional<TimingSummary> summarize(std::vector<double> s) {
+  if (s.empty()) return std::nullopt;
+  std::sort(s.begin(), s.end());
+  const size_t mid = s.size() / 2;
+  TimingSummary t;
+  t.median = s.size() % 2 ? s[mid] : (s[mid - 1] + s[mid]) / 2;
+  t.min = s.front();
+  t.max = s.back();
+  return t;
+}
+
+namespace {
+
+const std::vector<std::string> kEnvColumns = {"cpu",    "l1d",      "l2",    "l3",  "cache_source",
+                                              "caches", "compiler", "flags", "git", "date"};
+
+std::string number_cell(double v) {
+  std::ostringstream s;
+  s.precision(9);
+  s << v;
+  return s.str();
+}
+
+std::vector<std::string> env_cells(const Environment& e) {
+  return {e.cpu_model,
+          std::to_string(e.cache_bytes(1)),
+          std::to_string(e.cache_bytes(2)),
+          std::to_string(e.cache_bytes(3)),
+          e.cache_source,
+          describe_caches(e.caches),
+          e.compiler,
+          e.flags,
+          e.git_revision,
+          e.date};
+}
+
+std::string csv_line(const std::vector<std::string>& cells) {
+  std::string line;
+  for (size_t i = 0; i < cells.size(); ++i) line += (i ? "," : "") + csv_field(cells[i]);
+  return line + "\n";
+}
+
+// Key of a point in the CSV: its parameter texts.
+std::string key_of(const std::vector<std::string>& texts) {
+  std::string k;
+  for (const std::string& t : texts) k += t + '\x1f';
+  return k;
+}
+
+std::string key_of(const Params& p) {
+  std::vector<std::string> t;
+  for (const ParamValue& v : p.values()) t.push_back(v.none ? "" : v.text);
+  return key_of(t);
+}
+
+// An appended file whose rows go out in one write() each, so a kill leaves
+// at most the last row cut (resume drops it).
+class RowWriter {
+ public:
+  explicit RowWriter(const std::string& path) : path_(path) {
+    fd_ = ::open(path.c_str(), O_WRONLY | O_APPEND | O_CREAT | O_CLOEXEC, 0644);
+    if (fd_ < 0) throw InputError(path + ": cannot write (" + std::strerror(errno) + ")");
+  }
+  ~RowWriter() { ::close(fd_); }
+  RowWriter(const RowWriter&) = delete;
+  RowWriter& operator=(const RowWriter&) = delete;
+  void write(const std::string& row) {
+    size_t done = 0;
+    while (done < row.size()) {
+      const ssize_t n = ::write(fd_, row.data() + done, row.size() - done);
+      if (n < 0 && errno == EINTR) continue;
+      if (n <= 0) throw InputError(path_ + ": write failed (" + std::strerror(errno) + ")");
+      done += size_t(n);
+    }
+  }
+
+ private:
+  std::string path_;
+  int fd_ = -1;
+};
+
+// Drops a last row without its newline (cut by a kill). Returns the file's
+// size afterwards.
+uintmax_t drop_cut_row(const std::string& path) {
+  std::string text;
+  {
+    std::ifstream in(path, std::ios::binary);
+    std::ostringstream s;
+    s << in.rdbuf();
+    text = s.str();
+  }
+  if (text.empty() || text.back() == '\n') return text.size();
+  const size_t last = text.find_last_of('\n');
+  const size_t keep = last == std::string::npos ? 0 : last + 1;
+  fs::resize_file(path, keep);
+  return keep;
+}
+
+// The parameter keys of the rows already in the CSV.
+std::set<std::string> existing_keys(const std::string& path, const std::vector<std::string>& header,
+                                    size_t param_columns, size_t& rows) {
+  std::set<std::string> keys;
+  CsvReader csv(path);
+  if (csv.columns() != header) {
+    std::string got, want;
+    for (const std::string& c : csv.columns()) got += (got.empty() ? "" : ",") + c;
+    for (const std::string& c : header) want += (want.empty() ? "" : ",") + c;
+    throw UsageError(path +
+                     ":1: the header differs from this sweep's (another config or kind?): "
+                     "has " +
+                     got + ", expected " + want + ": use another --out or remove the file");
+  }
+  while (csv.next()) {
+    std::vector<std::string> t;
+    for (size_t c = 0; c < param_columns; ++c) t.push_back(csv.text(c));
+    keys.insert(key_of(t));
+    ++rows;
+  }
+  return keys;
+}
+
+}  // namespace
+
+std::vector<std::string> sweep_columns(const SweepKind& kind) {
+  std::vector<std::string> cols;
+  for (const ParamDef& d : kind.params()) cols.push_back(d.name);
+  for (const std::string& t : kind.timings())
+    for (const char* s : {"_median_s", "_min_s", "_max_s"}) cols.push_back(t + s);
+  for (const std::string& f : kind.figures()) cols.push_back(f);
+  cols.insert(cols.end(), kEnvColumns.begin(), kEnvColumns.end());
+  return cols;
+}
+
+void parse_shard(const std::string& text, size_t& shard, size_t& shards) {
+  const size_t slash = text.find('/');
+  auto digits = [](const std::string& s) {
+    return !s.empty() && s.size() < 10 && s.find_first_not_of("0123456789") == std::string::npos;
+  };
+  const std::string a = slash == std::string::npos ? "" : text.substr(0, slash);
+  const std::string b = slash == std::string::npos ? "" : text.substr(slash + 1);
+  if (!digits(a) || !digits(b))
+    throw UsageError("--shard: expected i/n with 0 <= i < n (0-based), got '" + text + "'");
+  shard = std::stoul(a);
+  shards = std::stoul(b);
+  if (shards == 0 || shard >= shards)
+    throw UsageError("--shard: expected i/n with 0 <= i < n (0-based), got '" + text + "'");
+}
+
+SweepSummary run_sweep(const SweepConfig& config, SweepKind& kind, const SweepOptions& options,
+                       const Environment& env) {
+  Stopwatch total;
+  SweepSummary summary;
+  const std::vector<BuildGroup> groups = expand_grid(config, options.threads_default);
+  const std::vector<std::string> header = sweep_columns(kind);
+  const size_t param_columns = kind.params().size();
+
+  for (const BuildGroup& g : groups)
+    for (const GridPoint& p : g.points) kind.validate(p.params);
+
+  std::error_code ec;
+  fs::create_directories(options.out_dir, ec);
+  if (!fs::is_directory(options.out_dir))
+    throw InputError(options.out_dir + ": cannot create the output directory" +
+                     (ec ? " (" + ec.message() + ")" : std::string()));
+  const std::string csv = (fs::path(options.out_dir) / (config.name + ".csv")).string();
+  summary.csv = csv;
+
+  std::set<std::string> done;
+  const bool exists = fs::exists(csv) && drop_cut_row(csv) > 0;
+  if (exists) {
+    size_t rows = 0;
+    std::set<std::string> keys = existing_keys(csv, header, param_columns, rows);
+    if (!options.resume && rows > 0)
+      throw UsageError(csv + ": holds " + std::to_string(rows) +
+                       " rows already: --resume continues the sweep, or remove the file");
+    done = std::move(keys);
+  }
+  // The outputs appear with the first row: a sweep whose first build fails
+  // (valgrind missing, say) leaves no header-only CSV behind.
+  std::optional<RowWriter> writer;
+  auto write_row = [&](const std::vector<std::string>& cells) {
+    if (!writer) {
+      AtomicFile json((fs::path(options.out_dir) / (config.name + ".json")).string());
+      json.stream() << config.json << "\n";
+      json.commit();
+      writer.emplace(csv);
+      if (!exists) writer->write(csv_line(header));
+    }
+    writer->write(csv_line(cells));
+  };
+  const std::vector<std::string> env_part = env_cells(env);
+  // The first point to run is measured once more before it counts, and that
+  // measurement dropped: on this VM the first 10-20 ms of a process's
+  // measured work ran up to 3x slower, whatever that work was, and fell on
+  // the first point alone.
+  bool warmed = false;
+
+  for (const BuildGroup& g : groups) {
+    std::vector<const GridPoint*> todo;
+    for (const GridPoint& p : g.points) {
+      ++summary.points;
+      if (p.index % options.shards != options.shard) continue;
+      ++summary.in_shard;
+      if (done.count(key_of(p.params))) {
+        ++summary.skipped;
+        continue;
+      }
+      todo.push_back(&p);
+    }
+    if (todo.empty()) continue;
+    if (!warmed && kind.needs_warm_up()) {
+      Stopwatch warm_watch;
+      kind.build(todo.front()->params)->run(todo.front()->params);
+      summary.kind_s += warm_watch.seconds();
+    }
+    warmed = true;
+    Stopwatch build_watch;
+    std::unique_ptr<SweepBuild> build = kind.build(todo.front()->params);
+    summary.kind_s += build_watch.seconds();
+    ++summary.builds;
+    for (const GridPoint* p : todo) {
+      Stopwatch run_watch;
+      const Measurement m = build->run(p->params);
+      summary.kind_s += run_watch.seconds();
+      std::vector<std::string> cells;
+      for (const ParamValue& v : p->params.values()) cells.push_back(v.none ? "" : v.text);
+      for (size_t t = 0; t < kind.timings().size(); ++t) {
+        const auto s = t < m.timings.size() ? summarize(m.timings[t]) : std::nullopt;
+        for (double v : {s ? s->median : 0, s ? s->min : 0, s ? s->max : 0})
+          cells.push_back(s ? number_cell(v) : "");
+      }
+      for (size_t f = 0; f < kind.figures().size(); ++f) {
+        const bool known = f < m.figures.size() && m.figures[f];
+        cells.push_back(known ? number_cell(*m.figures[f]) : "");
+      }
+      cells.insert(cells.end(), env_part.begin(), env_part.end());
+      write_row(cells);
+      ++summary.run;
+      if (options.on_point) options.on_point();
+    }
+  }
+  summary.total_s = total.seconds();
+  return summary;
+}
+
+}  // namespace pmlab

@@ -1,0 +1,391 @@
+#include "study/sweep_config.h"
+
+#include <toml++/toml.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+#include <thread>
+
+#include "base/error.h"
+#include "study/sweep.h"
+
+namespace pmlab {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string join(const std::vector<std::string>& names) {
+  std::string s;
+  for (const std::string& n : names) s += (s.empty() ? "" : ", ") + n;
+  return s;
+}
+
+// The shortest decimal form that reads back to the same double.
+std::string number_text(double v) {
+  if (v == std::floor(v) && std::fabs(v) < 1e15) return std::to_string((long long)v);
+  for (int precision = 1; precision <= 17; ++precision) {
+    std::ostringstream s;
+    s.precision(precision);
+    s << v;
+    if (std::strtod(s.str().c_str(), nullptr) == v) return s.str();
+  }
+  std::ostringstream s;
+  s.precision(17);
+  s << v;
+  return s.str();
+}
+
+const char* type_name(ParamType t) {
+  switch (t) {
+    case ParamType::integer:
+      return "an integer";
+    case ParamType::number:
+      return "a number";
+    case ParamType::boolean:
+      return "true or false";
+    case ParamType::text:
+      return "a string";
+  }
+  return "";
+}
+
+// "random:N" for an integer parameter: N.
+bool parse_random_count(const std::string& s, long long& n) {
+  if (s.rfind("random:", 0) != 0) return false;
+  const std::string digits = s.substr(7);
+  if (digits.empty() || digits.find_first_not_of("0123456789") != std::string::npos) return false;
+  errno = 0;
+  n = std::strtoll(digits.c_str(), nullptr, 10);
+  return errno == 0;
+}
+
+// Converts one TOML value; returns an error text ("" when it fits).
+std::string to_value(const ParamDef& def, const toml::node& n, ParamValue& v) {
+  v = ParamValue{};
+  v.type = def.type;
+  const std::string expected = std::string("expected ") + type_name(def.type) +
+                               (def.default_text == "none" ? " or \"none\"" : "") +
+                               (def.type == ParamType::integer ? " (or \"random:N\")" : "");
+  if (auto s = n.as_string();
+      s && s->get() == "none" && def.default_text == "none" && def.type != ParamType::text) {
+    v.none = true;
+    v.text = "none";
+    return "";
+  }
+  switch (def.type) {
+    case ParamType::integer: {
+      if (auto i = n.as_integer()) {
+        v.integer = i->get();
+      } else if (auto s = n.as_string(); s && parse_random_count(s->get(), v.integer)) {
+      } else {
+        return expected;
+      }
+      v.number = double(v.integer);
+      v.text = std::to_string(v.integer);
+      return "";
+    }
+    case ParamType::number: {
+      if (auto i = n.as_integer()) {
+        v.number = double(i->get());
+      } else if (auto f = n.as_floating_point()) {
+        v.number = f->get();
+      } else {
+        return expected;
+      }
+      if (!std::isfinite(v.number)) return "not a finite number";
+      v.text = number_text(v.number);
+      return "";
+    }
+    case ParamType::boolean: {
+      auto b = n.as_boolean();
+      if (!b) return expected;
+      v.boolean = b->get();
+      v.text = v.boolean ? "true" : "false";
+      return "";
+    }
+    case ParamType::text: {
+      auto s = n.as_string();
+      if (!s) return expected;
+      if (s->get().empty()) return "empty string";
+      v.str = s->get();
+      v.text = v.str;
+      return "";
+    }
+  }
+  return expected;
+}
+
+long line_of(const toml::node& n) {
+  return long(n.source().begin.line);
+}
+long line_of(const toml::key& k) {
+  return long(k.source().begin.line);
+}
+
+struct Ctx {
+  std::string file;
+  [[noreturn]] void fail(long line, const std::string& what) const {
+    throw UsageError(located(file, line, what));
+  }
+};
+
+const ParamDef* find_def(const std::vector<ParamDef>& defs, const std::string& name) {
+  for (const ParamDef& d : defs)
+    if (d.name == name) return &d;
+  return nullptr;
+}
+
+std::vector<std::string> names_of(const std::vector<ParamDef>& defs, ParamRole role) {
+  std::vector<std::string> names;
+  for (const ParamDef& d : defs)
+    if (d.role == role) names.push_back(d.name);
+  return names;
+}
+
+ParamValue value_at(const Ctx& c, const ParamDef& def, const toml::node& n,
+                    const std::string& key) {
+  ParamValue v;
+  const std::string error = to_value(def, n, v);
+  if (!error.empty()) c.fail(line_of(n), key + ": " + error);
+  return v;
+}
+
+void read_table(const Ctx& c, const toml::table& t, const std::string& table,
+                const std::vector<ParamDef>& defs, const std::string& kind, bool arrays,
+                std::vector<Axis>& axes, std::vector<std::pair<std::string, std::string>>& seen) {
+  for (auto&& [key, node] : t) {
+    const std::string name(key.str());
+    const std::string where = "[" + table + "] " + name;
+    const ParamDef* def = find_def(defs, name);
+    if (!def)
+      c.fail(line_of(key), where + ": unknown parameter of kind '" + kind +
+                               "' (build: " + join(names_of(defs, ParamRole::build)) +
+                               "; query: " + join(names_of(defs, ParamRole::query)) + ")");
+    for (const auto& [other, other_table] : seen)
+      if (other == name)
+        c.fail(line_of(key), where + ": already given in [" + other_table +
+                                 "] (a parameter belongs to one table)");
+    seen.emplace_back(name, table);
+    if (table == "build" && def->role == ParamRole::query)
+      c.fail(line_of(key), where + ": a query parameter: put it in [query] or [fixed]");
+    if (table == "query" && def->role == ParamRole::build)
+      c.fail(line_of(key), where + ": a build parameter: put it in [build] or [fixed]");
+    Axis axis{name, {}, line_of(key)};
+    if (const toml::array* a = node.as_array()) {
+      if (!arrays) c.fail(line_of(node), where + ": [fixed] takes one value, not an array");
+      if (a->empty()) c.fail(line_of(node), where + ": empty array (an axis needs a value)");
+      for (const toml::node& e : *a) axis.values.push_back(value_at(c, *def, e, where));
+    } else if (node.is_table()) {
+      c.fail(line_of(node), where + ": expected a value or an array of values, not a table");
+    } else {
+      axis.values.push_back(value_at(c, *def, node, where));
+    }
+    axes.push_back(std::move(axis));
+  }
+  // toml++ iterates a table in key order; the grid's order is the file's.
+  std::stable_sort(axes.begin(), axes.end(),
+                   [](const Axis& a, const Axis& b) { return a.line < b.line; });
+}
+
+std::string required_string(const Ctx& c, const toml::table& root, const std::string& key) {
+  const toml::node* n = root.get(key);
+  if (!n) c.fail(0, "missing top-level key '" + key + "'");
+  auto s = n->as_string();
+  if (!s) c.fail(line_of(*n), key + ": expected a string");
+  if (s->get().empty()) c.fail(line_of(*n), key + ": empty string");
+  return s->get();
+}
+
+}  // namespace
+
+const ParamValue& Params::get(const std::string& name) const {
+  for (size_t i = 0; i < defs_->size(); ++i)
+    if ((*defs_)[i].name == name) return values_[i];
+  throw std::logic_error("no sweep parameter " + name);
+}
+
+void Params::set(const std::string& name, ParamValue value) {
+  for (size_t i = 0; i < defs_->size(); ++i)
+    if ((*defs_)[i].name == name) {
+      values_[i] = std::move(value);
+      return;
+    }
+  throw std::logic_error("no sweep parameter " + name);
+}
+
+std::string Params::describe() const {
+  std::string s;
+  for (size_t i = 0; i < values_.size(); ++i)
+    s += (i ? " " : "") + (*defs_)[i].name + "=" + values_[i].text;
+  return s;
+}
+
+ParamValue parse_param_value(const ParamDef& def, const std::string& text) {
+  toml::table t;
+  try {
+    t = toml::parse("v = " +
+                    (def.type == ParamType::text || text.rfind("random:", 0) == 0 || text == "none"
+                         ? "'" + text + "'"
+                         : text));
+  } catch (const toml::parse_error&) {
+    throw UsageError(def.name + ": cannot read '" + text + "'");
+  }
+  ParamValue v;
+  const std::string error = to_value(def, *t.get("v"), v);
+  if (!error.empty()) throw UsageError(def.name + ": " + error + ", got '" + text + "'");
+  return v;
+}
+
+SweepConfig parse_sweep_config(const std::string& text, const std::string& path) {
+  const Ctx c{path};
+  toml::table root;
+  try {
+    root = toml::parse(text, path);
+  } catch (const toml::parse_error& e) {
+    c.fail(long(e.source().begin.line), std::string(e.description()));
+  }
+  const std::vector<std::string> top = {"name",  "kind",  "repetitions", "description",
+                                        "fixed", "build", "query"};
+  for (auto&& [key, node] : root) {
+    (void)node;
+    if (std::find(top.begin(), top.end(), key.str()) == top.end())
+      c.fail(line_of(key),
+             "unknown top-level key '" + std::string(key.str()) + "' (known: " + join(top) + ")");
+  }
+  SweepConfig cfg;
+  cfg.path = path;
+  cfg.name = required_string(c, root, "name");
+  if (cfg.name.find_first_not_of(
+          "abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789-_.") !=
+          std::string::npos ||
+      cfg.name[0] == '.')
+    c.fail(line_of(*root.get("name")),
+           "name: letters, digits, '-', '_' and '.' only (it names files), got '" + cfg.name + "'");
+  cfg.kind = required_string(c, root, "kind");
+  const std::vector<std::string>& kinds = sweep_kinds();
+  if (std::find(kinds.begin(), kinds.end(), cfg.kind) == kinds.end())
+    c.fail(line_of(*root.get("kind")),
+           "kind: unknown kind '" + cfg.kind + "' (known: " + join(kinds) + ")");
+  if (const toml::node* n = root.get("repetitions")) {
+    auto i = n->as_integer();
+    if (!i) c.fail(line_of(*n), "repetitions: expected an integer");
+    if (i->get() < 1) c.fail(line_of(*n), "repetitions: must be at least 1");
+    cfg.repetitions = i->get();
+  }
+  if (const toml::node* n = root.get("description")) {
+    auto s = n->as_string();
+    if (!s) c.fail(line_of(*n), "description: expected a string");
+    cfg.description = s->get();
+  }
+  const std::vector<ParamDef>& defs = sweep_kind_params(cfg.kind);
+  std::vector<std::pair<std::string, std::string>> seen;
+  for (const std::string table : {"fixed", "build", "query"}) {
+    const toml::node* n = root.get(table);
+    if (!n) continue;
+    const toml::table* t = n->as_table();
+    if (!t) c.fail(line_of(*n), table + ": expected a table [" + table + "]");
+    std::vector<Axis>& axes = table == "fixed"   ? cfg.fixed
+                              : table == "build" ? cfg.build
+                                                 : cfg.query;
+    read_table(c, *t, table, defs, cfg.kind, table != "fixed", axes, seen);
+  }
+  for (const auto& [name, table] : seen)
+    if (name == "repetitions" && root.get("repetitions"))
+      c.fail(line_of(*root.get("repetitions")),
+             "repetitions: given at the top level and in [" + table + "]");
+  std::ostringstream json;
+  json << toml::json_formatter{root};
+  cfg.json = json.str();
+  return cfg;
+}
+
+SweepConfig load_sweep_config(const std::string& path) {
+  std::error_code ec;
+  if (fs::is_directory(path, ec)) throw InputError(path + ": is a directory, not a sweep config");
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path + ": cannot open sweep config");
+  std::ostringstream text;
+  text << in.rdbuf();
+  if (in.bad()) throw InputError(path + ": cannot read sweep config");
+  return parse_sweep_config(text.str(), path);
+}
+
+size_t grid_size(const SweepConfig& config) {
+  size_t n = 1;
+  for (const Axis& a : config.build) n *= a.values.size();
+  for (const Axis& a : config.query) n *= a.values.size();
+  return n;
+}
+
+namespace {
+
+// Every combination of the axes' values, last axis fastest.
+std::vector<std::vector<const ParamValue*>> combinations(const std::vector<Axis>& axes) {
+  std::vector<std::vector<const ParamValue*>> out(1);
+  for (const Axis& a : axes) {
+    std::vector<std::vector<const ParamValue*>> next;
+    for (const auto& prefix : out)
+      for (const ParamValue& v : a.values) {
+        next.push_back(prefix);
+        next.back().push_back(&v);
+      }
+    out = std::move(next);
+  }
+  return out;
+}
+
+// threads = 0 means all cores: the row says how many that was.
+void resolve_threads(Params& p) {
+  const ParamValue& t = p.get("threads");
+  if (t.integer == 0) {
+    ParamValue v = t;
+    v.integer = std::max(1u, std::thread::hardware_concurrency());
+    v.number = double(v.integer);
+    v.text = std::to_string(v.integer);
+    p.set("threads", v);
+  }
+}
+
+}  // namespace
+
+std::vector<BuildGroup> expand_grid(const SweepConfig& config, int threads_default) {
+  const std::vector<ParamDef>& defs = sweep_kind_params(config.kind);
+  std::vector<ParamValue> base;
+  for (const ParamDef& d : defs) {
+    if (d.name == "repetitions")
+      base.push_back(parse_param_value(d, std::to_string(config.repetitions)));
+    else if (d.name == "threads")
+      base.push_back(parse_param_value(d, std::to_string(threads_default)));
+    else
+      base.push_back(parse_param_value(d, d.default_text));
+  }
+  Params fixed(&defs, base);
+  for (const Axis& a : config.fixed) fixed.set(a.name, a.values[0]);
+  std::vector<BuildGroup> groups;
+  size_t index = 0;
+  const auto builds = combinations(config.build);
+  const auto queries = combinations(config.query);
+  for (const auto& b : builds) {
+    BuildGroup g;
+    g.build = fixed;
+    for (size_t i = 0; i < b.size(); ++i) g.build.set(config.build[i].name, *b[i]);
+    for (const auto& q : queries) {
+      GridPoint p{index++, g.build};
+      for (size_t i = 0; i < q.size(); ++i) p.params.set(config.query[i].name, *q[i]);
+      g.points.push_back(std::move(p));
+    }
+    for (GridPoint& p : g.points) resolve_threads(p.params);
+    if (!g.points.empty()) g.build = g.points.front().params;
+    groups.push_back(std::move(g));
+  }
+  return groups;
+}
+
+}  // namespace pmlab
