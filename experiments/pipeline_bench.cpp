@@ -25,24 +25,20 @@
 #include <string>
 #include <vector>
 
-#include "photon/irradiance.h"
-#include "photon/partition.h"
-#include "photon/photon_map_set.h"
-#include "photon/photon_tracer.h"
-#include "photon/precompute.h"
-#include "scene/edge_table.h"
-#include "scene/embree_scene.h"
-#include "scene/scene.h"
+#include "photon/pipeline.h"
 
 namespace {
 
 using namespace pmlab;
 
+// The photons and partition of a scene, traced once (every core, seed 1)
+// through the library's pipeline stages.
 struct Traced {
-  Scene scene;
-  std::vector<Photon> photons;
-  Partition partition;
-  float max_dist = 0;
+  std::unique_ptr<Pipeline> pipeline;
+  const Scene& scene;
+  const std::vector<Photon>& photons;
+  const Partition& partition;
+  float max_dist;
 };
 
 size_t g_photons = 1000000;
@@ -52,16 +48,16 @@ const Traced& traced(const std::string& spec) {
   static std::map<std::string, std::unique_ptr<Traced>> cache;
   auto& t = cache[spec];
   if (!t) {
-    t = std::make_unique<Traced>();
-    t->scene = load_scene(spec);
-    EmbreeScene embree(t->scene.mesh);
-    TraceParams tp;
-    tp.photons = g_photons;
-    t->photons = trace_photons(t->scene.mesh, embree, tp).photons;
-    PartitionParams pp;
-    pp.alpha_deg = g_alpha;
-    t->partition = partition_polygons(t->scene.mesh, build_edge_table(t->scene.mesh), pp);
-    t->max_dist = float(0.05 * length(t->scene.mesh.bbox_max - t->scene.mesh.bbox_min));
+    PipelineParams params;
+    params.scene = spec;
+    params.trace.photons = g_photons;
+    params.partition.alpha_deg = g_alpha;
+    std::unique_ptr<Pipeline> p = load_stage(params);
+    trace_stage(*p, params, "--photons=" + std::to_string(g_photons));
+    p->partition = partition_stage(p->scene.mesh, params.partition);
+    const Pipeline& q = *p;
+    t.reset(
+        new Traced{std::move(p), q.scene, q.traced.photons, q.partition, params.estimate.max_dist});
   }
   return *t;
 }

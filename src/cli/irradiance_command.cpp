@@ -30,12 +30,13 @@ struct IrradianceArgs {
 void run(IrradianceArgs& a, const OutputArgs& out) {
   Stopwatch total;
   ThreadLimit limit(out.threads);
-  std::unique_ptr<Pipeline> p = load_stage(a.pipeline, a.precompute);
+  a.pipeline.params.precompute = a.precompute;
+  std::unique_ptr<Pipeline> p = load_stage(a.pipeline);
   AtomicFile file(a.out);  // an unwritable path fails before the work
   Stopwatch read;
   SurfaceQueryFile queries = read_surface_queries(a.queries, p->scene.mesh, *p->embree);
-  p->time_s["load"] = p->time_s["load"].get<double>() + read.seconds();
-  run_photon_stages(*p, a.pipeline, a.precompute);
+  p->seconds["load"] += read.seconds();
+  run_photon_stages(*p, a.pipeline);
 
   Stopwatch estimate;
   const size_t n = queries.queries.size();
@@ -62,7 +63,7 @@ void run(IrradianceArgs& a, const OutputArgs& out) {
   progress.finish();
   QueryStats stats;
   for (const Local& l : locals) stats += l.stats;
-  p->time_s["estimate"] = estimate.seconds();
+  p->seconds["estimate"] = estimate.seconds();
 
   std::ostream& os = file.stream();
   for (const std::string& c : queries.columns) os << csv_field(c) << ",";
@@ -82,15 +83,15 @@ void run(IrradianceArgs& a, const OutputArgs& out) {
   j["queries"] = n;
   j["precomputed"] = a.precompute;
   j["nodes_per_query"] = double(stats.nodes_visited) / double(std::max<uint64_t>(stats.queries, 1));
-  j["estimate_us_per_query"] = 1e6 * p->time_s["estimate"].get<double>() / double(n);
-  p->time_s["total"] = total.seconds();
-  j["time_s"] = p->time_s;
+  j["estimate_us_per_query"] = 1e6 * p->seconds["estimate"] / double(n);
+  p->seconds["total"] = total.seconds();
+  j["time_s"] = p->seconds;
   if (out.json) {
     std::cerr << pipeline_summary(*p);
     return print_json(j);
   }
   std::cout << pipeline_summary(*p) << n << " queries -> " << a.out << " in "
-            << p->time_s["estimate"].get<double>() << " s\n";
+            << p->seconds["estimate"] << " s\n";
 }
 
 }  // namespace

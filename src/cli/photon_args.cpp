@@ -8,6 +8,7 @@
 #include "base/error.h"
 #include "base/memory_budget.h"
 #include "photon/photon_file.h"
+#include "photon/pipeline.h"
 
 namespace pmlab::cli {
 
@@ -113,22 +114,12 @@ void add_photon_args(CLI::App& cmd, PhotonArgs& args) {
 
 TraceResult obtain_photons(const Scene& scene, const EmbreeScene& embree, const PhotonArgs& args,
                            size_t extra_bytes_per_photon, TraceParams* params_out) {
-  const size_t bytes_per_photon = kTracerBytesPerPhoton + extra_bytes_per_photon;
-  if (!args.photons_in.empty()) return read_photons(scene, args, bytes_per_photon, params_out);
+  if (!args.photons_in.empty())
+    return read_photons(scene, args, sizeof(Photon) + extra_bytes_per_photon, params_out);
 
-  const TraceParams& p = args.params;
-  validate(p);
-  check_traceable(scene);
-  // A path stores at most max_depth + 1 photons beyond the last needed.
-  const size_t most = p.photons + size_t(p.max_depth) + 1;
-  check_memory(saturating_bytes(most < p.photons ? SIZE_MAX : most, bytes_per_photon),
-               "--photons " + std::to_string(p.photons),
-               std::to_string(kTracerBytesPerPhoton) + " B per photon" +
-                   (extra_bytes_per_photon
-                        ? " + " + std::to_string(extra_bytes_per_photon) + " B for the command"
-                        : ""));
-  if (params_out) *params_out = p;
-  return trace_photons(scene.mesh, embree, p);
+  if (params_out) *params_out = args.params;
+  return trace_checked(scene, embree, args.params, extra_bytes_per_photon,
+                       "--photons " + std::to_string(args.params.photons));
 }
 
 Json trace_json(const TraceStats& s) {

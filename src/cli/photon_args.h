@@ -8,8 +8,8 @@
 #include <string>
 
 #include "cli/cli_common.h"
-#include "scene/embree_scene.h"
 #include "photon/photon_tracer.h"
+#include "scene/embree_scene.h"
 #include "scene/scene.h"
 
 namespace pmlab::cli {
@@ -27,18 +27,13 @@ struct PhotonArgs {
 // Adds --photons, --seed, --map, --max-depth, --batch and --photons-in.
 void add_photon_args(CLI::App& cmd, PhotonArgs& args);
 
-// Memory per photon the tracer itself needs: the record.
-constexpr size_t kTracerBytesPerPhoton = sizeof(Photon);
-
 // With --photons-in: reads the file (InputError for a bad file); --photons,
 // --seed, --map or --max-depth given on the command line must equal the
-// file's, else UsageError naming the flag. Otherwise: validates the
-// parameters (UsageError), checks the scene is traceable (InputError),
-// refuses up front (InputError, with the estimate) when photons *
-// (kTracerBytesPerPhoton + extra_bytes_per_photon) exceed the available
-// memory, and traces. extra_bytes_per_photon: what the command adds per
-// photon (index, precomputed irradiance...). params_out (optional) receives
-// the parameters in force: the file's with --photons-in, else args.params.
+// file's, else UsageError naming the flag. Otherwise trace_checked
+// (src/photon/pipeline.h): validated, traceable, within memory at
+// sizeof(Photon) + extra_bytes_per_photon a photon. extra_bytes_per_photon: what the command adds
+// per photon (index, precomputed irradiance...). params_out (optional) receives the parameters in
+// force: the file's with --photons-in, else args.params.
 TraceResult obtain_photons(const Scene& scene, const EmbreeScene& embree, const PhotonArgs& args,
                            size_t extra_bytes_per_photon, TraceParams* params_out = nullptr);
 

@@ -1,6 +1,6 @@
-// The stages the photon-map commands share (irradiance, render), with their
-// flags: scene -> photons -> partition -> maps -> estimator -> precompute.
-// Each stage's parameters are its struct's fields, named as the flags.
+// The flags of the photon pipeline (src/photon/pipeline.h) that the
+// photon-map commands share (irradiance, render): each stage's parameters
+// are its struct's fields, named as the flags.
 #pragma once
 
 #include <CLI/CLI.hpp>
@@ -9,26 +9,26 @@
 #include <string>
 
 #include "cli/cli_common.h"
-#include "scene/embree_scene.h"
+#include "cli/photon_args.h"
 #include "photon/irradiance.h"
 #include "photon/partition.h"
-#include "cli/photon_args.h"
 #include "photon/photon_map_set.h"
+#include "photon/pipeline.h"
 #include "photon/precompute.h"
+#include "scene/embree_scene.h"
 #include "scene/scene.h"
 
 namespace pmlab::cli {
 
 struct PipelineArgs {
+  // What the flags set; params.scene, scene_options and trace are taken from
+  // `scene` and `photons` by load_stage, params.precompute is the command's.
+  PipelineParams params;
   SceneArgs scene;
   PhotonArgs photons;
-  PartitionParams partition;
-  MapSetParams maps;
   std::string mode = "topology";  // --maps
-  EstimateParams estimate;
-  std::string area = "disc";  // --area
+  std::string area = "disc";      // --area
   const CLI::Option* max_dist_flag = nullptr;
-  PrecomputeParams precompute;
 };
 
 // The partitioner's flags (pmlab partition has them too).
@@ -37,28 +37,15 @@ void add_partition_args(CLI::App& cmd, PartitionParams& params);
 // Adds the flags of every stage, defaults shown by --help.
 void add_pipeline_args(CLI::App& cmd, PipelineArgs& args);
 
-struct Pipeline {
-  Scene scene;
-  std::unique_ptr<EmbreeScene> embree;
-  TraceParams trace_params;  // in force (the file's with --photons-in)
-  TraceResult traced;
-  Partition partition;
-  std::unique_ptr<PhotonMapSet> maps;
-  std::unique_ptr<IrradianceEstimator> estimator;
-  std::unique_ptr<PrecomputedIrradiance> precomputed;
-  Json time_s = Json::object();  // load, trace, partition, balance, precompute
-  // What the maps, their index and the precomputation take per photon beyond
-  // the photon record, for the up-front memory refusal (load_stage).
-  size_t bytes_per_photon = 0;
-};
-
 // Checks every flag that needs no scene (UsageError), loads the scene and its
-// BVH. The rest waits for run_photon_stages, so that a command can check its
-// own input (query files) against the scene before the long work.
-std::unique_ptr<Pipeline> load_stage(PipelineArgs& args, bool precompute);
+// BVH (pmlab::load_stage), printing its warnings. The rest waits for
+// run_photon_stages, so that a command can check its own input (query files)
+// against the scene before the long work.
+std::unique_ptr<Pipeline> load_stage(PipelineArgs& args);
 
-// Photons, partition, maps, estimator and, when asked, the precomputation.
-void run_photon_stages(Pipeline& p, const PipelineArgs& args, bool precompute);
+// Photons (read with --photons-in, else traced), partition, maps, estimator
+// and, with args.params.precompute, the precomputation.
+void run_photon_stages(Pipeline& p, const PipelineArgs& args);
 
 // The figures every photon-map command reports: maps, partitions, emitted,
 // stored, auto (for --maps auto), trace, memory, precompute.

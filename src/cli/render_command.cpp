@@ -6,13 +6,13 @@
 #include <iostream>
 
 #include "base/atomic_file.h"
-#include "scene/camera.h"
-#include "cli/cli_common.h"
 #include "base/error.h"
 #include "base/image.h"
+#include "base/stopwatch.h"
+#include "cli/cli_common.h"
 #include "cli/pipeline.h"
 #include "photon/render.h"
-#include "base/stopwatch.h"
+#include "scene/camera.h"
 
 namespace pmlab::cli {
 
@@ -32,14 +32,14 @@ void run(RenderArgs& a, const OutputArgs& out) {
   a.render.seed = a.pipeline.photons.params.seed;  // one --seed for the photons and the pixels
   check_render_params(a.render);
   check_image_extension(a.out, "--out");
-  std::unique_ptr<Pipeline> p =
-      load_stage(a.pipeline, a.render.show != Show::partitions && a.precompute);
+  const bool shaded = a.render.show != Show::partitions;
+  a.pipeline.params.precompute = shaded && a.precompute;
+  std::unique_ptr<Pipeline> p = load_stage(a.pipeline);
   Camera camera = default_camera(p->scene);
   if (!a.camera.empty()) camera = parse_camera(a.camera, camera);
   // After every usage check (exit 2 first), before the work.
   { AtomicFile probe(a.out); }  // an unwritable path fails here
-  const bool shaded = a.render.show != Show::partitions;
-  run_photon_stages(*p, a.pipeline, shaded && a.precompute);
+  run_photon_stages(*p, a.pipeline);
 
   tbb::enumerable_thread_specific<EstimateScratch> scratch;
   const Pipeline& pl = *p;
@@ -53,7 +53,7 @@ void run(RenderArgs& a, const OutputArgs& out) {
   Stopwatch render;
   Image image = pmlab::render(p->scene.mesh, *p->embree, camera, a.render, indirect,
                               p->maps->map_of_polygon());
-  p->time_s["render"] = render.seconds();
+  p->seconds["render"] = render.seconds();
   write_image(a.out, image, image_exposure(a.render));
 
   Json j;
@@ -68,14 +68,14 @@ void run(RenderArgs& a, const OutputArgs& out) {
   j["show"] = show_name(a.render.show);
   j["indirect"] = shaded ? (p->precomputed ? "precomputed" : "estimate") : "none";
   j["out"] = a.out;
-  p->time_s["total"] = total.seconds();
-  j["time_s"] = p->time_s;
+  p->seconds["total"] = total.seconds();
+  j["time_s"] = p->seconds;
   if (out.json) {
     std::cerr << pipeline_summary(*p);
     return print_json(j);
   }
   std::cout << pipeline_summary(*p) << a.render.width << " x " << a.render.height << " -> " << a.out
-            << " in " << p->time_s["render"].get<double>() << " s\n";
+            << " in " << p->seconds["render"] << " s\n";
 }
 
 }  // namespace

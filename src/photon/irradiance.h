@@ -22,7 +22,7 @@ const char* area_method_name(AreaMethod method);
 
 struct EstimateParams {
   size_t k = 200;
-  float max_dist = 0;    // absolute; the CLI's default is 5 % of the scene's diagonal
+  float max_dist = 0;    // absolute; 0 in PipelineParams: a share of the scene's diagonal
   size_t min_count = 8;  // fewer contributing photons give zero
   // Shared maps: photons farther than disc * r from the tangent plane are
   // dropped (Jensen's disc instead of a sphere). 0.1 keeps the photons of a

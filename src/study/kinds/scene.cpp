@@ -30,8 +30,8 @@
 #include "photon/partition.h"
 #include "photon/photon_map_set.h"
 #include "photon/photon_tracer.h"
+#include "photon/pipeline.h"
 #include "photon/precompute.h"
-#include "scene/edge_table.h"
 #include "scene/embree_scene.h"
 #include "scene/scene.h"
 #include "scene/surface_area.h"
@@ -89,14 +89,11 @@ struct Traced {
   }
 };
 
-double max_dist_of(const Params& p, const Mesh& mesh) {
-  return p.none("max_dist") ? 0.05 * length(mesh.bbox_max - mesh.bbox_min) : p.number("max_dist");
-}
-
 EstimateParams estimate_params(const Params& p, const Mesh& mesh) {
   EstimateParams e;
   e.k = size_t(p.integer("k"));
-  e.max_dist = float(max_dist_of(p, mesh));
+  e.max_dist = p.none("max_dist") ? 0 : float(p.number("max_dist"));
+  e.max_dist = resolve_max_dist(e, mesh);
   e.disc = float(p.number("disc"));
   e.area = parse_area_method(p.str("area"));
   return e;
@@ -161,7 +158,7 @@ class SceneSweepBuild : public SweepBuild {
     params_.min_photons = size_t(p.integer("min_photons"));
     for (long long r = 0; r < p.integer("repetitions"); ++r) {
       Stopwatch partition;
-      partition_ = partition_polygons(mesh, build_edge_table(mesh), pp);
+      partition_ = partition_stage(mesh, pp);
       partition_s_.push_back(partition.seconds());
       maps_.reset();
       Stopwatch balance;
@@ -346,8 +343,13 @@ class SceneSweep : public SweepKind {
       TraceParams tp;
       tp.photons = size_t(p.integer("photons"));
       tp.seed = uint64_t(p.integer("seed"));
+      // The CLI's memory refusal, with the maps of this point's index.
+      PipelineParams pp;
+      pp.maps.index = p.str("index");
+      const size_t extra = maps_bytes_per_photon(pp);
       Stopwatch watch;
-      t->photons = trace_photons(t->scene.mesh, *t->embree, tp);
+      t->photons = trace_checked(t->scene, *t->embree, tp, extra,
+                                 "photons = " + std::to_string(tp.photons) + at(p));
       t->trace_s = watch.seconds();
       traced_ = std::move(t);
       traced_key_ = key;

@@ -1,0 +1,110 @@
+#include "photon/pipeline.h"
+
+#include <cmath>
+
+#include "base/memory_budget.h"
+#include "base/points_csv.h"
+#include "base/stopwatch.h"
+#include "indexes/registry.h"
+#include "scene/edge_table.h"
+
+namespace pmlab {
+
+float resolve_max_dist(const EstimateParams& estimate, const Mesh& mesh) {
+  if (estimate.max_dist != 0) return estimate.max_dist;
+  return float(kDefaultMaxDistFraction * length(mesh.bbox_max - mesh.bbox_min));
+}
+
+double index_bytes_per_point(const std::string& index_spec) {
+  std::unique_ptr<PointIndex> index = make_index(index_spec);
+  const std::vector<Vec3f> sample = random_points(4096, 1);
+  index->build(sample.data(), sample.size());
+  return double(index->memory_bytes()) / double(sample.size());
+}
+
+size_t maps_bytes_per_photon(const PipelineParams& params) {
+  const double index_bytes = index_bytes_per_point(params.maps.index);
+  // The map's payload and index, and a stride-th of a precomputed photon and its index.
+  const size_t pre_payload =
+      PrecomputedIrradiance::payload_bytes(params.maps.mode != MapMode::topology);
+  return size_t(std::ceil(double(PhotonMap::kPayloadBytes) + index_bytes +
+                          (params.precompute ? (double(pre_payload) + index_bytes) /
+                                                   double(params.precomputation.stride)
+                                             : 0)));
+}
+
+void check_photon_memory(const TraceParams& trace, size_t extra_bytes_per_photon,
+                         const std::string& what) {
+  const size_t record = sizeof(Photon);
+  // A path stores at most max_depth + 1 photons beyond the last needed.
+  const size_t most = trace.photons + size_t(trace.max_depth) + 1;
+  check_memory(
+      saturating_bytes(most < trace.photons ? SIZE_MAX : most, record + extra_bytes_per_photon),
+      what,
+      std::to_string(record) + " B per photon" +
+          (extra_bytes_per_photon
+               ? " + " + std::to_string(extra_bytes_per_photon) + " B for the command"
+               : ""));
+}
+
+void validate(const PipelineParams& params) {
+  check_partition_params(params.partition);
+  validate(params.precomputation);
+  EstimateParams estimate = params.estimate;
+  if (estimate.max_dist == 0) estimate.max_dist = 1;  // the default, resolved with the scene
+  validate(estimate);
+}
+
+std::unique_ptr<Pipeline> load_stage(PipelineParams& params) {
+  validate(params);
+  auto p = std::make_unique<Pipeline>();
+  p->bytes_per_photon = maps_bytes_per_photon(params);  // and a bad index spec fails now
+  Stopwatch load;
+  p->scene = load_scene(params.scene, params.scene_options);
+  check_traceable(p->scene);
+  p->embree = std::make_unique<EmbreeScene>(p->scene.mesh);
+  p->seconds["load"] = load.seconds();
+  params.estimate.max_dist = resolve_max_dist(params.estimate, p->scene.mesh);
+  validate(params.estimate);
+  return p;
+}
+
+TraceResult trace_checked(const Scene& scene, const EmbreeScene& embree, const TraceParams& trace,
+                          size_t extra_bytes_per_photon, const std::string& what) {
+  validate(trace);
+  check_traceable(scene);
+  check_photon_memory(trace, extra_bytes_per_photon, what);
+  return trace_photons(scene.mesh, embree, trace);
+}
+
+void trace_stage(Pipeline& p, const PipelineParams& params, const std::string& what) {
+  Stopwatch trace;
+  p.traced = trace_checked(p.scene, *p.embree, params.trace, p.bytes_per_photon, what);
+  p.trace_params = params.trace;
+  p.seconds["trace"] = trace.seconds();
+}
+
+Partition partition_stage(const Mesh& mesh, const PartitionParams& params) {
+  return partition_polygons(mesh, build_edge_table(mesh), params);
+}
+
+void map_stages(Pipeline& p, const PipelineParams& params) {
+  Stopwatch partition;
+  p.partition = partition_stage(p.scene.mesh, params.partition);
+  p.seconds["partition"] = partition.seconds();
+
+  Stopwatch balance;
+  p.maps = std::make_unique<PhotonMapSet>(p.traced.photons, p.partition.map_of_polygon,
+                                          p.partition.maps, params.maps);
+  p.seconds["balance"] = balance.seconds();
+  p.estimator = std::make_unique<IrradianceEstimator>(*p.maps, params.estimate);
+
+  if (params.precompute) {
+    Stopwatch pre;
+    p.precomputed =
+        std::make_unique<PrecomputedIrradiance>(*p.estimator, p.scene.mesh, params.precomputation);
+    p.seconds["precompute"] = pre.seconds();
+  }
+}
+
+}  // namespace pmlab

@@ -1,0 +1,96 @@
+// The photon pipeline, assembled in one place: scene -> photons -> partition
+// -> maps -> estimator (-> precomputation). The CLI's photon commands, the
+// scene sweep and pmlab-pipeline-bench run these stages; each stage's
+// parameters are its own struct, gathered in PipelineParams, and the
+// defaults and memory checks that span stages live here.
+#pragma once
+
+#include <cstddef>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "photon/irradiance.h"
+#include "photon/partition.h"
+#include "photon/photon_map_set.h"
+#include "photon/photon_tracer.h"
+#include "photon/precompute.h"
+#include "scene/embree_scene.h"
+#include "scene/scene.h"
+
+namespace pmlab {
+
+struct PipelineParams {
+  std::string scene = "cornell";  // a built-in name, a scene file or an OBJ (load_scene)
+  SceneOptions scene_options;
+  TraceParams trace;
+  PartitionParams partition;
+  MapSetParams maps;
+  // estimate.max_dist 0 stands for the default, kDefaultMaxDistFraction of
+  // the scene's bounding-box diagonal (resolve_max_dist).
+  EstimateParams estimate;
+  bool precompute = false;
+  PrecomputeParams precomputation;
+};
+
+// The default search radius, as a fraction of the scene's bounding-box diagonal.
+constexpr double kDefaultMaxDistFraction = 0.05;
+// estimate.max_dist, or the default for this mesh when it is 0.
+float resolve_max_dist(const EstimateParams& estimate, const Mesh& mesh);
+
+// Bytes a point of this back end's index takes, measured on a build of 4096
+// random points (back ends differ by an order of magnitude: 0 for brute, over
+// 100 for embree and FLANN's forests). ParamError "index" for a bad spec.
+double index_bytes_per_point(const std::string& index_spec);
+
+// Bytes per stored photon that the maps, their index and (with precompute)
+// the precomputation add to the tracer's photon record.
+size_t maps_bytes_per_photon(const PipelineParams& params);
+
+// Refuses (InputError, with the estimate) when tracing `trace.photons` (a
+// path may store max_depth + 1 beyond them) at sizeof(Photon) +
+// extra_bytes_per_photon each exceeds the available memory. `what` names
+// the request the way the front end's user wrote it ("--photons 2e9").
+void check_photon_memory(const TraceParams& trace, size_t extra_bytes_per_photon,
+                         const std::string& what);
+
+// Checks every parameter that needs no scene (ParamError naming it), the
+// index spec included, before any work. max_dist 0 passes (the default).
+void validate(const PipelineParams& params);
+
+// The state of one run of the pipeline, filled stage by stage.
+struct Pipeline {
+  Scene scene;
+  std::unique_ptr<EmbreeScene> embree;
+  TraceParams trace_params;  // in force (a photon file's own, when read from one)
+  TraceResult traced;
+  Partition partition;
+  std::unique_ptr<PhotonMapSet> maps;
+  std::unique_ptr<IrradianceEstimator> estimator;
+  std::unique_ptr<PrecomputedIrradiance> precomputed;
+  std::map<std::string, double> seconds;  // load, trace, partition, balance, precompute
+  size_t bytes_per_photon = 0;            // maps_bytes_per_photon of the parameters
+};
+
+// Validates, loads the scene (its warnings in scene.warnings), checks it is
+// traceable (InputError), builds its BVH, and resolves params.estimate's
+// max_dist. The photons come next: trace_stage, or a front end's own (a
+// photon file) into traced and trace_params.
+std::unique_ptr<Pipeline> load_stage(PipelineParams& params);
+
+// Validates the parameters (ParamError), checks the scene is traceable
+// (InputError), refuses what cannot fit (check_photon_memory) and traces.
+TraceResult trace_checked(const Scene& scene, const EmbreeScene& embree, const TraceParams& trace,
+                          size_t extra_bytes_per_photon, const std::string& what);
+
+// trace_checked with params.trace into p.traced and p.trace_params.
+void trace_stage(Pipeline& p, const PipelineParams& params, const std::string& what);
+
+// The partition of a mesh by the crease rule (edge table included).
+Partition partition_stage(const Mesh& mesh, const PartitionParams& params);
+
+// Partition, maps, estimator and, when params.precompute, the precomputation.
+void map_stages(Pipeline& p, const PipelineParams& params);
+
+}  // namespace pmlab
