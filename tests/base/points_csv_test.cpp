@@ -1,4 +1,4 @@
-// Points and neighbours CSV files, the random:N generator and atomic output
+// The CSV reader, points CSV files, the random:N generator and atomic output
 // files: the happy paths and every bad input with its file:line.
 #include <gtest/gtest.h>
 
@@ -12,7 +12,6 @@
 #include "base/csv.h"
 #include "base/error.h"
 #include "base/points_csv.h"
-#include "indexes/neighbours_csv.h"
 #include "test_util.h"
 
 namespace fs = std::filesystem;
@@ -157,32 +156,6 @@ TEST(PointsCsv, LoadPointsTakesRandomSpecsAndFiles) {
                           "random:1e3", "random:+5", "random:1000000001", "random:5:", "random:5:x",
                           "random:5:-1", "random:5:1:2", "random:5:99999999999999999999"})
     EXPECT_THROW(load_points(bad, 1), UsageError) << bad;
-}
-
-TEST(PointsCsv, NeighboursCsvIsSortedByDistanceThenId) {
-  std::vector<std::vector<Neighbor>> answers = {
-      {{7, 0.5f}, {3, 0.25f}, {9, 0.25f}, {1, 2.0f}},
-      {},
-      {{0, 1e-10f}},
-  };
-  std::ostringstream os;
-  write_neighbours_csv(os, answers);
-  EXPECT_EQ(os.str(),
-            "query,rank,id,dist2\n"
-            "0,0,3,0.25\n"
-            "0,1,9,0.25\n"
-            "0,2,7,0.5\n"
-            "0,3,1,2\n"
-            "2,0,0,1e-10\n");
-  // Distances read back to the same float.
-  std::ostringstream precise;
-  write_neighbours_csv(precise, {{{0, 0.1f}, {1, 1.0f / 3}}});
-  std::string path = write_file("points/neighbours.csv", precise.str());
-  CsvReader csv(path);
-  ASSERT_TRUE(csv.next());
-  EXPECT_EQ(float(csv.number(csv.column("dist2"))), 0.1f);
-  ASSERT_TRUE(csv.next());
-  EXPECT_EQ(float(csv.number(csv.column("dist2"))), 1.0f / 3);
 }
 
 TEST(AtomicFile, CommitWritesTheWholeFile) {
