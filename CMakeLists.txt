@@ -36,6 +36,7 @@ find_package(flann CONFIG REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(LZ4 REQUIRED IMPORTED_TARGET liblz4)  # FLANN's headers call LZ4
 pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)     # stb_image_write, implemented in libstb
+pkg_check_modules(HWLOC REQUIRED IMPORTED_TARGET hwloc) # cache topology (src/study/cpu_caches.h)
 
 # The layers, lowest first, each a static library over the folder of its name
 # that links only the layers below it (tests/check-layers keeps the includes
@@ -100,10 +101,10 @@ file(GLOB PMLAB_ACCURACY_SOURCES CONFIGURE_DEPENDS src/accuracy/*.cpp)
 pmlab_layer(pmlab_accuracy SOURCES ${PMLAB_ACCURACY_SOURCES} PUBLIC pmlab_photon)
 
 # study: the sweep engine and its kinds (src/study/kinds/, one file each),
-# the environment columns, cache topology, cachegrind.
+# the environment columns, cache topology (from hwloc), cachegrind.
 file(GLOB PMLAB_STUDY_SOURCES CONFIGURE_DEPENDS src/study/*.cpp src/study/kinds/*.cpp)
 pmlab_layer(pmlab_study SOURCES ${PMLAB_STUDY_SOURCES} PUBLIC pmlab_accuracy
-  PRIVATE tomlplusplus::tomlplusplus)
+  PRIVATE tomlplusplus::tomlplusplus PkgConfig::HWLOC)
 
 # The build's own description, for the environment columns of sweep rows
 # (src/study/environment.h), fixed at configure time.

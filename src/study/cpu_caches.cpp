@@ -4,9 +4,10 @@
 #include <cctype>
 #include <cstdint>
 #include <cstdlib>
-#include <filesystem>
-#include <fstream>
+#include <memory>
 #include <sstream>
+
+#include <hwloc.h>
 
 #if defined(__x86_64__) || defined(__i386__)
 #include <cpuid.h>
@@ -18,8 +19,6 @@
 namespace pmlab {
 
 namespace {
-
-namespace fs = std::filesystem;
 
 std::string trim(const std::string& s) {
   size_t b = s.find_first_not_of(" \t\r\n"), e = s.find_last_not_of(" \t\r\n");
@@ -51,13 +50,6 @@ size_t parse_count(const std::string& text, bool with_units) {
   return size_t(v) << shift;
 }
 
-std::string read_line(const fs::path& p) {
-  std::ifstream in(p);
-  std::string s;
-  std::getline(in, s);
-  return trim(s);
-}
-
 int type_rank(CacheType t) {
   return t == CacheType::Data ? 0 : t == CacheType::Instruction ? 1 : 2;
 }
@@ -73,99 +65,31 @@ bool has_size(const CacheReport& r) {
                      [](const CacheLevel& c) { return c.size_bytes > 0; });
 }
 
-// Leaf 4 or 0x8000001D: one subleaf per cache until type 0.
-std::vector<CacheLevel> deterministic_leaf(const CpuidFn& cpuid, unsigned leaf) {
-  std::vector<CacheLevel> levels;
+// Leaf 4 or 0x8000001D (the same layout) describes a cache: a data,
+// instruction or unified one before the first subleaf of type 0.
+bool deterministic_leaf_answers(const CpuidFn& cpuid, unsigned leaf) {
   for (unsigned i = 0; i < 32; ++i) {
-    const CpuidRegs r = cpuid(leaf, i);
-    const unsigned type = r.eax & 0x1f;
-    if (type == 0) break;
-    if (type > 3) continue;  // reserved
-    CacheLevel c;
-    c.level = int((r.eax >> 5) & 7);
-    c.type = type == 1 ? CacheType::Data : type == 2 ? CacheType::Instruction : CacheType::Unified;
-    c.ways = (r.ebx >> 22) + 1;
-    const size_t partitions = ((r.ebx >> 12) & 0x3ff) + 1;
-    c.line_bytes = (r.ebx & 0xfff) + 1;
-    const size_t sets = size_t(r.ecx) + 1;
-    c.size_bytes = c.ways * partitions * c.line_bytes * sets;
-    c.source = "cpuid";
-    levels.push_back(c);
+    const unsigned type = cpuid(leaf, i).eax & 0x1f;
+    if (type == 0) return false;
+    if (type <= 3) return true;  // 4-31 are reserved
   }
-  return levels;
+  return false;
 }
 
-// The 4-bit associativity code of 0x80000006 (AMD's encoding) -> ways; 0
-// for codes that give no count (disabled, reserved, "see 0x8000001D").
-size_t legacy_l2_ways(unsigned code, size_t size, size_t line) {
-  switch (code) {
-    case 0x1:
-      return 1;
-    case 0x2:
-      return 2;
-    case 0x4:
-      return 4;
-    case 0x6:
-      return 8;
-    case 0x8:
-      return 16;
-    case 0xA:
-      return 32;
-    case 0xB:
-      return 48;
-    case 0xC:
-      return 64;
-    case 0xD:
-      return 96;
-    case 0xE:
-      return 128;
-    case 0xF:
-      return line ? size / line : 0;  // fully associative: one set
-    default:
-      return 0;
-  }
+using Topology = std::unique_ptr<hwloc_topology, void (*)(hwloc_topology_t)>;
+
+CacheType cache_type(hwloc_obj_cache_type_t t) {
+  return t == HWLOC_OBJ_CACHE_DATA          ? CacheType::Data
+         : t == HWLOC_OBJ_CACHE_INSTRUCTION ? CacheType::Instruction
+                                            : CacheType::Unified;
 }
 
-// 0x80000005's L1 register: size KB 31-24, ways 23-16 (0xFF fully), line 7-0.
-CacheLevel legacy_l1(uint32_t reg, CacheType type) {
-  CacheLevel c;
-  c.level = 1;
-  c.type = type;
-  c.size_bytes = size_t(reg >> 24) << 10;
-  c.line_bytes = reg & 0xff;
-  const unsigned assoc = (reg >> 16) & 0xff;
-  c.ways = assoc == 0xff ? (c.line_bytes ? c.size_bytes / c.line_bytes : 0) : assoc;
-  c.source = "cpuid";
-  return c;
-}
-
-CacheReport legacy_leaves(const CpuidFn& cpuid) {
-  CacheReport r;
-  r.source = "cpuid 0x80000005/6";
-  const CpuidRegs l1 = cpuid(0x80000005u, 0), l23 = cpuid(0x80000006u, 0);
-  for (const CacheLevel& c :
-       {legacy_l1(l1.ecx, CacheType::Data), legacy_l1(l1.edx, CacheType::Instruction)})
-    if (c.size_bytes) r.levels.push_back(c);
-  CacheLevel l2;
-  l2.level = 2;
-  l2.size_bytes = size_t(l23.ecx >> 16) << 10;
-  l2.line_bytes = l23.ecx & 0xff;
-  l2.ways = legacy_l2_ways((l23.ecx >> 12) & 0xf, l2.size_bytes, l2.line_bytes);
-  l2.source = "cpuid";
-  if (l2.size_bytes) r.levels.push_back(l2);
-  // EDX 31-18 in 512 KiB units: the package's L3, not one core's share.
-  const size_t l3 = size_t(l23.edx >> 18) * (size_t(512) << 10);
-  if (l3) {
-    CacheLevel c;
-    c.level = 3;
-    c.source = "unknown";
-    c.note = "CPUID 0x80000006 gives " + format_bytes(l3) +
-             ": the whole package's L3, on a virtual machine an aggregate, not one core's "
-             "share; PMLAB_CACHES=L3=SIZE gives it";
-    r.levels.push_back(c);
-    r.source += " (its L3 of " + format_bytes(l3) + " is the package's: unknown)";
-  }
-  return r;
+// The cores in obj's cpuset: PUs when the topology has no cores.
+size_t cores_of(hwloc_topology_t topo, hwloc_obj_t obj) {
+  const int cores = hwloc_get_nbobjs_inside_cpuset_by_type(topo, obj->cpuset, HWLOC_OBJ_CORE);
+  if (cores > 0) return size_t(cores);
+  const int pus = hwloc_get_nbobjs_inside_cpuset_by_type(topo, obj->cpuset, HWLOC_OBJ_PU);
+  return pus > 0 ? size_t(pus) : 0;
 }
 
 // Adds an unknown L1d, L2, L3 where the source had none.
@@ -176,8 +100,9 @@ void complete(CacheReport& r) {
     c.level = level;
     c.type = level == 1 ? CacheType::Data : CacheType::Unified;
     c.source = "unknown";
-    c.note = r.source == "unknown" ? "no sysfs cache directory and no CPUID leaf describes it"
-                                   : "not reported by " + r.source;
+    c.note = r.source == "unknown"
+                 ? "hwloc reports no caches: neither sysfs nor CPUID describes them"
+                 : "not reported by " + r.source;
     r.levels.push_back(c);
   }
   sort_levels(r.levels);
@@ -225,32 +150,47 @@ std::string cache_name(const CacheLevel& c) {
                                              : "");
 }
 
-CacheReport read_sysfs_caches(const std::string& root) {
+CacheReport read_hwloc_caches(const std::string& xml, HwlocComponents components) {
+  hwloc_topology_t raw = nullptr;
+  if (hwloc_topology_init(&raw) != 0) throw InputError("hwloc: cannot initialise a topology");
+  const Topology topo(raw, hwloc_topology_destroy);
+  // Every cache, instruction ones too (hwloc leaves those out by default),
+  // and every PU, those this process may not run on too: the caches are the
+  // machine's, whatever the process's binding.
+  hwloc_topology_set_cache_types_filter(raw, HWLOC_TYPE_FILTER_KEEP_ALL);
+  hwloc_topology_set_icache_types_filter(raw, HWLOC_TYPE_FILTER_KEEP_ALL);
+  hwloc_topology_set_flags(raw, HWLOC_TOPOLOGY_FLAG_INCLUDE_DISALLOWED);
+  if (!xml.empty()) {
+    if (hwloc_topology_set_xml(raw, xml.c_str()) != 0)
+      throw InputError(xml + ": hwloc cannot read it as a topology");
+  } else if (components == HwlocComponents::NoCpuid) {
+    const unsigned long blacklist = HWLOC_TOPOLOGY_COMPONENTS_FLAG_BLACKLIST;
+    if (hwloc_topology_set_components(raw, blacklist, "x86") != 0)
+      throw InputError("hwloc: cannot leave out its x86 component");
+  }
   CacheReport r;
-  r.source = "sysfs";
-  std::error_code ec;
-  const fs::path dir = fs::path(root) / "cpu0" / "cache";
-  if (!fs::is_directory(dir, ec)) return r;
-  for (const auto& entry : fs::directory_iterator(dir, ec)) {
-    if (entry.path().filename().string().rfind("index", 0) != 0) continue;
-    const fs::path p = entry.path();
-    const std::string type = read_line(p / "type");
+  r.source = "hwloc";
+  if (hwloc_topology_load(raw) != 0) {
+    if (xml.empty()) return r;  // this machine: no caches known, which detect_caches says
+    throw InputError(xml + ": hwloc cannot load it as a topology");
+  }
+  const hwloc_obj_t pu = hwloc_get_obj_by_type(raw, HWLOC_OBJ_PU, 0);
+  for (hwloc_obj_t o = pu ? pu->parent : nullptr; o; o = o->parent) {
+    if (!hwloc_obj_type_is_cache(o->type)) continue;
+    const auto& a = o->attr->cache;
     CacheLevel c;
-    if (type == "Data")
-      c.type = CacheType::Data;
-    else if (type == "Instruction")
-      c.type = CacheType::Instruction;
-    else if (type == "Unified")
-      c.type = CacheType::Unified;
-    else
-      continue;  // "Unknown" or missing: nothing to report
-    c.level = int(parse_count(read_line(p / "level"), false));
-    if (c.level == 0) continue;
-    c.size_bytes = parse_count(read_line(p / "size"), true);
-    c.line_bytes = parse_count(read_line(p / "coherency_line_size"), false);
-    c.ways = parse_count(read_line(p / "ways_of_associativity"), false);
-    c.source = "sysfs";
-    r.levels.push_back(c);
+    c.level = int(a.depth);
+    c.type = cache_type(a.type);
+    c.size_bytes = size_t(a.size);
+    c.line_bytes = a.linesize;
+    // hwloc: -1 fully associative (one set: size / line ways, as the CPUID
+    // leaves count it), 0 unknown.
+    c.ways = a.associativity > 0   ? size_t(a.associativity)
+             : a.associativity < 0 ? (c.line_bytes ? c.size_bytes / c.line_bytes : 0)
+                                   : 0;
+    c.cores = cores_of(raw, o);
+    c.source = "hwloc";
+    if (c.level > 0) r.levels.push_back(c);
   }
   sort_levels(r.levels);
   return r;
@@ -268,25 +208,23 @@ CpuidFn native_cpuid() {
 #endif
 }
 
-CacheReport decode_cpuid_caches(const CpuidFn& cpuid) {
-  CacheReport r;
+CpuidCacheLeaves cpuid_cache_leaves(const CpuidFn& cpuid) {
+  CpuidCacheLeaves r;
   if (!cpuid) return r;
   const unsigned max_basic = cpuid(0, 0).eax, max_ext = cpuid(0x80000000u, 0).eax;
-  if (max_basic >= 4) {
-    r.levels = deterministic_leaf(cpuid, 4);
+  if (max_basic >= 4 && deterministic_leaf_answers(cpuid, 4)) {
     r.source = "cpuid 4";
-    if (has_size(r)) return r;
-  }
-  if (max_ext >= 0x8000001Du) {
-    r.levels = deterministic_leaf(cpuid, 0x8000001Du);
+  } else if (max_ext >= 0x8000001Du && deterministic_leaf_answers(cpuid, 0x8000001Du)) {
     r.source = "cpuid 0x8000001d";
-    if (has_size(r)) return r;
+  } else if (max_ext >= 0x80000006u) {
+    // 0x80000005: ECX L1d, EDX L1i, size KB in 31-24; 0x80000006: ECX L2,
+    // size KB in 31-16; EDX L3 in 512 KiB units in 31-18.
+    const CpuidRegs l1 = cpuid(0x80000005u, 0), l23 = cpuid(0x80000006u, 0);
+    r.legacy_l3_bytes = size_t(l23.edx >> 18) * (size_t(512) << 10);
+    if ((l1.ecx >> 24) || (l1.edx >> 24) || (l23.ecx >> 16) || r.legacy_l3_bytes)
+      r.source = "cpuid 0x80000005/6";
   }
-  if (max_ext >= 0x80000006u) {
-    r = legacy_leaves(cpuid);
-    if (!r.levels.empty()) return r;
-  }
-  return {};
+  return r;
 }
 
 std::vector<CacheLevel> parse_cache_overrides(const std::string& text) {
@@ -341,14 +279,51 @@ void apply_cache_overrides(CacheReport& report, const std::vector<CacheLevel>& o
   report.source = all ? "PMLAB_CACHES" : "PMLAB_CACHES, then " + report.source;
 }
 
-CacheReport detect_caches() {
-  CacheReport r = read_sysfs_caches("/sys/devices/system/cpu");
-  if (!has_size(r)) r = decode_cpuid_caches(native_cpuid());
+CacheSources machine_cache_sources() {
+  CacheSources s;
+  s.cpuid = native_cpuid();
+  if (const char* env = std::getenv("PMLAB_CACHES")) s.overrides = env;
+  return s;
+}
+
+CacheReport detect_caches(const CacheSources& sources) {
+  CacheReport r = read_hwloc_caches(sources.hwloc_os_xml, HwlocComponents::NoCpuid);
+  std::string label = "sysfs";
+  if (has_size(r)) {
+    r.source = label;
+  } else {
+    r = read_hwloc_caches(sources.hwloc_xml, HwlocComponents::All);
+    label = "cpuid";
+    const CpuidCacheLeaves leaves = cpuid_cache_leaves(sources.cpuid);
+    r.source = leaves.source.empty() ? label : leaves.source;
+    // The legacy leaves' L3 is the package's; hwloc gives it to every core.
+    auto l3 = std::find_if(r.levels.begin(), r.levels.end(), [](const CacheLevel& c) {
+      return c.level == 3 && c.type != CacheType::Instruction;
+    });
+    if (leaves.legacy_l3_bytes && l3 != r.levels.end() &&
+        l3->size_bytes == leaves.legacy_l3_bytes) {
+      const std::string figure = format_bytes(leaves.legacy_l3_bytes);
+      CacheLevel c;
+      c.level = 3;
+      c.source = "unknown";
+      c.note = "CPUID 0x80000006 gives " + figure +
+               ": the whole package's L3, on a virtual machine an aggregate, not one core's "
+               "share; PMLAB_CACHES=L3=SIZE gives it";
+      *l3 = c;
+      r.source += " (its L3 of " + figure + " is the package's: unknown)";
+    }
+  }
+  for (CacheLevel& c : r.levels)
+    if (c.source == "hwloc") c.source = label;
   if (r.levels.empty()) r.source = "unknown";
   complete(r);
-  if (const char* env = std::getenv("PMLAB_CACHES"); env && *env)
-    apply_cache_overrides(r, parse_cache_overrides(env));
+  if (!sources.overrides.empty())
+    apply_cache_overrides(r, parse_cache_overrides(sources.overrides));
   return r;
+}
+
+CacheReport detect_caches() {
+  return detect_caches(machine_cache_sources());
 }
 
 const CacheLevel* data_cache(const std::vector<CacheLevel>& caches, int level) {

@@ -2,10 +2,10 @@
 // `pmlab info`: CPU model, the caches, compiler and flags, git revision,
 // date, threads.
 //
-// The caches are detect_caches()'s (src/cpu_caches.h): PMLAB_CACHES
-// overrides (e.g. "L1d=48K,L2=1M/64/16,L3=32M"), else sysfs, else CPUID;
-// L1d, L2 and L3 are always listed, unknown ones with size 0. On this AMD
-// virtual machine only the legacy CPUID leaves answer, and their L3 is the
+// The caches are detect_caches()'s (study/cpu_caches.h): PMLAB_CACHES
+// overrides (e.g. "L1d=48K,L2=1M/64/16,L3=32M"), else hwloc's (sysfs, else
+// CPUID); L1d, L2 and L3 are always listed, unknown ones with size 0. On this
+// AMD virtual machine only the legacy CPUID leaves answer, and their L3 is the
 // package's aggregate (508 MiB), so L3 is unknown unless PMLAB_CACHES gives it.
 // Compiler, flags, build type and git revision are fixed when CMake
 // configures (a tree with uncommitted changes gets "-dirty").

@@ -1,10 +1,13 @@
-// The cache description from recorded machines (tests/fixtures): a sysfs
-// tree, this AMD virtual machine's CPUID, an Intel leaf 4 composed by hand;
-// and PMLAB_CACHES overrides.
+// The cache description from recorded machines (tests/fixtures): this AMD
+// virtual machine's hwloc topologies and CPUID, an Intel sysfs tree read by
+// hwloc, a synthetic hwloc topology with shared caches, an Intel leaf 4
+// composed by hand; and PMLAB_CACHES overrides.
 #include <gtest/gtest.h>
 
+#include <cstdlib>
 #include <fstream>
 #include <map>
+#include <optional>
 #include <sstream>
 #include <utility>
 
@@ -47,8 +50,88 @@ void expect_level(const CacheLevel& c, int level, CacheType type, size_t size, s
   EXPECT_EQ(c.source, source);
 }
 
-TEST(CpuCaches, SysfsIntelFixture) {
-  const CacheReport r = read_sysfs_caches(kFixtures + "sysfs-intel");
+// This machine as recorded: hwloc's OS view (no caches: no sysfs cache
+// directory), its whole view (CPUID's caches) and the CPUID it read.
+CacheSources amd_vm() {
+  CacheSources s;
+  s.hwloc_os_xml = kFixtures + "hwloc-amd-vm-os.xml";
+  s.hwloc_xml = kFixtures + "hwloc-amd-vm.xml";
+  s.cpuid = recorded_cpuid("cpuid-amd-vm.txt");
+  return s;
+}
+
+// Sets an environment variable for a scope, then puts back what was there.
+class ScopedEnv {
+ public:
+  ScopedEnv(const char* name, const std::string& value) : name_(name) {
+    if (const char* old = std::getenv(name)) old_ = old;
+    setenv(name, value.c_str(), 1);
+  }
+  ~ScopedEnv() {
+    if (old_)
+      setenv(name_, old_->c_str(), 1);
+    else
+      unsetenv(name_);
+  }
+
+ private:
+  const char* name_;
+  std::optional<std::string> old_;
+};
+
+// hwloc on this machine: L1d, L1i and L2 per core from the legacy AMD
+// leaves, and the legacy L3 figure (the package's 508 MiB aggregate, ways
+// unknown) taken for a cache of each core's own.
+TEST(CpuCaches, HwlocAmdVmXml) {
+  const CacheReport r = read_hwloc_caches(kFixtures + "hwloc-amd-vm.xml");
+  EXPECT_EQ(r.source, "hwloc");
+  ASSERT_EQ(r.levels.size(), 4u);
+  expect_level(r.levels[0], 1, CacheType::Data, 48u << 10, 64, 12, "hwloc");
+  expect_level(r.levels[1], 1, CacheType::Instruction, 32u << 10, 64, 8, "hwloc");
+  expect_level(r.levels[2], 2, CacheType::Unified, 1u << 20, 64, 8, "hwloc");
+  expect_level(r.levels[3], 3, CacheType::Unified, 508u << 20, 64, 0, "hwloc");
+  for (const CacheLevel& c : r.levels) EXPECT_EQ(c.cores, 1u) << cache_name(c);
+  for (const CacheLevel& c : r.levels) EXPECT_EQ(c.note, "") << cache_name(c);
+}
+
+// Without its x86 component hwloc finds no cache here.
+TEST(CpuCaches, HwlocAmdVmOsViewHasNoCaches) {
+  EXPECT_TRUE(read_hwloc_caches(kFixtures + "hwloc-amd-vm-os.xml").levels.empty());
+}
+
+// Sharing: 4 cores of 2 threads; L2 shared by 2 cores, L3 by all 4.
+TEST(CpuCaches, HwlocSyntheticSharing) {
+  const CacheReport r = read_hwloc_caches(kFixtures + "hwloc-synthetic.xml");
+  ASSERT_EQ(r.levels.size(), 4u);
+  expect_level(r.levels[0], 1, CacheType::Data, 48u << 10, 64, 0, "hwloc");
+  expect_level(r.levels[1], 1, CacheType::Instruction, 32u << 10, 64, 0, "hwloc");
+  expect_level(r.levels[2], 2, CacheType::Unified, 2u << 20, 64, 0, "hwloc");
+  expect_level(r.levels[3], 3, CacheType::Unified, 32u << 20, 64, 0, "hwloc");
+  EXPECT_EQ(r.levels[0].cores, 1u);  // 2 threads, 1 core
+  EXPECT_EQ(r.levels[1].cores, 1u);
+  EXPECT_EQ(r.levels[2].cores, 2u);
+  EXPECT_EQ(r.levels[3].cores, 4u);
+}
+
+TEST(CpuCaches, HwlocUnreadableXmlIsAnInputError) {
+  const std::string path = kFixtures + "no-such-topology.xml";
+  try {
+    read_hwloc_caches(path);
+    ADD_FAILURE() << "loaded";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find(path), std::string::npos) << e.what();
+  }
+}
+
+// hwloc's Linux component reads the recorded Intel sysfs tree (as a file
+// system root, HWLOC_FSROOT): what pmlab's own sysfs reader read from it.
+TEST(CpuCaches, HwlocReadsSysfsIntelFixture) {
+  const ScopedEnv root("HWLOC_FSROOT", kFixtures + "sysfs-intel");
+  const CacheReport h = read_hwloc_caches("", HwlocComponents::NoCpuid);
+  ASSERT_EQ(h.levels.size(), 4u);
+  for (const CacheLevel& c : h.levels) EXPECT_EQ(c.cores, 1u) << cache_name(c);  // cpu0 alone
+  CacheSources sources;  // this "machine": its OS view answers, CPUID is not asked
+  const CacheReport r = detect_caches(sources);
   EXPECT_EQ(r.source, "sysfs");
   ASSERT_EQ(r.levels.size(), 4u);
   expect_level(r.levels[0], 1, CacheType::Data, 48u << 10, 64, 12, "sysfs");
@@ -61,23 +144,24 @@ TEST(CpuCaches, SysfsIntelFixture) {
             "L3:24M/64B/12w/sysfs");
 }
 
-TEST(CpuCaches, SysfsAbsentGivesNoLevels) {
-  EXPECT_TRUE(read_sysfs_caches(kFixtures + "no-such-dir").levels.empty());
-}
-
-// This machine: leaves 4 and 0x8000001D are zeros, the legacy leaves answer;
-// their L3 is the package's aggregate, so unknown, with the figure in the note.
-TEST(CpuCaches, CpuidAmdVmLegacyLeaves) {
-  const CacheReport r = decode_cpuid_caches(recorded_cpuid("cpuid-amd-vm.txt"));
+// This machine from its recordings, as `pmlab info` describes it: CPUID's
+// caches through hwloc, the legacy L3 unknown, with the figure in the note.
+TEST(CpuCaches, DetectAmdVmFromRecordings) {
+  const CacheReport r = detect_caches(amd_vm());
   EXPECT_EQ(r.source, "cpuid 0x80000005/6 (its L3 of 508M is the package's: unknown)");
   ASSERT_EQ(r.levels.size(), 4u);
   expect_level(r.levels[0], 1, CacheType::Data, 48u << 10, 64, 12, "cpuid");
   expect_level(r.levels[1], 1, CacheType::Instruction, 32u << 10, 64, 8, "cpuid");
   expect_level(r.levels[2], 2, CacheType::Unified, 1u << 20, 64, 8, "cpuid");
   expect_level(r.levels[3], 3, CacheType::Unified, 0, 0, 0, "unknown");
-  EXPECT_NE(r.levels[3].note.find("508M"), std::string::npos) << r.levels[3].note;
-  EXPECT_NE(r.levels[3].note.find("PMLAB_CACHES"), std::string::npos) << r.levels[3].note;
-  for (size_t i = 0; i < 3; ++i) EXPECT_EQ(r.levels[i].note, "");
+  EXPECT_EQ(r.levels[3].note,
+            "CPUID 0x80000006 gives 508M: the whole package's L3, on a virtual machine an "
+            "aggregate, not one core's share; PMLAB_CACHES=L3=SIZE gives it");
+  EXPECT_EQ(r.levels[3].cores, 0u);
+  for (size_t i = 0; i < 3; ++i) {
+    EXPECT_EQ(r.levels[i].note, "");
+    EXPECT_EQ(r.levels[i].cores, 1u);
+  }
   EXPECT_EQ(describe_caches(r.levels),
             "L1d:48K/64B/12w/cpuid;L1i:32K/64B/8w/cpuid;L2:1M/64B/8w/cpuid;L3:unknown");
   EXPECT_EQ(data_cache_bytes(r.levels, 1), 48u << 10);
@@ -85,19 +169,59 @@ TEST(CpuCaches, CpuidAmdVmLegacyLeaves) {
   EXPECT_EQ(data_cache_bytes(r.levels, 3), 0u);
 }
 
-TEST(CpuCaches, CpuidIntelLeaf4) {
-  const CacheReport r = decode_cpuid_caches(recorded_cpuid("cpuid-intel-leaf4.txt"));
-  EXPECT_EQ(r.source, "cpuid 4");
+// The OS view wins over CPUID, and its L3 is taken as it is.
+TEST(CpuCaches, DetectOsViewFirst) {
+  CacheSources s = amd_vm();
+  s.hwloc_os_xml = kFixtures + "hwloc-synthetic.xml";
+  const CacheReport r = detect_caches(s);
+  EXPECT_EQ(r.source, "sysfs");
   ASSERT_EQ(r.levels.size(), 4u);
-  expect_level(r.levels[0], 1, CacheType::Data, 32u << 10, 64, 8, "cpuid");
-  expect_level(r.levels[1], 1, CacheType::Instruction, 32u << 10, 64, 8, "cpuid");
-  expect_level(r.levels[2], 2, CacheType::Unified, 256u << 10, 64, 4, "cpuid");
-  expect_level(r.levels[3], 3, CacheType::Unified, 8u << 20, 64, 16, "cpuid");
-  for (const CacheLevel& c : r.levels) EXPECT_EQ(c.note, "");
+  for (const CacheLevel& c : r.levels) EXPECT_EQ(c.source, "sysfs") << cache_name(c);
+  EXPECT_EQ(data_cache_bytes(r.levels, 3), 32u << 20);
+  EXPECT_EQ(r.levels[3].cores, 4u);
 }
 
-// Partitions multiply the size; AMD's 0x8000001D shares leaf 4's layout.
-TEST(CpuCaches, CpuidDeterministicLeafPartitionsAndAmdLeaf) {
+// An L3 that is not the legacy leaves' figure is hwloc's own: kept.
+TEST(CpuCaches, DetectKeepsAnL3ThatIsNotTheLegacyFigure) {
+  CacheSources s = amd_vm();
+  s.hwloc_xml = kFixtures + "hwloc-synthetic.xml";
+  const CacheReport r = detect_caches(s);
+  EXPECT_EQ(r.source, "cpuid 0x80000005/6");
+  ASSERT_EQ(r.levels.size(), 4u);
+  expect_level(r.levels[3], 3, CacheType::Unified, 32u << 20, 64, 0, "cpuid");
+  EXPECT_EQ(r.levels[3].note, "");
+}
+
+TEST(CpuCaches, DetectWithNoCachesGivesUnknownLevels) {
+  CacheSources s = amd_vm();
+  s.hwloc_xml = s.hwloc_os_xml;
+  const CacheReport r = detect_caches(s);
+  EXPECT_EQ(r.source, "unknown");
+  ASSERT_EQ(r.levels.size(), 3u);
+  for (const CacheLevel& c : r.levels) {
+    EXPECT_EQ(c.source, "unknown") << cache_name(c);
+    EXPECT_EQ(c.size_bytes, 0u) << cache_name(c);
+    EXPECT_EQ(c.note, "hwloc reports no caches: neither sysfs nor CPUID describes them");
+  }
+  EXPECT_EQ(describe_caches(r.levels), "L1d:unknown;L2:unknown;L3:unknown");
+}
+
+// This machine: leaves 4 and 0x8000001D are zeros, the legacy leaves answer;
+// their L3 figure is the package's aggregate.
+TEST(CpuCaches, CpuidAmdVmLegacyLeaves) {
+  const CpuidCacheLeaves l = cpuid_cache_leaves(recorded_cpuid("cpuid-amd-vm.txt"));
+  EXPECT_EQ(l.source, "cpuid 0x80000005/6");
+  EXPECT_EQ(l.legacy_l3_bytes, size_t(508) << 20);
+}
+
+TEST(CpuCaches, CpuidIntelLeaf4) {
+  const CpuidCacheLeaves l = cpuid_cache_leaves(recorded_cpuid("cpuid-intel-leaf4.txt"));
+  EXPECT_EQ(l.source, "cpuid 4");
+  EXPECT_EQ(l.legacy_l3_bytes, 0u);
+}
+
+// AMD's 0x8000001D, leaf 4's layout, when leaf 4 is absent; nothing without CPUID.
+TEST(CpuCaches, CpuidAmdLeafAndNone) {
   const CpuidFn cpuid = [](unsigned leaf, unsigned subleaf) {
     if (leaf == 0) return CpuidRegs{1, 0, 0, 0};  // no leaf 4
     if (leaf == 0x80000000u) return CpuidRegs{0x80000021u, 0, 0, 0};
@@ -106,12 +230,11 @@ TEST(CpuCaches, CpuidDeterministicLeafPartitionsAndAmdLeaf) {
       return CpuidRegs{0x143, (7u << 22) | (1u << 12) | 63u, 511, 0};
     return CpuidRegs{};
   };
-  const CacheReport r = decode_cpuid_caches(cpuid);
-  EXPECT_EQ(r.source, "cpuid 0x8000001d");
-  ASSERT_EQ(r.levels.size(), 1u);
-  expect_level(r.levels[0], 2, CacheType::Unified, 512u << 10, 64, 8, "cpuid");
-  EXPECT_TRUE(decode_cpuid_caches(CpuidFn()).levels.empty());
-  EXPECT_TRUE(decode_cpuid_caches([](unsigned, unsigned) { return CpuidRegs{}; }).levels.empty());
+  const CpuidCacheLeaves l = cpuid_cache_leaves(cpuid);
+  EXPECT_EQ(l.source, "cpuid 0x8000001d");
+  EXPECT_EQ(l.legacy_l3_bytes, 0u);
+  EXPECT_EQ(cpuid_cache_leaves(CpuidFn()).source, "");
+  EXPECT_EQ(cpuid_cache_leaves([](unsigned, unsigned) { return CpuidRegs{}; }).source, "");
 }
 
 TEST(CpuCaches, OverridesParse) {
@@ -141,7 +264,7 @@ TEST(CpuCaches, OverridesParse) {
 }
 
 TEST(CpuCaches, OverridesReplaceLevels) {
-  CacheReport r = decode_cpuid_caches(recorded_cpuid("cpuid-amd-vm.txt"));
+  CacheReport r = detect_caches(amd_vm());
   const std::string hardware = r.source;
   apply_cache_overrides(r, parse_cache_overrides("L3=32M/64/16"));
   EXPECT_EQ(r.source, "PMLAB_CACHES, then " + hardware);
@@ -156,6 +279,12 @@ TEST(CpuCaches, OverridesReplaceLevels) {
   expect_level(r.levels[2], 2, CacheType::Unified, 2u << 20, 0, 0, "env");
   EXPECT_EQ(describe_caches(r.levels),
             "L1d:32K/env;L1i:32K/64B/8w/cpuid;L2:2M/env;L3:32M/64B/16w/env");
+  // The same through the sources' PMLAB_CACHES text.
+  CacheSources s = amd_vm();
+  s.overrides = "L3=32M/64/16,L1d=32K,L2=2M";
+  EXPECT_EQ(describe_caches(detect_caches(s).levels), describe_caches(r.levels));
+  s.overrides = "L2=lots";
+  EXPECT_THROW(detect_caches(s), UsageError);
 }
 
 TEST(CpuCaches, FormatBytes) {
