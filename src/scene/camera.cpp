@@ -13,7 +13,7 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-UsageError bad_camera(const std::string& text, const std::string& why) {
+ParamError bad_camera(const std::string& text, const std::string& why) {
   return ParamError("camera",
                     " '" + text + "': " + why + " (syntax: eye=x,y,z;look=x,y,z;up=x,y,z;fov=deg)");
 }

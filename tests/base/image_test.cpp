@@ -144,8 +144,8 @@ TEST(ImageFiles, UnknownExtensionIsAUsageErrorAndWritesNothing) {
     try {
       write_image(dir + "/" + name, test_image(), 1);
       ADD_FAILURE() << name << " was written";
-    } catch (const UsageError& e) {
-      EXPECT_NE(std::string(e.what()).find("--out"), std::string::npos) << e.what();
+    } catch (const ParamError& e) {  // the CLI says --out
+      EXPECT_EQ(e.param(), "out") << e.what();
     }
   }
   EXPECT_EQ(entries(dir), 0u);

@@ -492,14 +492,14 @@ TEST(Partition, BadParametersThrowNamingTheFlag) {
     try {
       partition_polygons(mesh, edges, params(alpha));
       ADD_FAILURE() << "no error for alpha " << alpha;
-    } catch (const UsageError& e) {
-      EXPECT_NE(std::string(e.what()).find("--alpha"), std::string::npos) << e.what();
+    } catch (const ParamError& e) {  // the CLI says --alpha
+      EXPECT_EQ(e.param(), "alpha") << e.what();
     }
   }
   for (double t : {0.0, -1e-4, 1.0, double(NAN)}) {
     PartitionParams p = params(30, true);
     p.seam_tolerance = t;
-    EXPECT_THROW(partition_polygons(mesh, edges, p), UsageError) << t;
+    EXPECT_THROW(partition_polygons(mesh, edges, p), ParamError) << t;
   }
   EXPECT_NO_THROW(partition_polygons(mesh, edges, params(0)));
   EXPECT_NO_THROW(partition_polygons(mesh, edges, params(180)));
