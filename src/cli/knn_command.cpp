@@ -7,11 +7,12 @@
 // latencies under that many concurrent threads (clock overhead, some tens of
 // ns, included), not throughput.
 //
-// Recall: mean over queries of (found neighbours whose dist2 is at most the
-// true k-th dist2) / (true neighbours), capped at 1, so that which of several
-// tied points a back end returns does not matter; a query with no true
-// neighbour (all beyond --max-dist) scores 1. The truth is the answer of the
-// first exact --index given, else of brute run for the purpose.
+// Recall: mean_recall (indexes/recall.h), the mean over queries of (found
+// neighbours whose dist2 is at most the true k-th dist2) / (true neighbours),
+// capped at 1, so that which of several tied points a back end returns does
+// not matter; a query with no true neighbour (all beyond --max-dist) scores
+// 1. The truth is the answer of the first exact --index given, else of brute
+// run for the purpose.
 #include <unistd.h>
 
 #include <tbb/blocked_range.h>
@@ -29,9 +30,11 @@
 #include "base/atomic_file.h"
 #include "base/error.h"
 #include "base/points_csv.h"
+#include "base/statistics.h"
 #include "base/stopwatch.h"
 #include "cli/cli_common.h"
 #include "indexes/neighbours_csv.h"
+#include "indexes/recall.h"
 #include "indexes/registry.h"
 
 namespace pmlab::cli {
@@ -40,9 +43,6 @@ namespace {
 
 // Default seeds of random:N, different so that random points and queries differ.
 constexpr uint64_t kPointsSeed = 1, kQueriesSeed = 2;
-
-// A distance computed by another code path may differ in the last bits (DESIGN.md).
-constexpr float kTieTolerance = 1e-6f;
 
 using Answers = std::vector<std::vector<Neighbor>>;
 
@@ -86,13 +86,6 @@ void validate(const KnnArgs& a) {
                      std::to_string(a.indexes.size()));
 }
 
-double median(std::vector<double> v) {
-  size_t mid = v.size() / 2;
-  std::nth_element(v.begin(), v.begin() + long(mid), v.end());
-  if (v.size() % 2) return v[mid];
-  return (v[mid] + *std::max_element(v.begin(), v.begin() + long(mid))) / 2;
-}
-
 Run run_index(PointIndex& index, const Workload& w, bool keep_answers) {
   progress("building " + index.spec());
   Run run;
@@ -129,23 +122,6 @@ Run run_index(PointIndex& index, const Workload& w, bool keep_answers) {
   return run;
 }
 
-double recall(const Answers& found, const Answers& truth) {
-  double sum = 0;
-  for (size_t q = 0; q < truth.size(); ++q) {
-    if (truth[q].empty()) {
-      sum += 1;
-      continue;
-    }
-    float kth = 0;
-    for (const Neighbor& t : truth[q]) kth = std::max(kth, t.dist2);
-    const float bound = kth + kth * kTieTolerance;
-    size_t hits = size_t(std::count_if(found[q].begin(), found[q].end(),
-                                       [&](const Neighbor& f) { return f.dist2 <= bound; }));
-    sum += double(std::min(hits, truth[q].size())) / double(truth[q].size());
-  }
-  return sum / double(truth.size());
-}
-
 // Runs every index, the truth first when an approximate one needs it; the
 // results are in the order the indexes were given.
 std::vector<Run> run_all(std::vector<std::unique_ptr<PointIndex>>& indexes, const Workload& w,
@@ -173,7 +149,7 @@ std::vector<Run> run_all(std::vector<std::unique_ptr<PointIndex>>& indexes, cons
     if (i == reference) continue;
     const bool approximate = !indexes[i]->exact();
     runs[i] = run_index(*indexes[i], w, keep_single_answer || approximate);
-    if (approximate) runs[i].recall = recall(runs[i].answers, *truth);
+    if (approximate) runs[i].recall = mean_recall(runs[i].answers, *truth);
   }
   return runs;
 }

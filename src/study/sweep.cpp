@@ -15,6 +15,7 @@
 #include "base/atomic_file.h"
 #include "base/csv.h"
 #include "base/error.h"
+#include "base/statistics.h"
 #include "base/stopwatch.h"
 
 namespace pmlab {
@@ -42,12 +43,10 @@ const std::vector<ParamDef>& sweep_kind_params(const std::string& kind) {
 
 std::optional<TimingSummary> summarize(std::vector<double> s) {
   if (s.empty()) return std::nullopt;
-  std::sort(s.begin(), s.end());
-  const size_t mid = s.size() / 2;
   TimingSummary t;
-  t.median = s.size() % 2 ? s[mid] : (s[mid - 1] + s[mid]) / 2;
-  t.min = s.front();
-  t.max = s.back();
+  t.min = *std::min_element(s.begin(), s.end());
+  t.max = *std::max_element(s.begin(), s.end());
+  t.median = median(std::move(s));
   return t;
 }
 

@@ -19,6 +19,7 @@
 #include "base/stopwatch.h"
 #include "indexes/build_indexes.h"
 #include "indexes/photon_records.h"
+#include "indexes/recall.h"
 #include "indexes/registry.h"
 #include "study/point_maps.h"
 #include "study/sweep.h"
@@ -26,8 +27,6 @@
 namespace pmlab {
 
 namespace {
-
-constexpr float kTieTolerance = 1e-6f;
 
 enum Timing { kBalance, kQuery };
 enum Figure { kRecall, kNodes, kDistances, kMemory, kPayloadBytes, kPower, kFacing };
@@ -37,17 +36,6 @@ using T = ParamType;
 
 std::string at(const Params& p) {
   return " (point " + p.describe() + ")";
-}
-
-// Fraction of the true neighbours found (ties at the k-th distance count).
-double recall(const std::vector<Neighbor>& found, const std::vector<Neighbor>& truth) {
-  if (truth.empty()) return 1;
-  float kth = 0;
-  for (const Neighbor& t : truth) kth = std::max(kth, t.dist2);
-  const float bound = kth + kth * kTieTolerance;
-  const size_t hits = size_t(std::count_if(found.begin(), found.end(),
-                                           [&](const Neighbor& f) { return f.dist2 <= bound; }));
-  return double(std::min(hits, truth.size())) / double(truth.size());
 }
 
 // A map's payload: the photon of each of its points, by the points' rows,
