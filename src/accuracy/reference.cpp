@@ -11,6 +11,7 @@
 #include "base/progress.h"
 #include "base/rng.h"
 #include "base/sampling.h"
+#include "base/statistics.h"
 #include "base/stopwatch.h"
 #include "photon/direct_light.h"
 #include "photon/photon_tracer.h"
@@ -240,6 +241,14 @@ double relative_se(const Rgb& value, const Rgb& se) {
     if (v[c] != 0) worst = std::max(worst, double(s[c]) / std::fabs(double(v[c])));
   }
   return worst;
+}
+
+std::optional<RelativeSeSummary> relative_se_summary(const ReferenceResult& r) {
+  std::vector<double> rel;
+  for (size_t i = 0; i < r.value.size(); ++i) rel.push_back(relative_se(r.value[i], r.se[i]));
+  if (rel.empty() || std::any_of(rel.begin(), rel.end(), [](double v) { return std::isnan(v); }))
+    return std::nullopt;
+  return RelativeSeSummary{median(rel), *std::max_element(rel.begin(), rel.end())};
 }
 
 }  // namespace pmlab

@@ -28,6 +28,7 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -44,10 +45,11 @@ namespace pmlab {
 // three agree in expectation (the MIS weights sum to one); the single ones
 // are there to check that, and are noisier.
 enum class ReferenceStrategy { mis, light, cosine };
-ReferenceStrategy parse_strategy(const std::string& text);  // UsageError naming --strategy
+ReferenceStrategy parse_strategy(const std::string& text);  // ParamError naming strategy
 const char* strategy_name(ReferenceStrategy strategy);
 
-// Field names are the CLI flags: --paths --seed --max-depth --strategy.
+// Field names are the parameters a ParamError names (pmlab reference sets
+// them with --paths, --seed, --max-depth, --strategy).
 struct ReferenceParams {
   uint64_t paths = 1024;  // per point (images: per pixel), >= 1
   uint64_t seed = 1;
@@ -55,7 +57,7 @@ struct ReferenceParams {
   ReferenceStrategy strategy = ReferenceStrategy::mis;
 };
 
-// UsageError naming --paths or --max-depth.
+// ParamError naming paths or max_depth.
 void validate(const ReferenceParams& params);
 
 struct ReferenceStats {
@@ -85,5 +87,12 @@ ReferenceResult reference_image(const Mesh& mesh, const EmbreeScene& scene, cons
 // (se / value; channels of value 0 are left out, and a value black in every
 // channel gives 0). NaN when se is.
 double relative_se(const Rgb& value, const Rgb& se);
+
+// The median and the largest relative_se over a result's values: nullopt
+// when there are none or one is NaN (a single path).
+struct RelativeSeSummary {
+  double median = 0, max = 0;
+};
+std::optional<RelativeSeSummary> relative_se_summary(const ReferenceResult& result);
 
 }  // namespace pmlab

@@ -9,6 +9,7 @@
 #include <sstream>
 #include <tuple>
 
+#include "base/csv.h"
 #include "base/error.h"
 #include "base/rng.h"
 #include "base/sampling.h"
@@ -293,8 +294,8 @@ SampleSet make_sample_set(const Mesh& mesh, const SampleSetParams& params) {
   if (failed)
     throw InputError(
         "samples: an edge point did not land inside its polygon in " + std::to_string(kEdgeTries) +
-        " tries (self-intersecting polygons, or --edge-dist much wider than the polygons next to "
-        "the edges?): use --edge-fraction 0");
+        " tries (self-intersecting polygons, or an edge_dist much wider than the polygons next to "
+        "the edges?): use an edge_fraction of 0");
 
   std::vector<Vec3f> positions;
   positions.reserve(set.points.size());
@@ -315,6 +316,47 @@ void write_sample_set_csv(std::ostream& os, const Mesh& mesh, const SampleSet& s
     for (int c = 0; c < 3; ++c) write_number(os, s.query.normal[c]), os << ',';
     os << s.query.polygon << ',' << region_name(s.region) << '\n';
   }
+}
+
+std::optional<Region> parse_region(const std::string& name) {
+  for (size_t r = 0; r < kRegions; ++r)
+    if (name == region_name(Region(r))) return Region(r);
+  return std::nullopt;
+}
+
+std::vector<SamplePoint> read_sample_set_csv(const std::string& path, const Mesh& mesh) {
+  CsvReader csv(path);
+  const size_t x = csv.column("x"), y = csv.column("y"), z = csv.column("z");
+  const size_t nx = csv.column("nx"), ny = csv.column("ny"), nz = csv.column("nz");
+  const size_t face = csv.column("face"), region = csv.column("region");
+  const long polygons = long(mesh.polygon_count());
+  const auto fail = [&](const std::string& what) {
+    throw InputError(located(path, csv.line(), what));
+  };
+  std::vector<SamplePoint> points;
+  while (csv.next()) {
+    SamplePoint s;
+    const Vec3d w{csv.number(x), csv.number(y), csv.number(z)};  // braces: in order
+    s.query.position = Vec3f(w - mesh.offset);
+    s.query.normal = Vec3f{float(csv.number(nx)), float(csv.number(ny)), float(csv.number(nz))};
+    const double len = length(Vec3d(s.query.normal));
+    if (!(len > 0) || !std::isfinite(len)) fail("the normal (nx, ny, nz) is zero or not finite");
+    const long f = csv.integer(face);
+    if (f < 0 || f >= polygons)
+      fail("face " + std::to_string(f) + " is not a polygon of the scene (0.." +
+           std::to_string(polygons - 1) + ")");
+    if (mesh.degenerate[size_t(f)]) fail("face " + std::to_string(f) + " is a degenerate polygon");
+    s.query.polygon = uint32_t(f);
+    const std::optional<Region> r = parse_region(csv.text(region));
+    if (!r)
+      fail("column 'region': '" + csv.text(region) +
+           "' is not a region (interior, crease or boundary)");
+    s.region = *r;
+    s.near_edge = false;
+    points.push_back(s);
+  }
+  if (points.empty()) throw InputError(path + ": no sample rows");
+  return points;
 }
 
 }  // namespace pmlab

@@ -18,6 +18,7 @@
 
 #include <array>
 #include <cstdint>
+#include <optional>
 #include <ostream>
 #include <string>
 #include <vector>
@@ -41,21 +42,22 @@ std::vector<Region> classify_regions(const Mesh& mesh, const EdgeTable& edges,
                                      const std::vector<EdgeClass>& edge_class, double edge_dist,
                                      const std::vector<Vec3f>& points);
 
-// Field names are the CLI flag names.
+// The parameters by the names a ParamError gives them (pmlab samples sets
+// each with the flag of that name: edge_dist by --edge-dist).
 struct SampleSetParams {
-  size_t n = 1000;       // --n: points, in [1, 1e9]
-  double edge_dist = 0;  // --edge-dist d: scene units, > 0
-  // --edge-fraction F in [0, 1]: the share of points drawn near edges. The
+  size_t n = 1000;       // points, in [1, 1e9]
+  double edge_dist = 0;  // d: scene units, > 0
+  // edge_fraction F in [0, 1]: the share of points drawn near edges. The
   // edge bands are a small part of the area, so area sampling alone puts
   // few points where the methods differ; a quarter gives the crease and
   // boundary figures enough points while three quarters keep "all" close
   // to an area average.
   double edge_fraction = 0.25;
-  uint64_t seed = 1;          // --seed
-  PartitionParams partition;  // --alpha, --seams, --unoriented, --seam-tolerance
+  uint64_t seed = 1;
+  PartitionParams partition;  // alpha, seams, unoriented, seam_tolerance
 };
 
-// UsageError naming --n, --edge-dist, --edge-fraction, or a partition flag
+// ParamError naming n, edge_dist, edge_fraction, or a partition parameter
 // (check_partition_params).
 void check_sample_set_params(const SampleSetParams& params);
 
@@ -96,9 +98,24 @@ struct SampleSet {
 // that are not quite planar (OBJ quads) get their share.
 SampleSet make_sample_set(const Mesh& mesh, const SampleSetParams& params);
 
-// The surface query CSV (src/surface_queries.h):
-// x,y,z,nx,ny,nz,face,region in world coordinates, numbers in the shortest
-// form that reads back to the same value.
+// The sample set CSV, `pmlab samples --out`: a surface query file
+// (photon/surface_queries.h) x,y,z,nx,ny,nz,face,region in world
+// coordinates, numbers in the shortest form that reads back to the same
+// value (position: a double, the normal: a float).
 void write_sample_set_csv(std::ostream& os, const Mesh& mesh, const SampleSet& set);
+
+// The region of a name region_name gives; nullopt for any other text.
+std::optional<Region> parse_region(const std::string& name);
+
+// A sample set CSV read back: its points in the mesh's frame, with the
+// normal as written and the region named (near_edge, which the file does not
+// hold, false). Points written by write_sample_set_csv for this mesh read
+// back to the same values. InputError naming the file and line for: a
+// missing column (at the header), a field count that differs from the
+// header's, a number that is not finite, a zero normal, a face that is not a
+// non-degenerate polygon of the mesh, an unknown region, and a file without
+// rows. (Irradiance and reference read it as any query file,
+// read_surface_queries, which also checks that each point lies on its face.)
+std::vector<SamplePoint> read_sample_set_csv(const std::string& path, const Mesh& mesh);
 
 }  // namespace pmlab

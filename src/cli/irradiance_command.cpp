@@ -1,8 +1,9 @@
 // pmlab irradiance: the indirect irradiance at surface query points from the
 // photon maps (Jensen's estimate), or with --precompute from the nearest
-// precomputed photon (Christensen). Output: the query columns plus
-// e_r,e_g,e_b,n_found,r2; with --precompute n_found is 1 when a precomputed
-// photon answered (0 otherwise) and r2 its squared distance.
+// precomputed photon (Christensen). Output: the estimate CSV
+// (photon/estimate_file.h), the query columns plus e_r,e_g,e_b,n_found,r2;
+// with --precompute n_found is 1 when a precomputed photon answered (0
+// otherwise) and r2 its squared distance.
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
 
@@ -10,11 +11,11 @@
 #include <optional>
 
 #include "base/atomic_file.h"
-#include "base/csv.h"
 #include "base/progress.h"
 #include "base/stopwatch.h"
 #include "cli/cli_common.h"
 #include "cli/pipeline.h"
+#include "photon/estimate_file.h"
 #include "photon/surface_queries.h"
 
 namespace pmlab::cli {
@@ -64,15 +65,7 @@ void run(IrradianceArgs& a, const OutputArgs& out) {
   for (const Local& l : locals) stats += l.stats;
   p->time_s["estimate"] = estimate.seconds();
 
-  std::ostream& os = file.stream();
-  for (const std::string& c : queries.columns) os << csv_field(c) << ",";
-  os << "e_r,e_g,e_b,n_found,r2\n";
-  for (size_t i = 0; i < n; ++i) {
-    for (const std::string& f : queries.rows[i]) os << csv_field(f) << ",";
-    const Estimate& e = results[i];
-    os << csv_number(e.irradiance.r) << "," << csv_number(e.irradiance.g) << ","
-       << csv_number(e.irradiance.b) << "," << e.n_found << "," << csv_number(e.r2) << "\n";
-  }
+  write_estimate_csv(file.stream(), queries, results);
   file.commit();
 
   Json j;

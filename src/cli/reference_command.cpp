@@ -1,9 +1,8 @@
 // pmlab reference: path-traced reference solutions (reference.h), cached on
 // disk (reference_cache.h). With --queries, the indirect irradiance at
-// surface points: the query columns plus e_r,e_g,e_b,se_r,se_g,se_b. With
+// surface points, the reference CSV (accuracy/reference_file.h): the query
+// columns plus e_r,e_g,e_b,se_r,se_g,se_b,scene_id. With
 // --image, a full path-traced image comparable to pmlab render's.
-#include <algorithm>
-#include <cmath>
 #include <functional>
 #include <iostream>
 #include <optional>
@@ -12,7 +11,6 @@
 #include "accuracy/reference_cache.h"
 #include "accuracy/reference_file.h"
 #include "base/atomic_file.h"
-#include "base/csv.h"
 #include "base/error.h"
 #include "base/image.h"
 #include "base/stopwatch.h"
@@ -65,41 +63,11 @@ ReferenceResult cached(const ReferenceCache& cache, const ReferenceKey& key, Cac
 }
 
 // Median and largest relative standard error over the values (NaN ones, from
-// a single path, make both NaN: JSON null).
+// a single path, make both JSON null).
 void se_figures(const ReferenceResult& r, Json& j) {
-  std::vector<double> rel;
-  for (size_t i = 0; i < r.value.size(); ++i) rel.push_back(relative_se(r.value[i], r.se[i]));
-  if (rel.empty() || std::any_of(rel.begin(), rel.end(), [](double v) { return std::isnan(v); })) {
-    j["median_rel_se"] = nullptr;
-    j["max_rel_se"] = nullptr;
-    return;
-  }
-  std::sort(rel.begin(), rel.end());
-  const size_t n = rel.size();
-  j["median_rel_se"] = n % 2 ? rel[n / 2] : 0.5 * (rel[n / 2 - 1] + rel[n / 2]);
-  j["max_rel_se"] = rel.back();
-}
-
-// The query columns (but a scene_id of their own: this file's is written),
-// the values and their standard errors, and the scene's id (reference_file.h).
-void write_points(AtomicFile& file, const SurfaceQueryFile& q, const ReferenceResult& r,
-                  const std::string& scene) {
-  std::ostream& os = file.stream();
-  std::vector<bool> keep;
-  for (const std::string& c : q.columns) {
-    keep.push_back(c != "scene_id");
-    if (keep.back()) os << csv_field(c) << ",";
-  }
-  os << "e_r,e_g,e_b,se_r,se_g,se_b,scene_id\n";
-  for (size_t i = 0; i < q.rows.size(); ++i) {
-    for (size_t c = 0; c < q.rows[i].size(); ++c)
-      if (keep[c]) os << csv_field(q.rows[i][c]) << ",";
-    const Rgb &e = r.value[i], &se = r.se[i];
-    os << csv_number(e.r) << "," << csv_number(e.g) << "," << csv_number(e.b) << ","
-       << csv_number(se.r) << "," << csv_number(se.g) << "," << csv_number(se.b) << "," << scene
-       << "\n";
-  }
-  file.commit();
+  const std::optional<RelativeSeSummary> s = relative_se_summary(r);
+  j["median_rel_se"] = s ? Json(s->median) : Json(nullptr);
+  j["max_rel_se"] = s ? Json(s->max) : Json(nullptr);
 }
 
 Image to_image(const ReferenceResult& r, int width, int height) {
@@ -146,9 +114,10 @@ void run(ReferenceArgs& a, const OutputArgs& out) {
                : reference_image(mesh, embree, camera, a.render.width, a.render.height, a.params);
   });
   time_s[points ? "estimate" : "render"] = work.seconds();
-  if (points)
-    write_points(*file, *queries, r, scene_id(mesh));
-  else
+  if (points) {
+    write_reference_csv(file->stream(), *queries, r.value, r.se, scene_id(mesh));
+    file->commit();
+  } else
     write_image(a.image, to_image(r, a.render.width, a.render.height), a.render.exposure);
 
   Json j;
