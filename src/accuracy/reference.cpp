@@ -7,6 +7,7 @@
 #include <cmath>
 #include <string>
 
+#include "base/enum_names.h"
 #include "base/error.h"
 #include "base/progress.h"
 #include "base/rng.h"
@@ -182,22 +183,19 @@ ReferenceResult run(size_t items, const ReferenceParams& params, const char* uni
 
 }  // namespace
 
+namespace {
+const EnumName<ReferenceStrategy> kStrategyNames[] = {{ReferenceStrategy::mis, "mis"},
+                                                      {ReferenceStrategy::light, "light"},
+                                                      {ReferenceStrategy::cosine, "cosine"}};
+}  // namespace
+
 ReferenceStrategy parse_strategy(const std::string& text) {
-  for (ReferenceStrategy s :
-       {ReferenceStrategy::mis, ReferenceStrategy::light, ReferenceStrategy::cosine})
-    if (text == strategy_name(s)) return s;
-  throw ParamError("strategy", " '" + text + "': expected mis, light or cosine");
+  if (auto s = enum_value(kStrategyNames, text)) return *s;
+  throw ParamError("strategy", " '" + text + "': expected " + enum_list(kStrategyNames, " or "));
 }
 
 const char* strategy_name(ReferenceStrategy strategy) {
-  switch (strategy) {
-    case ReferenceStrategy::mis:
-      return "mis";
-    case ReferenceStrategy::light:
-      return "light";
-    case ReferenceStrategy::cosine:
-      return "cosine";
-  }
+  return enum_name(kStrategyNames, strategy);
   return "?";
 }
 

@@ -13,6 +13,7 @@
 
 #include "accuracy/reference_file.h"
 #include "base/atomic_file.h"
+#include "base/enum_names.h"
 #include "base/fnv1a.h"
 #include "photon/photon_file.h"
 #include "scene/embree_scene.h"
@@ -222,17 +223,11 @@ ReferenceKey image_key(const Mesh& mesh, const Camera& camera, int width, int he
 }
 
 const char* cache_status_name(CacheStatus status) {
-  switch (status) {
-    case CacheStatus::off:
-      return "off";
-    case CacheStatus::hit:
-      return "hit";
-    case CacheStatus::miss:
-      return "miss";
-    case CacheStatus::stale:
-      return "stale";
-  }
-  return "?";
+  static const EnumName<CacheStatus> names[] = {{CacheStatus::off, "off"},
+                                                {CacheStatus::hit, "hit"},
+                                                {CacheStatus::miss, "miss"},
+                                                {CacheStatus::stale, "stale"}};
+  return enum_name(names, status);
 }
 
 std::string ReferenceCache::path(const ReferenceKey& key) const {

@@ -6,10 +6,12 @@
 #include <atomic>
 #include <charconv>
 #include <cmath>
+#include <iterator>
 #include <sstream>
 #include <tuple>
 
 #include "base/csv.h"
+#include "base/enum_names.h"
 #include "base/error.h"
 #include "base/rng.h"
 #include "base/sampling.h"
@@ -208,16 +210,14 @@ void write_number(std::ostream& os, T v) {
 
 }  // namespace
 
+namespace {
+const EnumName<Region> kRegionNames[] = {
+    {Region::interior, "interior"}, {Region::crease, "crease"}, {Region::boundary, "boundary"}};
+static_assert(std::size(kRegionNames) == kRegions);
+}  // namespace
+
 const char* region_name(Region region) {
-  switch (region) {
-    case Region::interior:
-      return "interior";
-    case Region::crease:
-      return "crease";
-    case Region::boundary:
-      return "boundary";
-  }
-  return "?";
+  return enum_name(kRegionNames, region);
 }
 
 std::vector<Region> classify_regions(const Mesh& mesh, const EdgeTable& edges,
@@ -319,9 +319,7 @@ void write_sample_set_csv(std::ostream& os, const Mesh& mesh, const SampleSet& s
 }
 
 std::optional<Region> parse_region(const std::string& name) {
-  for (size_t r = 0; r < kRegions; ++r)
-    if (name == region_name(Region(r))) return Region(r);
-  return std::nullopt;
+  return enum_value(kRegionNames, name);
 }
 
 std::vector<SamplePoint> read_sample_set_csv(const std::string& path, const Mesh& mesh) {

@@ -31,7 +31,7 @@ void write_png(const std::string& path, const Image& image, float exposure);
 // a command to check its image path before the work.
 void check_image_extension(const std::string& path, const std::string& flag);
 
-// By the extension of `path` (.png or .pfm, any case); UsageError naming --out
+// By the extension of `path` (.png or .pfm, any case); ParamError naming out
 // for any other. `exposure` applies to PNG only: a PFM keeps the radiance.
 void write_image(const std::string& path, const Image& image, float exposure);
 

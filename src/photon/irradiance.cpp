@@ -5,6 +5,7 @@
 #include <limits>
 #include <numeric>
 
+#include "base/enum_names.h"
 #include "base/error.h"
 #include "base/sampling.h"
 
@@ -25,14 +26,18 @@ constexpr double kHullVertexWeight = 0;
 
 }  // namespace
 
+namespace {
+const EnumName<AreaMethod> kAreaNames[] = {{AreaMethod::disc, "disc"}, {AreaMethod::hull, "hull"}};
+}  // namespace
+
 AreaMethod parse_area_method(const std::string& text) {
-  if (text == "disc") return AreaMethod::disc;
-  if (text == "hull") return AreaMethod::hull;
-  throw ParamError("area", ": unknown method '" + text + "' (known: disc, hull)");
+  if (auto a = enum_value(kAreaNames, text)) return *a;
+  throw ParamError("area",
+                   ": unknown method '" + text + "' (known: " + enum_list(kAreaNames) + ")");
 }
 
 const char* area_method_name(AreaMethod method) {
-  return method == AreaMethod::disc ? "disc" : "hull";
+  return enum_name(kAreaNames, method);
 }
 
 void validate(const EstimateParams& p) {

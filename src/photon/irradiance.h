@@ -17,7 +17,7 @@
 namespace pmlab {
 
 enum class AreaMethod { disc, hull };
-AreaMethod parse_area_method(const std::string& text);  // UsageError naming --area
+AreaMethod parse_area_method(const std::string& text);  // ParamError naming area
 const char* area_method_name(AreaMethod method);
 
 struct EstimateParams {
@@ -30,7 +30,7 @@ struct EstimateParams {
   float disc = 0.1f;
   AreaMethod area = AreaMethod::disc;
 };
-void validate(const EstimateParams& params);  // UsageError naming the flag
+void validate(const EstimateParams& params);  // ParamError naming the parameter
 
 // A point on a surface: its polygon and the normal of the side asked about
 // (for a surface point, its polygon's front-side normal).

@@ -64,8 +64,8 @@ struct Partition {
 // split coplanar polygons.
 double crease_angle_deg(const Vec3d& n1, const Vec3d& n2, bool unoriented);
 
-// UsageError naming --alpha when alpha is NaN or outside [0, 180], naming
-// --seam-tolerance when that is outside (0, 1).
+// ParamError naming alpha when alpha is NaN or outside [0, 180], naming
+// seam_tolerance when that is outside (0, 1).
 void check_partition_params(const PartitionParams& params);
 
 // Map ids are dense, 0..maps-1, numbered in the order of each map's lowest

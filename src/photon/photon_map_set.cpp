@@ -5,28 +5,26 @@
 #include <algorithm>
 #include <cstdio>
 
+#include "base/enum_names.h"
 #include "base/error.h"
 #include "indexes/build_indexes.h"
 #include "indexes/registry.h"
 
 namespace pmlab {
 
+namespace {
+const EnumName<MapMode> kMapModeNames[] = {
+    {MapMode::single, "single"}, {MapMode::topology, "topology"}, {MapMode::automatic, "auto"}};
+}  // namespace
+
 MapMode parse_map_mode(const std::string& text) {
-  if (text == "single") return MapMode::single;
-  if (text == "topology") return MapMode::topology;
-  if (text == "auto") return MapMode::automatic;
-  throw ParamError("maps", ": unknown mode '" + text + "' (known: single, topology, auto)");
+  if (auto m = enum_value(kMapModeNames, text)) return *m;
+  throw ParamError("maps",
+                   ": unknown mode '" + text + "' (known: " + enum_list(kMapModeNames) + ")");
 }
 
 const char* map_mode_name(MapMode mode) {
-  switch (mode) {
-    case MapMode::single:
-      return "single";
-    case MapMode::topology:
-      return "topology";
-    default:
-      return "auto";
-  }
+  return enum_name(kMapModeNames, mode);
 }
 
 namespace {

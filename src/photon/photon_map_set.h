@@ -16,7 +16,7 @@ namespace pmlab {
 
 enum class MapMode { single, topology, automatic };
 MapMode parse_map_mode(
-    const std::string& text);  // "single|topology|auto"; UsageError naming --maps
+    const std::string& text);  // "single|topology|auto"; ParamError naming maps
 const char* map_mode_name(MapMode mode);
 
 struct MapSetParams {

@@ -8,6 +8,7 @@
 #include <atomic>
 #include <cmath>
 
+#include "base/enum_names.h"
 #include "base/error.h"
 #include "base/progress.h"
 #include "base/rng.h"
@@ -105,14 +106,18 @@ struct Tracer {
 
 }  // namespace
 
+namespace {
+const EnumName<MapKind> kMapKindNames[] = {{MapKind::indirect, "indirect"},
+                                           {MapKind::global, "global"}};
+}  // namespace
+
 const char* map_kind_name(MapKind map) {
-  return map == MapKind::global ? "global" : "indirect";
+  return enum_name(kMapKindNames, map);
 }
 
 MapKind parse_map_kind(const std::string& name) {
-  if (name == "indirect") return MapKind::indirect;
-  if (name == "global") return MapKind::global;
-  throw ParamError("map", " '" + name + "': expected indirect or global");
+  if (auto m = enum_value(kMapKindNames, name)) return *m;
+  throw ParamError("map", " '" + name + "': expected " + enum_list(kMapKindNames, " or "));
 }
 
 void validate(const TraceParams& params) {

@@ -44,7 +44,7 @@ namespace pmlab {
 
 enum class MapKind { indirect, global };
 
-// Field names are the CLI flags (--photons, --seed, --map, --max-depth, --batch).
+// Field names are the parameters' (the CLI flags --photons, --seed, --map, --max-depth, --batch).
 struct TraceParams {
   size_t photons = 100000;  // stored photons wanted (at least 1)
   uint64_t seed = 1;
@@ -73,11 +73,11 @@ struct TraceResult {
 // bounding-box diagonal.
 constexpr float kRayOffset = 1e-5f;
 
-// "indirect" / "global"; parse_map_kind throws UsageError naming --map.
+// "indirect" / "global"; parse_map_kind throws ParamError naming map.
 const char* map_kind_name(MapKind map);
 MapKind parse_map_kind(const std::string& name);
 
-// Throws UsageError naming the flag for photons = 0, max_depth < 0, batch = 0,
+// Throws ParamError naming the parameter for photons = 0, max_depth < 0, batch = 0,
 // or max_depth = 0 with the indirect map (nothing could be stored).
 void validate(const TraceParams& params);
 

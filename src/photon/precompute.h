@@ -20,7 +20,7 @@ struct PrecomputeParams {
   size_t stride = 4;        // every stride-th photon of the tracer's list
   float normal_cos = 0.9f;  // shared maps: the least n . n_query accepted
 };
-void validate(const PrecomputeParams& params);  // UsageError naming the flag
+void validate(const PrecomputeParams& params);  // ParamError naming the parameter
 
 struct PrecomputedMap {
   std::vector<Vec3f> positions;

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "base/enum_names.h"
 #include "base/error.h"
 #include "base/progress.h"
 #include "base/rng.h"
@@ -150,22 +151,18 @@ float image_exposure(const RenderParams& params) {
   return params.show == Show::partitions ? 1.0f : params.exposure;
 }
 
+namespace {
+const EnumName<Show> kShowNames[] = {
+    {Show::shaded, "shaded"}, {Show::partitions, "partitions"}, {Show::wireframe, "wireframe"}};
+}  // namespace
+
 Show parse_show(const std::string& text) {
-  for (Show s : {Show::shaded, Show::partitions, Show::wireframe})
-    if (text == show_name(s)) return s;
-  throw ParamError("show", " '" + text + "': expected shaded, partitions or wireframe");
+  if (auto s = enum_value(kShowNames, text)) return *s;
+  throw ParamError("show", " '" + text + "': expected " + enum_list(kShowNames, " or "));
 }
 
 const char* show_name(Show show) {
-  switch (show) {
-    case Show::shaded:
-      return "shaded";
-    case Show::partitions:
-      return "partitions";
-    case Show::wireframe:
-      return "wireframe";
-  }
-  return "?";
+  return enum_name(kShowNames, show);
 }
 
 Rgb map_colour(int32_t id) {

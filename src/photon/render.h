@@ -36,7 +36,7 @@ struct RenderParams {
   float exposure = 1;  // PNG output only: the radiance is scaled before sRGB encoding
 };
 
-// UsageError naming the flag for a size below 1 or above 16384 (or more than
+// ParamError naming the parameter for a size below 1 or above 16384 (or more than
 // 2^26 pixels), samples < 1, light_samples or final_gather < 0, or an
 // exposure that is not a positive finite number.
 void check_render_params(const RenderParams& params);
@@ -45,7 +45,7 @@ void check_render_params(const RenderParams& params);
 // Show::partitions, whose flat colours are display values in [0, 1].
 float image_exposure(const RenderParams& params);
 
-// "shaded", "partitions", "wireframe"; parse_show throws UsageError naming --show.
+// "shaded", "partitions", "wireframe"; parse_show throws ParamError naming show.
 Show parse_show(const std::string& text);
 const char* show_name(Show show);
 

@@ -17,7 +17,7 @@ struct Camera {
 
 // Parses --camera "eye=x,y,z;look=x,y,z;up=x,y,z;fov=deg": keys in any order,
 // each at most once; a key not given keeps its value in `base`. Throws
-// UsageError naming --camera and the bad part for an unknown key, a bad or
+// ParamError naming camera and the bad part for an unknown key, a bad or
 // non-finite number, eye == look, up zero or parallel to the view direction,
 // or fov outside (0, 180).
 Camera parse_camera(const std::string& text, const Camera& base);
