@@ -1,6 +1,6 @@
-// pmlab sweep CONFIG.toml: runs a parameter grid (src/sweep_config.h
-// documents the config, the kinds and the CSV columns) and appends one CSV
-// row per point.
+// pmlab sweep CONFIG.toml: runs a parameter grid (src/study/sweep_config.h
+// documents the config and the CSV columns) and appends one CSV row per
+// point. pmlab sweep --describe [KIND] lists the kinds (cli/sweep_describe.h).
 //
 // --dry-run's estimate is each kind's simple cost model (SweepKind::
 // estimate_seconds), not a calibration: it tells minutes from hours. A grid
@@ -13,6 +13,7 @@
 #include <thread>
 
 #include "cli/cli_common.h"
+#include "cli/sweep_describe.h"
 #include "study/environment.h"
 #include "base/error.h"
 #include "base/progress.h"
@@ -27,7 +28,7 @@ constexpr double kLongSweepSeconds = 3600;
 
 struct SweepArgs {
   std::string config, out, shard = "0/1";
-  bool resume = false, dry_run = false;
+  bool resume = false, dry_run = false, describe = false;
 };
 
 std::string duration(double s) {
@@ -59,7 +60,7 @@ void run(const SweepArgs& a, const OutputArgs& out) {
   size_t in_shard = 0;
   for (const BuildGroup& g : groups)
     for (const GridPoint& p : g.points) {
-      kind->validate(p.params);
+      validate_point(config, *kind, p.params);
       if (p.index % options.shards != options.shard) continue;
       ++in_shard;
       const double s = kind->estimate_seconds(p.params);
@@ -109,14 +110,21 @@ void add_sweep_command(CLI::App& app) {
   auto out = std::make_shared<OutputArgs>();
   CLI::App* cmd =
       app.add_subcommand("sweep", "Run a parameter grid from a TOML config: one CSV row per point");
-  cmd->add_option("config", args->config, "The sweep config (.toml)")->required();
+  cmd->add_option("config", args->config,
+                  "The sweep config (.toml); with --describe, a kind (default: every kind)");
   cmd->add_option("--out", args->out, "Output directory (default: results/sweeps/<name>/)");
   cmd->add_flag("--resume", args->resume, "Skip the points already in the CSV");
   cmd->add_flag("--dry-run", args->dry_run,
                 "Print the points and an estimated time; run and write nothing");
   cmd->add_option("--shard", args->shard, "i/n: run the points whose number % n == i (0-based)");
+  cmd->add_flag("--describe", args->describe,
+                "Print each kind's parameters, timings and figures (--json: as JSON); no config");
   add_output_args(*cmd, *out);
-  cmd->callback([args, out] { run(*args, *out); });
+  cmd->callback([args, out] {
+    if (args->describe) return describe_sweep_kinds(args->config, out->json, std::cout);
+    if (args->config.empty()) throw UsageError("sweep: a config is required (or --describe)");
+    run(*args, *out);
+  });
 }
 
 }  // namespace pmlab::cli

@@ -22,22 +22,29 @@ namespace pmlab {
 namespace fs = std::filesystem;
 
 const std::vector<std::string>& sweep_kinds() {
-  static const std::vector<std::string> kinds = {"index", "scene", "cachesim"};
+  static const std::vector<std::string> kinds = [] {
+    std::vector<std::string> names;
+    for (const SweepKindInfo& k : sweep_kind_registry()) names.push_back(k.name);
+    return names;
+  }();
   return kinds;
 }
 
+const SweepKindInfo& sweep_kind_info(const std::string& kind) {
+  std::string known;
+  for (const SweepKindInfo& k : sweep_kind_registry()) {
+    if (k.name == kind) return k;
+    known += (known.empty() ? "" : ", ") + k.name;
+  }
+  throw UsageError("unknown sweep kind '" + kind + "' (known: " + known + ")");
+}
+
 std::unique_ptr<SweepKind> make_sweep_kind(const std::string& kind) {
-  if (kind == "index") return make_index_sweep();
-  if (kind == "scene") return make_scene_sweep();
-  if (kind == "cachesim") return make_cachesim_sweep();
-  throw UsageError("unknown sweep kind '" + kind + "' (known: index, scene, cachesim)");
+  return sweep_kind_info(kind).make();
 }
 
 const std::vector<ParamDef>& sweep_kind_params(const std::string& kind) {
-  if (kind == "index") return index_sweep_params();
-  if (kind == "scene") return scene_sweep_params();
-  if (kind == "cachesim") return cachesim_sweep_params();
-  throw UsageError("unknown sweep kind '" + kind + "' (known: index, scene, cachesim)");
+  return make_sweep_kind(kind)->params();  // static: outlives the kind
 }
 
 std::optional<TimingSummary> summarize(std::vector<double> s) {
@@ -55,6 +62,44 @@ namespace {
 
 const std::vector<std::string> kEnvColumns = {"cpu",    "l1d",      "l2",    "l3",  "cache_source",
                                               "caches", "compiler", "flags", "git", "date"};
+
+// A value as the config would write it: k = 0, index = "x".
+std::string toml_text(const ParamDef& def, const ParamValue& v) {
+  if (v.none || def.type == ParamType::text) return "\"" + v.text + "\"";
+  return v.text;
+}
+
+// What a ParamError of point p says with the config's key, file and line.
+std::string point_message(const SweepConfig& config, const Params& p, const ParamError& e) {
+  const std::string at = " (point " + p.describe() + ")";
+  for (size_t i = 0; i < p.defs().size(); ++i) {
+    const ParamDef& d = p.defs()[i];
+    if (e.param() != (d.library.empty() ? d.name : d.library)) continue;
+    std::string detail = e.detail();
+    const size_t start = detail.find_first_not_of(" :");
+    detail = start == std::string::npos ? "" : detail.substr(start);
+    const ParamValue& v = p.values()[i];
+    return located(config.path, v.line, d.name + " = " + toml_text(d, v) + ": " + detail + at);
+  }
+  return located(config.path, 0, e.what() + at);
+}
+
+// Calls f, a ParamError becoming a UsageError that names the config's key,
+// file and line; with add_point, another error gains the point too.
+template <class F>
+auto for_point(const SweepConfig& config, const Params& p, bool add_point, F&& f) {
+  try {
+    return f();
+  } catch (const ParamError& e) {
+    throw UsageError(point_message(config, p, e));
+  } catch (const UsageError& e) {
+    if (!add_point) throw;
+    throw UsageError(e.what() + (" (point " + p.describe() + ")"));
+  } catch (const InputError& e) {
+    if (!add_point) throw;
+    throw InputError(e.what() + (" (point " + p.describe() + ")"));
+  }
+}
 
 std::string number_cell(double v) {
   std::ostringstream s;
@@ -166,11 +211,19 @@ std::set<std::string> existing_keys(const std::string& path, const std::vector<s
 std::vector<std::string> sweep_columns(const SweepKind& kind) {
   std::vector<std::string> cols;
   for (const ParamDef& d : kind.params()) cols.push_back(d.name);
-  for (const std::string& t : kind.timings())
-    for (const char* s : {"_median_s", "_min_s", "_max_s"}) cols.push_back(t + s);
-  for (const std::string& f : kind.figures()) cols.push_back(f);
+  for (const ColumnDef& t : kind.timings())
+    for (const char* s : {"_median_s", "_min_s", "_max_s"}) cols.push_back(t.name + s);
+  for (const ColumnDef& f : kind.figures()) cols.push_back(f.name);
   cols.insert(cols.end(), kEnvColumns.begin(), kEnvColumns.end());
   return cols;
+}
+
+const std::vector<std::string>& sweep_environment_columns() {
+  return kEnvColumns;
+}
+
+void validate_point(const SweepConfig& config, const SweepKind& kind, const Params& point) {
+  for_point(config, point, true, [&] { kind.validate(point); });
 }
 
 void parse_shard(const std::string& text, size_t& shard, size_t& shards) {
@@ -197,7 +250,7 @@ SweepSummary run_sweep(const SweepConfig& config, SweepKind& kind, const SweepOp
   const size_t param_columns = kind.params().size();
 
   for (const BuildGroup& g : groups)
-    for (const GridPoint& p : g.points) kind.validate(p.params);
+    for (const GridPoint& p : g.points) validate_point(config, kind, p.params);
 
   std::error_code ec;
   fs::create_directories(options.out_dir, ec);
@@ -250,19 +303,22 @@ SweepSummary run_sweep(const SweepConfig& config, SweepKind& kind, const SweepOp
       todo.push_back(&p);
     }
     if (todo.empty()) continue;
+    const Params& first = todo.front()->params;
     if (!warmed && kind.needs_warm_up()) {
       Stopwatch warm_watch;
-      kind.build(todo.front()->params)->run(todo.front()->params);
+      for_point(config, first, false, [&] { kind.build(first)->run(first); });
       summary.kind_s += warm_watch.seconds();
     }
     warmed = true;
     Stopwatch build_watch;
-    std::unique_ptr<SweepBuild> build = kind.build(todo.front()->params);
+    std::unique_ptr<SweepBuild> build =
+        for_point(config, first, false, [&] { return kind.build(first); });
     summary.kind_s += build_watch.seconds();
     ++summary.builds;
     for (const GridPoint* p : todo) {
       Stopwatch run_watch;
-      const Measurement m = build->run(p->params);
+      const Measurement m =
+          for_point(config, p->params, false, [&] { return build->run(p->params); });
       summary.kind_s += run_watch.seconds();
       std::vector<std::string> cells;
       for (const ParamValue& v : p->params.values()) cells.push_back(v.none ? "" : v.text);

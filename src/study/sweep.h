@@ -1,7 +1,13 @@
-// The sweep engine: experiment kinds behind one interface, and the runner
-// that expands a config's grid, builds once per build point, measures every
-// query point of it and appends one CSV row per point (sweep_config.h
-// documents the config, the kinds and the columns).
+// The sweep engine: experiment kinds behind one interface, a registry of
+// them (src/study/kinds/registry.cpp), and the runner that expands a
+// config's grid, builds once per build point, measures every query point of
+// it and appends one CSV row per point (sweep_config.h describes the config;
+// `pmlab sweep --describe` each kind's parameters, timings and figures).
+//
+// A kind is one file in src/study/kinds/ and one line of the registry: it
+// declares its parameters once (a ParamTable over its point struct,
+// sweep_params.h), its timings and figures as named fields, and derives from
+// SweepKindOf<Point, Timings, Figures>, which reads every point as a Point.
 #pragma once
 
 #include <cstddef>
@@ -13,11 +19,12 @@
 
 #include "study/environment.h"
 #include "study/sweep_config.h"
+#include "study/sweep_params.h"
 
 namespace pmlab {
 
-// What one grid point measured: seconds per repetition for each of the
-// kind's timings (empty: does not apply), and each error figure.
+// What one grid point measured, in the kind's column order: seconds per
+// repetition for each timing (empty: does not apply), and each figure.
 struct Measurement {
   std::vector<std::vector<double>> timings;
   std::vector<std::optional<double>> figures;
@@ -35,11 +42,13 @@ class SweepBuild {
 class SweepKind {
  public:
   virtual ~SweepKind() = default;
+  // In CSV column order; the same (static) objects for every instance of a kind.
   virtual const std::vector<ParamDef>& params() const = 0;
-  virtual const std::vector<std::string>& timings() const = 0;
-  virtual const std::vector<std::string>& figures() const = 0;
-  // UsageError naming the parameter when a point's values are out of range
-  // (run_sweep checks every point before any work).
+  virtual const std::vector<ColumnDef>& timings() const = 0;
+  virtual const std::vector<ColumnDef>& figures() const = 0;
+  // ParamError naming the parameter (its TOML key) when a point's values are
+  // out of range (run_sweep checks every point before any work; see
+  // validate_point).
   virtual void validate(const Params& point) const = 0;
   // Does the build-time work (timed `repetitions` times where it is a timing).
   virtual std::unique_ptr<SweepBuild> build(const Params& build) = 0;
@@ -50,19 +59,90 @@ class SweepKind {
   virtual bool needs_warm_up() const { return true; }
 };
 
-// "index", "scene", "cachesim".
+// A kind that reads each point as its struct Point (a ParamTable<Point>)
+// and reports its timings and figures as the named fields of Timings and
+// Figures.
+template <class Point, class Timings, class Figures>
+class SweepKindOf : public SweepKind {
+ public:
+  struct Result {
+    Timings timings;
+    Figures figures;
+  };
+  class Build {
+   public:
+    virtual ~Build() = default;
+    virtual Result run(const Point& point) = 0;
+  };
+
+  const std::vector<ParamDef>& params() const final { return params_.defs(); }
+  const std::vector<ColumnDef>& timings() const final { return timings_.defs(); }
+  const std::vector<ColumnDef>& figures() const final { return figures_.defs(); }
+  void validate(const Params& point) const final { check(params_.read(point)); }
+  std::unique_ptr<SweepBuild> build(const Params& point) final {
+    return std::make_unique<Erased>(*this, make_build(params_.read(point)));
+  }
+  double estimate_seconds(const Params& point) const final { return estimate(params_.read(point)); }
+
+ protected:
+  SweepKindOf(const ParamTable<Point>& params, const TimingTable<Timings>& timings,
+              const FigureTable<Figures>& figures)
+      : params_(params), timings_(timings), figures_(figures) {}
+  // ParamError naming the parameter (the table's name) for a bad value.
+  virtual void check(const Point& point) const = 0;
+  virtual std::unique_ptr<Build> make_build(const Point& point) = 0;
+  virtual double estimate(const Point& point) const = 0;
+
+ private:
+  class Erased : public SweepBuild {
+   public:
+    Erased(const SweepKindOf& kind, std::unique_ptr<Build> build)
+        : kind_(kind), build_(std::move(build)) {}
+    Measurement run(const Params& point) override {
+      const Result r = build_->run(kind_.params_.read(point));
+      return {kind_.timings_.values(r.timings), kind_.figures_.values(r.figures)};
+    }
+
+   private:
+    const SweepKindOf& kind_;
+    std::unique_ptr<Build> build_;
+  };
+
+  const ParamTable<Point>& params_;
+  const TimingTable<Timings>& timings_;
+  const FigureTable<Figures>& figures_;
+};
+
+// Calls f; a UsageError it throws (a library's ParamError naming a
+// parameter of its own, or a plain one, as make_index's) becomes a
+// ParamError naming `key`, unless it names `key` already.
+template <class F>
+void for_key(const std::string& key, F&& f) {
+  try {
+    f();
+  } catch (const ParamError& e) {
+    if (e.param() == key) throw;
+    throw ParamError(key, std::string(": ") + e.what());
+  } catch (const UsageError& e) {
+    throw ParamError(key, std::string(": ") + e.what());
+  }
+}
+
+// The registry: every kind, in the order --describe lists them.
+struct SweepKindInfo {
+  std::string name;
+  std::string summary;  // one or two sentences (--describe)
+  std::unique_ptr<SweepKind> (*make)();
+};
+const std::vector<SweepKindInfo>& sweep_kind_registry();
+
+// The registry's names: "index", "scene", "cachesim".
 const std::vector<std::string>& sweep_kinds();
 // UsageError listing the kinds for an unknown name.
+const SweepKindInfo& sweep_kind_info(const std::string& kind);
 std::unique_ptr<SweepKind> make_sweep_kind(const std::string& kind);
 // The parameters of a kind (the same as make_sweep_kind(kind)->params()).
 const std::vector<ParamDef>& sweep_kind_params(const std::string& kind);
-
-std::unique_ptr<SweepKind> make_index_sweep();
-std::unique_ptr<SweepKind> make_scene_sweep();
-std::unique_ptr<SweepKind> make_cachesim_sweep();
-const std::vector<ParamDef>& index_sweep_params();
-const std::vector<ParamDef>& scene_sweep_params();
-const std::vector<ParamDef>& cachesim_sweep_params();
 
 // The median, min and max of a timing (nullopt when empty).
 struct TimingSummary {
@@ -70,8 +150,18 @@ struct TimingSummary {
 };
 std::optional<TimingSummary> summarize(std::vector<double> seconds);
 
-// The CSV header of a kind (sweep_config.h, "Outputs").
+// The CSV header of a kind: its parameters, <timing>_median_s, _min_s and
+// _max_s for each timing, its figures, then sweep_environment_columns().
 std::vector<std::string> sweep_columns(const SweepKind& kind);
+// cpu, l1d, l2, l3 (bytes, 0 unknown), cache_source, caches, compiler,
+// flags, git, date (study/environment.h).
+const std::vector<std::string>& sweep_environment_columns();
+
+// kind.validate(point), a ParamError becoming a UsageError that names the
+// TOML key with the config file and the line that sets it:
+// "fig7.toml:14: k = 0: must be at least 1 (point ...)"; another error
+// (UsageError, InputError) keeps its type and gains the " (point ...)".
+void validate_point(const SweepConfig& config, const SweepKind& kind, const Params& point);
 
 struct SweepOptions {
   std::string out_dir;  // holds <name>.csv and <name>.json
@@ -95,7 +185,8 @@ struct SweepSummary {
 
 // Runs the points of this shard that the CSV does not hold yet. InputError
 // when the output cannot be written; UsageError when the CSV exists with
-// rows and resume is off, or when its header differs from this kind's.
+// rows and resume is off, or when its header differs from this kind's; a
+// ParamError of a point as validate_point says.
 SweepSummary run_sweep(const SweepConfig& config, SweepKind& kind, const SweepOptions& options,
                        const Environment& env);
 

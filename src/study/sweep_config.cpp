@@ -27,21 +27,6 @@ std::string join(const std::vector<std::string>& names) {
   return s;
 }
 
-// The shortest decimal form that reads back to the same double.
-std::string number_text(double v) {
-  if (v == std::floor(v) && std::fabs(v) < 1e15) return std::to_string((long long)v);
-  for (int precision = 1; precision <= 17; ++precision) {
-    std::ostringstream s;
-    s.precision(precision);
-    s << v;
-    if (std::strtod(s.str().c_str(), nullptr) == v) return s.str();
-  }
-  std::ostringstream s;
-  s.precision(17);
-  s << v;
-  return s.str();
-}
-
 const char* type_name(ParamType t) {
   switch (t) {
     case ParamType::integer:
@@ -71,10 +56,10 @@ std::string to_value(const ParamDef& def, const toml::node& n, ParamValue& v) {
   v = ParamValue{};
   v.type = def.type;
   const std::string expected = std::string("expected ") + type_name(def.type) +
-                               (def.default_text == "none" ? " or \"none\"" : "") +
+                               (def.takes_none ? " or \"none\"" : "") +
                                (def.type == ParamType::integer ? " (or \"random:N\")" : "");
   if (auto s = n.as_string();
-      s && s->get() == "none" && def.default_text == "none" && def.type != ParamType::text) {
+      s && s->get() == "none" && def.takes_none && def.type != ParamType::text) {
     v.none = true;
     v.text = "none";
     return "";
@@ -154,6 +139,7 @@ ParamValue value_at(const Ctx& c, const ParamDef& def, const toml::node& n,
   ParamValue v;
   const std::string error = to_value(def, n, v);
   if (!error.empty()) c.fail(line_of(n), key + ": " + error);
+  v.line = line_of(n);  // for the kind's messages about this value
   return v;
 }
 
@@ -204,28 +190,6 @@ std::string required_string(const Ctx& c, const toml::table& root, const std::st
 }
 
 }  // namespace
-
-const ParamValue& Params::get(const std::string& name) const {
-  for (size_t i = 0; i < defs_->size(); ++i)
-    if ((*defs_)[i].name == name) return values_[i];
-  throw std::logic_error("no sweep parameter " + name);
-}
-
-void Params::set(const std::string& name, ParamValue value) {
-  for (size_t i = 0; i < defs_->size(); ++i)
-    if ((*defs_)[i].name == name) {
-      values_[i] = std::move(value);
-      return;
-    }
-  throw std::logic_error("no sweep parameter " + name);
-}
-
-std::string Params::describe() const {
-  std::string s;
-  for (size_t i = 0; i < values_.size(); ++i)
-    s += (i ? " " : "") + (*defs_)[i].name + "=" + values_[i].text;
-  return s;
-}
 
 ParamValue parse_param_value(const ParamDef& def, const std::string& text) {
   toml::table t;
@@ -359,12 +323,12 @@ std::vector<BuildGroup> expand_grid(const SweepConfig& config, int threads_defau
   const std::vector<ParamDef>& defs = sweep_kind_params(config.kind);
   std::vector<ParamValue> base;
   for (const ParamDef& d : defs) {
-    if (d.name == "repetitions")
-      base.push_back(parse_param_value(d, std::to_string(config.repetitions)));
+    if (d.name == "repetitions" && config.repetitions)
+      base.push_back(integer_value(*config.repetitions));
     else if (d.name == "threads")
-      base.push_back(parse_param_value(d, std::to_string(threads_default)));
+      base.push_back(integer_value(threads_default));
     else
-      base.push_back(parse_param_value(d, d.default_text));
+      base.push_back(d.default_value);
   }
   Params fixed(&defs, base);
   for (const Axis& a : config.fixed) fixed.set(a.name, a.values[0]);

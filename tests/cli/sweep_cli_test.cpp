@@ -5,10 +5,12 @@
 
 #include <chrono>
 #include <filesystem>
+#include <map>
 #include <set>
 #include <sstream>
 #include <thread>
 
+#include "study/sweep.h"
 #include "test_util.h"
 
 namespace pmlab {
@@ -120,6 +122,120 @@ TEST(SweepCli, CachesColumnAndBadPmlabCaches) {
     r = run_pmlab(args, {"PMLAB_CACHES=L2=big"});
     test::expect_failure(r, 2, "PMLAB_CACHES: cannot read 'L2=big'");
     EXPECT_FALSE(fs::exists(bad_out));
+  }
+}
+
+// A point's bad value is refused naming its TOML key, file and line, not
+// the flag a library's ParamError would become in other commands.
+TEST(SweepCli, PointErrorsNameTheKeyFileAndLine) {
+  const std::string cfg = test::write_file("cli/k0.toml",
+                                           "name = \"b\"\nkind = \"scene\"\n[fixed]\n"
+                                           "photons = 100\n[query]\nk = [10, 0]\n");
+  for (bool dry : {true, false}) {
+    std::vector<std::string> args = {"sweep", cfg, "--out", test::temp_dir() + "/k0_out"};
+    if (dry) args.push_back("--dry-run");
+    test::RunResult r = run_pmlab(args);
+    EXPECT_EQ(r.exit_code, 2) << r.err;
+    EXPECT_EQ(r.err.rfind("pmlab: " + cfg + ":6: k = 0: must be at least 1 (point ", 0), 0u)
+        << r.err;
+    EXPECT_EQ(r.err.find("--k"), std::string::npos) << r.err;
+  }
+  EXPECT_FALSE(fs::exists(test::temp_dir() + "/k0_out"));
+}
+
+TEST(SweepCli, DescribeListsEveryRegisteredKind) {
+  test::RunResult r = run_pmlab({"sweep", "--describe"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  for (const std::string& kind : sweep_kinds()) {
+    EXPECT_NE(r.out.find("kind = \"" + kind + "\": "), std::string::npos) << kind;
+    // Every parameter and column of the kind is in its block.
+    const std::unique_ptr<SweepKind> k = make_sweep_kind(kind);
+    const std::string block = r.out.substr(r.out.find("kind = \"" + kind + "\""));
+    for (const ParamDef& d : k->params())
+      EXPECT_NE(r.out.find("  " + d.name + " "), std::string::npos) << kind << " " << d.name;
+    for (const std::string& c : sweep_columns(*k))
+      EXPECT_NE(block.find(c), std::string::npos) << kind << " " << c;
+  }
+  EXPECT_NE(r.out.find("20000 (CLI default 100000)"), std::string::npos) << r.out;
+
+  r = run_pmlab({"sweep", "--describe", "--json"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  ASSERT_EQ(j["kinds"].size(), sweep_kinds().size());
+  for (size_t i = 0; i < sweep_kinds().size(); ++i) {
+    const nlohmann::json& k = j["kinds"][i];
+    EXPECT_EQ(k["name"], sweep_kinds()[i]);
+    EXPECT_FALSE(k["description"].get<std::string>().empty());
+    const std::unique_ptr<SweepKind> kind = make_sweep_kind(sweep_kinds()[i]);
+    EXPECT_EQ(k["params"].size() + j["common"].size(), kind->params().size());
+    EXPECT_EQ(k["timings"].size(), kind->timings().size());
+    EXPECT_EQ(k["figures"].size(), kind->figures().size());
+    for (const nlohmann::json& p : k["params"]) {
+      for (const char* key : {"name", "type", "default", "role", "doc"})
+        EXPECT_TRUE(p.contains(key)) << p.dump();
+      EXPECT_TRUE(p["role"] == "build" || p["role"] == "query") << p.dump();
+      EXPECT_TRUE(p["type"] == "int" || p["type"] == "float" || p["type"] == "string" ||
+                  p["type"] == "bool")
+          << p.dump();
+    }
+  }
+  const nlohmann::json& scene = j["kinds"][1];
+  ASSERT_EQ(scene["name"], "scene");
+  const nlohmann::json& photons = scene["params"][1];
+  EXPECT_EQ(photons.dump(), nlohmann::json::parse(R"({"name": "photons", "type": "int",
+      "default": 20000, "cli_default": 100000, "role": "build", "doc": ")" +
+                                                  photons["doc"].get<std::string>() + "\"}")
+                                .dump());
+  EXPECT_EQ(j["common"][0]["name"], "repetitions");
+  EXPECT_EQ(j["common"][0]["default"], 3);
+
+  r = run_pmlab({"sweep", "--describe", "scene", "--json"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(nlohmann::json::parse(r.out)["kinds"].size(), 1u);
+  test::expect_failure(run_pmlab({"sweep", "--describe", "nope"}), 2,
+                       "unknown sweep kind 'nope' (known: index, scene, cachesim)");
+}
+
+// --describe's defaults are what a config without the key runs (--dry-run's
+// first point), for every kind: the table is the one place they are stated.
+TEST(SweepCli, DescribeDefaultsAreWhatAConfigWithoutTheKeyRuns) {
+  test::RunResult r = run_pmlab({"sweep", "--describe", "--json"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  for (const nlohmann::json& k : j["kinds"]) {
+    const std::string name = k["name"];
+    const std::string cfg = test::write_file("cli/defaults_" + name + ".toml",
+                                             "name = \"d\"\nkind = \"" + name + "\"\n");
+    test::RunResult dry = run_pmlab({"sweep", cfg, "--dry-run", "--threads", "3"});
+    ASSERT_EQ(dry.exit_code, 0) << dry.err;
+    const std::string first = lines(dry.out).at(0);  // "0: name=value name=value ..."
+    ASSERT_EQ(first.rfind("0: ", 0), 0u) << first;
+    std::map<std::string, std::string> shown;
+    std::istringstream words(first.substr(3));
+    for (std::string w; words >> w;) shown[w.substr(0, w.find('='))] = w.substr(w.find('=') + 1);
+    nlohmann::json params = k["params"];
+    for (const nlohmann::json& p : j["common"]) params.push_back(p);
+    EXPECT_EQ(params.size(), shown.size()) << name;
+    for (const nlohmann::json& p : params) {
+      const std::string key = p["name"];
+      ASSERT_EQ(shown.count(key), 1u) << name << " " << key;
+      const std::string& text = shown[key];
+      const nlohmann::json& d = p["default"];
+      if (key == "threads") {
+        EXPECT_EQ(d, 0);       // pmlab sweep's --threads
+        EXPECT_EQ(text, "3");  // as given
+      } else if (d.is_null()) {
+        EXPECT_EQ(text, "none") << name << " " << key;
+      } else if (d.is_string()) {
+        EXPECT_EQ(text, d.get<std::string>()) << name << " " << key;
+      } else if (d.is_boolean()) {
+        EXPECT_EQ(text, d.get<bool>() ? "true" : "false") << name << " " << key;
+      } else if (p["type"] == "int") {
+        EXPECT_EQ(text, std::to_string(d.get<long long>())) << name << " " << key;
+      } else {
+        EXPECT_EQ(std::stod(text), d.get<double>()) << name << " " << key;
+      }
+    }
   }
 }
 

@@ -216,7 +216,9 @@ TEST(CachesimSweep, RefusesABadGeometryBeforeAnyRow) {
       test::write_file("cachesim/bad.toml", cachesim_config("llc = [262144, 196608]\n"));
   const std::string out = test::fresh_dir("cachesim_bad");
   test::expect_failure(test::run_pmlab({"sweep", cfg, "--out", out}), 2,
-                       "llc=196608, llc_ways=16, line=64 (point ");
+                       "bad.toml:10: llc = 196608: with llc_ways = 16, line = 64: cachegrind "
+                       "needs a power-of-two number of sets, got 196608 / (16 ways * 64 bytes) = "
+                       "192 sets (point ");
   test::expect_failure(test::run_pmlab({"sweep", cfg, "--out", out}), 2, "= 192 sets");
   EXPECT_EQ(test::stray_files(out), "");
   const std::string embree = test::write_file(

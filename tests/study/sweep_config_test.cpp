@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <map>
 #include <string>
 
 #include "base/error.h"
@@ -140,6 +141,66 @@ TEST(SweepConfig, ErrorsNameFileLineAndKey) {
             std::string::npos);  // a scene parameter
 }
 
+TEST(SweepConfig, ValuesKeepTheirLine) {
+  SweepConfig c = parse_sweep_config(kValid, "c.toml");
+  EXPECT_EQ(c.fixed[0].values[0].line, 5);   // points
+  EXPECT_EQ(c.query[1].values[1].line, 12);  // max_dist's 0.5
+  c = parse_sweep_config("name = \"t\"\nkind = \"index\"\n[query]\nk = [\n  1,\n  2,\n]\n",
+                         "c.toml");
+  EXPECT_EQ(c.query[0].values[0].line, 5);  // each element its own
+  EXPECT_EQ(c.query[0].values[1].line, 6);
+  const auto g = expand_grid(c, 1);
+  EXPECT_EQ(g[0].points[1].params.get("k").line, 6);
+  EXPECT_EQ(g[0].points[1].params.get("points").line, 0);  // a default
+}
+
+// Every kind's defaults, as the string tables before the typed ones had them
+// (default_text): a config without a key runs what it ran.
+TEST(SweepConfig, DefaultsStayTheSame) {
+  const std::map<std::string, std::string> expected = {
+      {"index",
+       "repetitions=3 points=100000 maps=1 index=jensen threads=7 seed=1 payload=none "
+       "locality=input index_query=none queries=1000 spread=all k=50 max_dist=none"},
+      {"scene",
+       "repetitions=3 scene=cornell photons=20000 seed=1 maps=topology alpha=30 seams=false "
+       "min_photons=1000 index=jensen threads=7 index_query=none k=200 max_dist=none area=disc "
+       "disc=0.1 precompute=false stride=4 normal_cos=0.9 queries=1000 reference=none "
+       "brute_check=true"},
+      {"cachesim",
+       "repetitions=3 kernel=balance points=100000 maps=1 index=jensen seed=1 queries=200 k=500 "
+       "llc=1048576 llc_ways=16 line=64 d1=49152 d1_ways=12 threads=7"},
+  };
+  ASSERT_EQ(sweep_kinds().size(), expected.size());
+  for (const std::string& kind : sweep_kinds()) {
+    const auto g =
+        expand_grid(parse_sweep_config("name = \"t\"\nkind = \"" + kind + "\"\n", "c.toml"), 7);
+    ASSERT_EQ(g.size(), 1u);
+    ASSERT_EQ(g[0].points.size(), 1u);
+    EXPECT_EQ(g[0].points[0].params.describe(), expected.at(kind)) << kind;
+    auto made = make_sweep_kind(kind);
+    EXPECT_NO_THROW(made->validate(g[0].points[0].params)) << kind;
+  }
+}
+
+// The typed tables: the scene kind states its own photons beside the
+// library's, and "none" is null for parameters without a default.
+TEST(SweepConfig, TablesStateTheLibrarysDefaultWhereTheSweepsDiffers) {
+  std::map<std::string, const ParamDef*> scene;
+  for (const ParamDef& d : sweep_kind_params("scene")) scene[d.name] = &d;
+  ASSERT_TRUE(scene.at("photons")->cli_default);
+  EXPECT_EQ(scene.at("photons")->cli_default->text, "100000");
+  EXPECT_EQ(scene.at("photons")->default_value.text, "20000");
+  EXPECT_FALSE(scene.at("k")->cli_default);
+  EXPECT_TRUE(is_none(*scene.at("max_dist"), scene.at("max_dist")->default_value));
+  EXPECT_TRUE(is_none(*scene.at("reference"), scene.at("reference")->default_value));
+  EXPECT_FALSE(is_none(*scene.at("maps"), scene.at("maps")->default_value));
+  EXPECT_EQ(scene.at("disc")->default_value.text, "0.1");  // a float field, as written
+  EXPECT_EQ(scene.at("maps")->role, ParamRole::build);
+  EXPECT_EQ(scene.at("k")->role, ParamRole::query);
+  for (const std::string& kind : sweep_kinds())
+    for (const ParamDef& d : sweep_kind_params(kind)) EXPECT_FALSE(d.doc.empty()) << d.name;
+}
+
 TEST(SweepConfig, UnreadableFileIsAnInputError) {
   EXPECT_THROW(load_sweep_config(test::temp_dir() + "/absent.toml"), InputError);
   EXPECT_THROW(load_sweep_config(test::temp_dir()), InputError);
@@ -148,7 +209,12 @@ TEST(SweepConfig, UnreadableFileIsAnInputError) {
 }
 
 TEST(SweepConfig, ParamValueText) {
-  const ParamDef d{"x", ParamType::number, ParamRole::query, "none"};
+  ParamDef d;
+  d.name = "x";
+  d.type = ParamType::number;
+  d.role = ParamRole::query;
+  d.takes_none = true;
+  d.default_value = none_value(ParamType::number);
   EXPECT_EQ(parse_param_value(d, "0.1").text, "0.1");
   EXPECT_EQ(parse_param_value(d, "1e6").text, "1000000");
   EXPECT_TRUE(parse_param_value(d, "none").none);

@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -159,9 +160,99 @@ TEST(Sweep, BadPointValuesFailBeforeAnyWork) {
     run(c, dir);
     FAIL();
   } catch (const UsageError& e) {
-    EXPECT_NE(std::string(e.what()).find("maps (20) must not exceed points"), std::string::npos);
+    EXPECT_EQ(std::string(e.what()).rfind("x.toml:6: maps = 20: must not exceed points (10) "
+                                          "(point repetitions=3 points=10 maps=20 ",
+                                          0),
+              0u)
+        << e.what();
   }
   EXPECT_FALSE(std::filesystem::exists(dir + "/x.csv"));
+}
+
+// What run_sweep throws for a point, or "" when it runs.
+std::string point_error(const std::string& toml, const std::string& dir) {
+  try {
+    run(parse_sweep_config(toml, "p.toml"), dir);
+  } catch (const ParamError& e) {
+    return std::string("a ParamError escaped: ") + e.what();  // main would print it as a flag
+  } catch (const std::exception& e) {
+    return e.what();
+  }
+  return "";
+}
+
+// A library validator's ParamError (check_partition_params, validate
+// (EstimateParams), parse_map_mode) reaches the user as the TOML key with the
+// file and the line of the value, and the point.
+TEST(Sweep, LibraryParamErrorsNameTheKeyFileAndLine) {
+  const std::string dir = test::fresh_dir("sweep_param_error");
+  const std::string head = "name = \"x\"\nkind = \"scene\"\n[fixed]\nphotons = 100\n";
+  std::string e = point_error(head + "[build]\nalpha = [\n  30,\n  200,\n]\n", dir);
+  EXPECT_EQ(e.rfind("p.toml:8: alpha = 200: must be an angle in [0, 180] degrees, got 200 (point "
+                    "repetitions=3 scene=cornell photons=100 seed=1 maps=topology alpha=200 ",
+                    0),
+            0u)
+      << e;
+  e = point_error(head + "[query]\nk = [1, 0]\n", dir);
+  EXPECT_EQ(e.rfind("p.toml:6: k = 0: must be at least 1 (point ", 0), 0u) << e;
+  e = point_error(head + "maps = \"two\"\n", dir);
+  EXPECT_EQ(
+      e.rfind("p.toml:5: maps = \"two\": unknown mode 'two' (known: single, topology, auto)", 0),
+      0u)
+      << e;
+  e = point_error(head + "[query]\nprecompute = true\nnormal_cos = 2\n", dir);
+  EXPECT_EQ(e.rfind("p.toml:7: normal_cos = 2: must be in [-1, 1]", 0), 0u) << e;
+  // The kind's own checks and the fields' ranges say it the same way.
+  e = point_error(head + "[query]\nmax_dist = 0\n", dir);
+  EXPECT_EQ(e.rfind("p.toml:6: max_dist = 0: must be > 0 or \"none\" (point ", 0), 0u) << e;
+  e = point_error(head + "seed = -1\n", dir);
+  EXPECT_EQ(e.rfind("p.toml:5: seed = -1: must be >= 0 (point ", 0), 0u) << e;
+  e = point_error(head + "index = \"nope\"\n", dir);
+  EXPECT_EQ(e.rfind("p.toml:5: index = \"nope\": index 'nope': unknown back end 'nope'", 0), 0u)
+      << e;
+  // A default's fault has no line.
+  e = point_error("name = \"x\"\nkind = \"index\"\n[fixed]\npoints = 10\nmaps = 20\n", dir);
+  EXPECT_EQ(e.rfind("p.toml:5: maps = 20: must not exceed points (10)", 0), 0u) << e;
+  e = point_error("name = \"x\"\nkind = \"index\"\n[fixed]\nmaps = 200000\n", dir);
+  EXPECT_EQ(e.rfind("p.toml:4: maps = 200000: must not exceed points (100000)", 0), 0u) << e;
+  // After validation too: load_scene's ParamError, at the first build.
+  e = point_error(head + "scene = \"no-such-scene\"\n", dir);
+  EXPECT_EQ(e.rfind("p.toml:5: scene = \"no-such-scene\": 'no-such-scene': no such file, and not "
+                    "a built-in scene (",
+                    0),
+            0u)
+      << e;
+  EXPECT_FALSE(std::filesystem::exists(dir + "/x.csv"));
+}
+
+// Every registered kind makes a kind whose tables are whole: documented
+// parameters, the common ones among them, named timings and figures.
+TEST(Sweep, EveryRegisteredKindIsWhole) {
+  ASSERT_FALSE(sweep_kind_registry().empty());
+  for (const SweepKindInfo& info : sweep_kind_registry()) {
+    EXPECT_FALSE(info.summary.empty()) << info.name;
+    const std::unique_ptr<SweepKind> kind = info.make();
+    EXPECT_EQ(&kind->params(), &sweep_kind_params(info.name)) << info.name;
+    std::set<std::string> names;
+    size_t common = 0;
+    for (const ParamDef& d : kind->params()) {
+      EXPECT_TRUE(names.insert(d.name).second) << d.name;
+      EXPECT_FALSE(d.doc.empty()) << info.name << " " << d.name;
+      common += d.common;
+    }
+    EXPECT_EQ(common, sweep_common_params().size()) << info.name;
+    for (const ParamDef& d : sweep_common_params()) EXPECT_EQ(names.count(d.name), 1u) << d.name;
+    EXPECT_FALSE(kind->timings().empty()) << info.name;
+    EXPECT_FALSE(kind->figures().empty()) << info.name;
+    for (const auto* columns : {&kind->timings(), &kind->figures()})
+      for (const ColumnDef& c : *columns) EXPECT_FALSE(c.doc.empty()) << info.name << " " << c.name;
+  }
+  try {
+    make_sweep_kind("nope");
+    FAIL();
+  } catch (const UsageError& e) {
+    EXPECT_NE(std::string(e.what()).find("(known: index, scene, cachesim)"), std::string::npos);
+  }
 }
 
 // The payload and locality axes: every record layout gathers, the exact back
@@ -225,7 +316,10 @@ TEST(Sweep, BadPayloadOrLocalityIsRefusedNamingIt) {
       FAIL() << bad;
     } catch (const UsageError& e) {
       const std::string name = std::string(bad).substr(0, std::string(bad).find(' '));
-      EXPECT_NE(std::string(e.what()).find(name + " must be"), std::string::npos) << e.what();
+      const std::string value = name == "payload" ? "\"20\"" : "\"heap\"";
+      EXPECT_NE(std::string(e.what()).find("x.toml:6: " + name + " = " + value + ": must be"),
+                std::string::npos)
+          << e.what();
     }
     EXPECT_FALSE(std::filesystem::exists(dir + "/x.csv"));
   }

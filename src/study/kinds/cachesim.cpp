@@ -1,8 +1,12 @@
 // Kind `cachesim`: the index sweep's balance or lookup kernel run by
-// pmlab-cache-kernel under cachegrind with a chosen cache hierarchy
-// (sweep_config.h documents the parameters and figures). A point's kernel
-// counts are those of a run with the kernel minus those of a run with
-// --setup-only (experiments/cache_kernel.cpp says why).
+// pmlab-cache-kernel under cachegrind with a chosen cache hierarchy (the
+// parameters and figures are declared below and shown by `pmlab sweep
+// --describe cachesim`). A point's kernel counts are those of a run with the
+// kernel minus those of a run with --setup-only (experiments/cache_kernel.cpp
+// says why). The kernel binary is pmlab-cache-kernel beside pmlab
+// (PMLAB_CACHE_KERNEL overrides); valgrind is PMLAB_VALGRIND or the one on
+// PATH; either missing fails the first build (exit 1) before anything is
+// written.
 #include <unistd.h>
 
 #include <cmath>
@@ -22,38 +26,108 @@ namespace {
 
 namespace fs = std::filesystem;
 
-using B = ParamRole;
-using T = ParamType;
-
-enum Timing { kSim, kSimSetup };
-enum Figure {
-  kIr,
-  kDr,
-  kDw,
-  kD1Misses,
-  kLlMisses,
-  kKernelIr,
-  kKernelD1Misses,
-  kKernelLlMisses,
-  kSetupIr,
-  kSetupLlMisses,
-  kFigureCount
+// One grid point: every parameter is a build parameter (each point is its
+// own two valgrind runs).
+struct CachesimPoint : SweepCommon {
+  std::string kernel = "balance";
+  size_t points = 100000;
+  size_t maps = 1;
+  std::string index = "jensen";
+  uint64_t seed = 1;
+  size_t queries = 200;
+  size_t k = 500;
+  size_t llc = 1048576;
+  size_t llc_ways = 16;
+  size_t line = 64;
+  size_t d1 = 49152;
+  size_t d1_ways = 12;
 };
+
+const ParamTable<CachesimPoint>& cachesim_params() {
+  using P = ParamTable<CachesimPoint>;
+  constexpr ParamRole build = ParamRole::build;
+  static const P table = {
+      P::repetitions(),
+      P::param("kernel", &CachesimPoint::kernel, build,
+               "balance: build the M indexes; lookup: `queries` k-NN queries, query i in map "
+               "i % M"),
+      P::param("points", &CachesimPoint::points, build, "N, as in kind index"),
+      P::param("maps", &CachesimPoint::maps, build, "M, as in kind index"),
+      P::param("index", &CachesimPoint::index, build,
+               "registry spec passed through to the kernel: brute, jensen or nanoflann (the "
+               "kernel holds no Embree or FLANN)"),
+      P::param("seed", &CachesimPoint::seed, build, "of the points"),
+      P::param("queries", &CachesimPoint::queries, build,
+               "lookup's queries (cachegrind ran these kernels 7 to 12x slower than native "
+               "here, plus 0.7 s to start)"),
+      P::param("k", &CachesimPoint::k, build, "neighbours per query"),
+      P::param("llc", &CachesimPoint::llc, build, "simulated last-level cache in bytes"),
+      P::param("llc_ways", &CachesimPoint::llc_ways, build, "its associativity"),
+      P::param("line", &CachesimPoint::line, build,
+               "line bytes of every cache (the I1 cache is 32 KiB, 8 ways)"),
+      P::param("d1", &CachesimPoint::d1, build,
+               "simulated L1 data cache in bytes: fixed at this machine's 48 KiB rather than "
+               "read from the environment, so that rows compare across machines (not l1d, an "
+               "environment column)"),
+      P::param("d1_ways", &CachesimPoint::d1_ways, build, "its associativity"),
+      P::threads(),
+  };
+  return table;
+}
+
+struct CachesimTimings {
+  std::vector<double> sim, sim_setup;
+};
+
+const TimingTable<CachesimTimings>& cachesim_timings() {
+  static const TimingTable<CachesimTimings> table = {
+      {"sim", &CachesimTimings::sim,
+       "wall seconds of the valgrind run with the kernel (informational, one run)"},
+      {"sim_setup", &CachesimTimings::sim_setup,
+       "wall seconds of the --setup-only run (informational, one run)"},
+  };
+  return table;
+}
+
+struct CachesimFigures {
+  std::optional<double> ir, dr, dw, d1_misses, ll_misses, kernel_ir, kernel_d1_misses,
+      kernel_ll_misses, setup_ir, setup_ll_misses;
+};
+
+const FigureTable<CachesimFigures>& cachesim_figures() {
+  using F = CachesimFigures;
+  static const char* const per =
+      ", of the kernel alone: (run with the kernel) - (run with "
+      "--setup-only), per photon (divided by points) for balance and "
+      "per query for lookup";
+  static const FigureTable<F> table = {
+      {"ir", &F::ir, std::string("instructions") + per},
+      {"dr", &F::dr, std::string("data reads") + per},
+      {"dw", &F::dw, std::string("data writes") + per},
+      {"d1_misses", &F::d1_misses, std::string("D1mr + D1mw") + per},
+      {"ll_misses", &F::ll_misses, std::string("DLmr + DLmw, data misses in the last level") + per},
+      {"kernel_ir", &F::kernel_ir, "instructions of the whole run with the kernel"},
+      {"kernel_d1_misses", &F::kernel_d1_misses, "D1 misses of the whole run with the kernel"},
+      {"kernel_ll_misses", &F::kernel_ll_misses,
+       "last-level data misses of the whole run with the kernel"},
+      {"setup_ir", &F::setup_ir, "instructions of the whole --setup-only run"},
+      {"setup_ll_misses", &F::setup_ll_misses,
+       "last-level data misses of the whole --setup-only run"},
+  };
+  return table;
+}
+
+using CachesimKind = SweepKindOf<CachesimPoint, CachesimTimings, CachesimFigures>;
 
 constexpr const char* kKernelName = "pmlab-cache-kernel";
 // The back ends the kernel is built with (experiments/cache_kernel.cpp).
 const char* const kKernelBackends[] = {"brute", "jensen", "nanoflann"};
 
-std::string at(const Params& p) {
-  return " (point " + p.describe() + ")";
-}
-
-CacheHierarchy hierarchy_of(const Params& p) {
-  const size_t line = size_t(p.integer("line"));
+CacheHierarchy hierarchy_of(const CachesimPoint& p) {
   CacheHierarchy h;
-  h.i1 = {32768, 8, line};
-  h.d1 = {size_t(p.integer("d1")), size_t(p.integer("d1_ways")), line};
-  h.ll = {size_t(p.integer("llc")), size_t(p.integer("llc_ways")), line};
+  h.i1 = {32768, 8, p.line};
+  h.d1 = {p.d1, p.d1_ways, p.line};
+  h.ll = {p.llc, p.llc_ways, p.line};
   return h;
 }
 
@@ -90,31 +164,31 @@ Counts counts_of(const CachegrindCounts& c) {
   return k;
 }
 
-class CachesimBuild : public SweepBuild {
+class CachesimBuild : public CachesimKind::Build {
  public:
-  CachesimBuild(const Params& p, const std::string& valgrind, const std::string& kernel) {
+  CachesimBuild(const CachesimPoint& p, const std::string& valgrind, const std::string& kernel) {
     std::vector<std::string> command = {kernel,
                                         "--kernel",
-                                        p.str("kernel"),
+                                        p.kernel,
                                         "--index",
-                                        p.str("index"),
+                                        p.index,
                                         "--points",
-                                        p.get("points").text,
+                                        std::to_string(p.points),
                                         "--maps",
-                                        p.get("maps").text,
+                                        std::to_string(p.maps),
                                         "--queries",
-                                        p.get("queries").text,
+                                        std::to_string(p.queries),
                                         "--k",
-                                        p.get("k").text,
+                                        std::to_string(p.k),
                                         "--seed",
-                                        p.get("seed").text};
+                                        std::to_string(p.seed)};
     // Both runs spell the flag alike, so that parsing it costs the same.
     CachegrindRun with_kernel{valgrind, hierarchy_of(p), command};
     CachegrindRun setup = with_kernel;
     with_kernel.command.push_back("--setup-only=false");
     setup.command.push_back("--setup-only=true");
     // The two runs are independent: side by side when two threads are allowed.
-    if (p.integer("threads") >= 2) {
+    if (p.threads >= 2) {
       auto later = std::async(std::launch::async, [&] { return run_cachegrind(setup); });
       kernel_ = run_cachegrind(with_kernel);
       setup_ = later.get();
@@ -122,27 +196,27 @@ class CachesimBuild : public SweepBuild {
       kernel_ = run_cachegrind(with_kernel);
       setup_ = run_cachegrind(setup);
     }
-    per_ =
-        p.str("kernel") == "balance" ? double(p.integer("points")) : double(p.integer("queries"));
+    per_ = p.kernel == "balance" ? double(p.points) : double(p.queries);
   }
 
-  Measurement run(const Params&) override {
+  CachesimKind::Result run(const CachesimPoint&) override {
     const Counts k = counts_of(kernel_.counts), s = counts_of(setup_.counts);
     // Signed: a kernel run's count can in principle fall below the setup run's.
     auto per = [&](uint64_t a, uint64_t b) { return (double(a) - double(b)) / per_; };
-    Measurement m;
-    m.timings = {{kernel_.seconds}, {setup_.seconds}};
-    m.figures.resize(kFigureCount);
-    m.figures[kIr] = per(k.ir, s.ir);
-    m.figures[kDr] = per(k.dr, s.dr);
-    m.figures[kDw] = per(k.dw, s.dw);
-    m.figures[kD1Misses] = per(k.d1, s.d1);
-    m.figures[kLlMisses] = per(k.ll, s.ll);
-    m.figures[kKernelIr] = double(k.ir);
-    m.figures[kKernelD1Misses] = double(k.d1);
-    m.figures[kKernelLlMisses] = double(k.ll);
-    m.figures[kSetupIr] = double(s.ir);
-    m.figures[kSetupLlMisses] = double(s.ll);
+    CachesimKind::Result m;
+    m.timings.sim = {kernel_.seconds};
+    m.timings.sim_setup = {setup_.seconds};
+    CachesimFigures& f = m.figures;
+    f.ir = per(k.ir, s.ir);
+    f.dr = per(k.dr, s.dr);
+    f.dw = per(k.dw, s.dw);
+    f.d1_misses = per(k.d1, s.d1);
+    f.ll_misses = per(k.ll, s.ll);
+    f.kernel_ir = double(k.ir);
+    f.kernel_d1_misses = double(k.d1);
+    f.kernel_ll_misses = double(k.ll);
+    f.setup_ir = double(s.ir);
+    f.setup_ll_misses = double(s.ll);
     return m;
   }
 
@@ -151,57 +225,45 @@ class CachesimBuild : public SweepBuild {
   double per_ = 1;
 };
 
-class CachesimSweep : public SweepKind {
+class CachesimSweep : public CachesimKind {
  public:
-  const std::vector<ParamDef>& params() const override { return cachesim_sweep_params(); }
-  const std::vector<std::string>& timings() const override {
-    static const std::vector<std::string> t = {"sim", "sim_setup"};
-    return t;
-  }
-  const std::vector<std::string>& figures() const override {
-    static const std::vector<std::string> f = {"ir",
-                                               "dr",
-                                               "dw",
-                                               "d1_misses",
-                                               "ll_misses",
-                                               "kernel_ir",
-                                               "kernel_d1_misses",
-                                               "kernel_ll_misses",
-                                               "setup_ir",
-                                               "setup_ll_misses"};
-    return f;
-  }
+  CachesimSweep() : CachesimKind(cachesim_params(), cachesim_timings(), cachesim_figures()) {}
 
-  void validate(const Params& p) const override {
-    for (const char* name : {"repetitions", "points", "maps", "threads", "queries", "k", "llc",
-                             "llc_ways", "line", "d1", "d1_ways"})
-      if (p.integer(name) < 1)
-        throw UsageError(std::string(name) + " must be at least 1, got " + p.get(name).text +
-                         at(p));
-    if (p.integer("points") > 1000000000)
-      throw UsageError("points must be at most 1e9, got " + p.get("points").text + at(p));
-    if (p.integer("maps") > p.integer("points"))
-      throw UsageError("maps (" + p.get("maps").text + ") must not exceed points (" +
-                       p.get("points").text + ")" + at(p));
-    if (p.integer("seed") < 0) throw UsageError("seed must be >= 0" + at(p));
-    if (p.str("kernel") != "balance" && p.str("kernel") != "lookup")
-      throw UsageError("kernel must be balance or lookup, got '" + p.str("kernel") + "'" + at(p));
-    const std::string name = make_index(p.str("index"))->name();  // UsageError listing back ends
-    bool in_kernel = false;
-    for (const char* b : kKernelBackends) in_kernel = in_kernel || name == b;
-    if (!in_kernel)
-      throw UsageError("index '" + p.str("index") + "': " + kKernelName +
-                       " holds brute, jensen and nanoflann only (no Embree or FLANN)" + at(p));
+  void check(const CachesimPoint& p) const override {
+    if (p.repetitions < 1) throw ParamError("repetitions", " must be at least 1");
+    if (p.threads < 1) throw ParamError("threads", " must be at least 1");
+    const std::pair<const char*, size_t> positive[] = {
+        {"points", p.points}, {"maps", p.maps}, {"queries", p.queries},
+        {"k", p.k},           {"llc", p.llc},   {"llc_ways", p.llc_ways},
+        {"line", p.line},     {"d1", p.d1},     {"d1_ways", p.d1_ways}};
+    for (const auto& [name, v] : positive)
+      if (v < 1) throw ParamError(name, " must be at least 1");
+    if (p.points > 1000000000) throw ParamError("points", " must be at most 1e9");
+    if (p.maps > p.points)
+      throw ParamError("maps", " must not exceed points (" + std::to_string(p.points) + ")");
+    if (p.kernel != "balance" && p.kernel != "lookup")
+      throw ParamError("kernel", " must be balance or lookup");
+    for_key("index", [&] {
+      const std::string name = make_index(p.index)->name();  // UsageError listing back ends
+      bool in_kernel = false;
+      for (const char* b : kKernelBackends) in_kernel = in_kernel || name == b;
+      if (!in_kernel)
+        throw ParamError("index", std::string(": ") + kKernelName +
+                                      " holds brute, jensen and nanoflann only (no Embree or "
+                                      "FLANN)");
+    });
     const CacheHierarchy h = hierarchy_of(p);
-    const std::string line = ", line=" + p.get("line").text;
-    check_cache_geometry(
-        h.ll, "llc=" + p.get("llc").text + ", llc_ways=" + p.get("llc_ways").text + line + at(p));
-    check_cache_geometry(
-        h.d1, "d1=" + p.get("d1").text + ", d1_ways=" + p.get("d1_ways").text + line + at(p));
-    check_cache_geometry(h.i1, "I1 (32768 bytes, 8 ways" + line + ")" + at(p));
+    const std::string line = ", line = " + std::to_string(p.line);
+    for_key("llc", [&] {
+      check_cache_geometry(h.ll, "with llc_ways = " + std::to_string(p.llc_ways) + line);
+    });
+    for_key("d1", [&] {
+      check_cache_geometry(h.d1, "with d1_ways = " + std::to_string(p.d1_ways) + line);
+    });
+    for_key("line", [&] { check_cache_geometry(h.i1, "the I1 cache (32768 bytes, 8 ways)"); });
   }
 
-  std::unique_ptr<SweepBuild> build(const Params& p) override {
+  std::unique_ptr<CachesimKind::Build> make_build(const CachesimPoint& p) override {
     if (valgrind_.empty()) valgrind_ = find_valgrind();
     if (kernel_.empty()) kernel_ = find_kernel();
     return std::make_unique<CachesimBuild>(p, valgrind_, kernel_);
@@ -217,17 +279,16 @@ class CachesimSweep : public SweepKind {
   // Counts are deterministic: no warm-up run (each point is simulated once).
   bool needs_warm_up() const override { return false; }
 
-  double estimate_seconds(const Params& p) const override {
-    const double n = double(p.integer("points")), maps = double(p.integer("maps"));
+  double estimate(const CachesimPoint& p) const override {
+    const double n = double(p.points), maps = double(p.maps);
     const double depth = std::log2(std::max(2.0, n / maps));
     const double start = 2.5e6 + 55 * n, build = 43 * n * depth;
-    const double query =
-        double(p.integer("queries")) * (2000 + 21 * double(p.integer("k")) * depth);
-    const bool balance = p.str("kernel") == "balance";
+    const double query = double(p.queries) * (2000 + 21 * double(p.k) * depth);
+    const bool balance = p.kernel == "balance";
     auto seconds = [](double instructions) { return 0.7 + 3.2e-9 * instructions; };
     const double with_kernel = seconds(start + build + (balance ? 0 : query));
     const double setup = seconds(start + (balance ? 0 : build));
-    return p.integer("threads") >= 2 ? std::max(with_kernel, setup) : with_kernel + setup;
+    return p.threads >= 2 ? std::max(with_kernel, setup) : with_kernel + setup;
   }
 
  private:
@@ -235,19 +296,6 @@ class CachesimSweep : public SweepKind {
 };
 
 }  // namespace
-
-const std::vector<ParamDef>& cachesim_sweep_params() {
-  static const std::vector<ParamDef> defs = {
-      {"repetitions", T::integer, B::build, "1"}, {"kernel", T::text, B::build, "balance"},
-      {"points", T::integer, B::build, "100000"}, {"maps", T::integer, B::build, "1"},
-      {"index", T::text, B::build, "jensen"},     {"seed", T::integer, B::build, "1"},
-      {"queries", T::integer, B::build, "200"},   {"k", T::integer, B::build, "500"},
-      {"llc", T::integer, B::build, "1048576"},   {"llc_ways", T::integer, B::build, "16"},
-      {"line", T::integer, B::build, "64"},       {"d1", T::integer, B::build, "49152"},
-      {"d1_ways", T::integer, B::build, "12"},    {"threads", T::integer, B::build, "0"},
-  };
-  return defs;
-}
 
 std::unique_ptr<SweepKind> make_cachesim_sweep() {
   return std::make_unique<CachesimSweep>();

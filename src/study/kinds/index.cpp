@@ -1,9 +1,11 @@
 // Kind `index`: N random points split into M maps of N/M points, each
 // uniform in its own unit cube (the paper's Figure 7), indexed by one back
-// end; k-NN queries spread over the maps or all in one (sweep_config.h).
-// Optionally each map keeps a photon payload in one of the record layouts
-// (photon_records.h), read per neighbour after every query, and the points
-// (with their payload) may be stored in the index's own order first.
+// end; k-NN queries spread over the maps or all in one. Optionally each map
+// keeps a photon payload in one of the record layouts (photon_records.h),
+// read per neighbour after every query, and the points (with their payload)
+// may be stored in the index's own order first. The parameters, timings and
+// figures are declared below (index_params, kTimings, kFigures) and shown by
+// `pmlab sweep --describe index`.
 #include <tbb/blocked_range.h>
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/global_control.h>
@@ -29,15 +31,97 @@ namespace {
 
 constexpr float kTieTolerance = 1e-6f;
 
-enum Timing { kBalance, kQuery };
-enum Figure { kRecall, kNodes, kDistances, kMemory, kPayloadBytes, kPower, kFacing };
+// One grid point.
+struct IndexPoint : SweepCommon {
+  size_t points = 100000;
+  size_t maps = 1;
+  std::string index = "jensen";
+  uint64_t seed = 1;
+  std::string payload = "none";
+  std::string locality = "input";
+  std::optional<std::string> index_query;
+  size_t queries = 1000;
+  std::string spread = "all";
+  size_t k = 50;
+  std::optional<double> max_dist;
+};
 
-using B = ParamRole;
-using T = ParamType;
-
-std::string at(const Params& p) {
-  return " (point " + p.describe() + ")";
+const ParamTable<IndexPoint>& index_params() {
+  using P = ParamTable<IndexPoint>;
+  constexpr ParamRole build = ParamRole::build, query = ParamRole::query;
+  static const P table = {
+      P::repetitions(),
+      P::param("points", &IndexPoint::points, build, "N, the points of all maps together"),
+      P::param("maps", &IndexPoint::maps, build,
+               "M: map m holds N/M points (the first N%M one more), uniform in its own unit "
+               "cube"),
+      P::param("index", &IndexPoint::index, build, "the back end, a registry spec"),
+      P::threads(),
+      P::param("seed", &IndexPoint::seed, build, "of the points (and their payload)"),
+      P::param("payload", &IndexPoint::payload, build,
+               "none, 40, 28 or 16: besides the index, each map keeps an array of that photon "
+               "record (indexes/photon_records.h) holding each point's photon (its position, a "
+               "pseudo-random power and direction fixed by seed, map and point); every timed "
+               "query then reads each neighbour's record, sums its power and, for 40 and 28, "
+               "tests its direction against a fixed normal, as an estimate does per photon; "
+               "with none the query reads nothing more"),
+      P::param("locality", &IndexPoint::locality, build,
+               "input: the points and their payload in input order; tree: first reordered into "
+               "the index's storage order (PointIndex::order(), unchanged when empty) by an "
+               "untimed build, so that a query's neighbours are near in memory (balance times "
+               "only the builds on the reordered points)"),
+      P::param("index_query", &IndexPoint::index_query, query,
+               "query parameters of the back end in spec form, e.g. flann-kdtree:checks=64"),
+      P::param("queries", &IndexPoint::queries, query, "k-NN queries per repetition"),
+      P::param("spread", &IndexPoint::spread, query,
+               "all: query i in map i % M, uniform in its cube; one: all in map 0"),
+      P::param("k", &IndexPoint::k, query, "neighbours per query"),
+      P::param("max_dist", &IndexPoint::max_dist, query, "search radius (none: unlimited)"),
+  };
+  return table;
 }
+
+struct IndexTimings {
+  std::vector<double> balance, query;
+};
+
+const TimingTable<IndexTimings>& index_timings() {
+  static const TimingTable<IndexTimings> table = {
+      {"balance", &IndexTimings::balance,
+       "building all M indexes with build_indexes, wall clock, per repetition, after one "
+       "untimed build that touches the memory first"},
+      {"query", &IndexTimings::query,
+       "mean seconds per k-NN query, each query timed alone, queries in parallel over "
+       "`threads`; median/min/max over the repetitions of that mean"},
+  };
+  return table;
+}
+
+struct IndexFigures {
+  std::optional<double> recall, nodes, distances, memory_bytes, payload_bytes, gathered_power,
+      gathered_facing;
+};
+
+const FigureTable<IndexFigures>& index_figures() {
+  static const FigureTable<IndexFigures> table = {
+      {"recall", &IndexFigures::recall,
+       "approximate back ends against brute (empty for exact ones)"},
+      {"nodes", &IndexFigures::nodes, "per query (empty when the back end hides them)"},
+      {"distances", &IndexFigures::distances, "per query (empty when the back end hides them)"},
+      {"memory_bytes", &IndexFigures::memory_bytes,
+       "the indexes' bytes per point, without the payload"},
+      {"payload_bytes", &IndexFigures::payload_bytes,
+       "the payload's bytes per point: the record size, 0 for none"},
+      {"gathered_power", &IndexFigures::gathered_power,
+       "the power summed per query over the neighbours' payload (empty for none; for exact "
+       "back ends the same with either locality)"},
+      {"gathered_facing", &IndexFigures::gathered_facing,
+       "neighbours per query facing the normal (empty unless payload 40 or 28)"},
+  };
+  return table;
+}
+
+using IndexKind = SweepKindOf<IndexPoint, IndexTimings, IndexFigures>;
 
 // Fraction of the true neighbours found (ties at the k-th distance count).
 double recall(const std::vector<Neighbor>& found, const std::vector<Neighbor>& truth) {
@@ -92,21 +176,21 @@ void gather(const std::vector<Record>& payload, const std::vector<Neighbor>& fou
   g.power += power, g.facing += facing;
 }
 
-class IndexSweepBuild : public SweepBuild {
+class IndexSweepBuild : public IndexKind::Build {
  public:
-  explicit IndexSweepBuild(const Params& p)
-      : threads_(tbb::global_control::max_allowed_parallelism, size_t(p.integer("threads"))) {
-    const size_t n = size_t(p.integer("points")), maps = size_t(p.integer("maps"));
-    const uint64_t seed = uint64_t(p.integer("seed"));
-    payload_ = p.str("payload") == "none" ? 0 : std::stoi(p.str("payload"));
+  explicit IndexSweepBuild(const IndexPoint& p)
+      : threads_(tbb::global_control::max_allowed_parallelism, size_t(p.threads)) {
+    const size_t n = p.points, maps = p.maps;
+    const uint64_t seed = p.seed;
+    payload_ = p.payload == "none" ? 0 : std::stoi(p.payload);
     for (size_t m = 0; m < maps; ++m)
       points_.push_back(random_points(map_points(n, maps, m), map_seed(seed, m)));
     // locality = tree: each map's points in its index's storage order, from
     // an untimed build; the timed builds below index the reordered points.
     std::vector<std::vector<uint32_t>> rows(maps);  // the input row of each point, when reordered
-    if (p.str("locality") == "tree") {
+    if (p.locality == "tree") {
       for (size_t m = 0; m < maps; ++m) {
-        std::unique_ptr<PointIndex> index = make_index(p.str("index"));
+        std::unique_ptr<PointIndex> index = make_index(p.index);
         index->build(points_[m].data(), points_[m].size());
         rows[m] = index->order();
         index.reset();  // it may reference points_[m]
@@ -134,9 +218,9 @@ class IndexSweepBuild : public SweepBuild {
     // Repetition -1 is an untimed warm-up: the first build of a size touches
     // its memory for the first time (page faults, 3x the build on this VM
     // for small maps), which is not the cost of balancing.
-    for (long long r = -1; r < p.integer("repetitions"); ++r) {
+    for (long long r = -1; r < p.repetitions; ++r) {
       indexes_.clear();  // one set alive at a time
-      for (size_t m = 0; m < maps; ++m) indexes_.push_back(make_index(p.str("index")));
+      for (size_t m = 0; m < maps; ++m) indexes_.push_back(make_index(p.index));
       std::vector<IndexBuild> list;
       for (size_t m = 0; m < maps; ++m)
         list.push_back({indexes_[m].get(), points_[m].data(), points_[m].size()});
@@ -148,27 +232,26 @@ class IndexSweepBuild : public SweepBuild {
     total_points_ = n;
   }
 
-  Measurement run(const Params& p) override {
+  IndexKind::Result run(const IndexPoint& p) override {
     const size_t maps = indexes_.size();
-    const size_t q_count = size_t(p.integer("queries"));
-    const size_t k = size_t(p.integer("k"));
-    const float r2max = p.none("max_dist") ? std::numeric_limits<float>::infinity()
-                                           : float(p.number("max_dist") * p.number("max_dist"));
-    const bool all = p.str("spread") == "all";
-    if (p.str("index_query") != "none")
-      for (auto& index : indexes_) set_query_params(*index, p.str("index_query"));
+    const size_t q_count = p.queries;
+    const size_t k = p.k;
+    const float r2max =
+        p.max_dist ? float(*p.max_dist * *p.max_dist) : std::numeric_limits<float>::infinity();
+    const bool all = p.spread == "all";
+    if (p.index_query)
+      for (auto& index : indexes_) set_query_params(*index, *p.index_query);
     const std::vector<Vec3f> queries = random_points(q_count, kQuerySeed);
     auto map_of = [&](size_t q) { return all ? q % maps : 0; };
 
     PointIndex& first = *indexes_.front();
     const bool exact = first.exact();
     std::vector<std::vector<Neighbor>> answers(exact ? 0 : q_count);
-    Measurement m;
-    m.timings.resize(2);
-    m.timings[kBalance] = balance_;
+    IndexKind::Result m;
+    m.timings.balance = balance_;
     QueryStats stats;
     Gathered gathered;  // of the first repetition: every one reads the same
-    for (long long r = 0; r < p.integer("repetitions"); ++r) {
+    for (long long r = 0; r < p.repetitions; ++r) {
       struct Scratch {
         std::vector<Neighbor> out;
         QueryStats stats;
@@ -199,17 +282,17 @@ class IndexSweepBuild : public SweepBuild {
           gathered.facing += s.gathered.facing;
         }
       }
-      m.timings[kQuery].push_back(seconds / double(q_count));
+      m.timings.query.push_back(seconds / double(q_count));
     }
-    m.figures.resize(7);
-    if (!exact) m.figures[kRecall] = recall_against_brute(answers, queries, map_of, k, r2max);
-    if (first.counts_nodes()) m.figures[kNodes] = double(stats.nodes_visited) / double(q_count);
-    if (first.counts_distances()) m.figures[kDistances] = double(stats.distances) / double(q_count);
-    m.figures[kMemory] = double(memory_) / double(total_points_);
-    m.figures[kPayloadBytes] = double(payload_bytes_) / double(total_points_);
-    if (payload_ != 0) m.figures[kPower] = gathered.power / double(q_count);
+    IndexFigures& f = m.figures;
+    if (!exact) f.recall = recall_against_brute(answers, queries, map_of, k, r2max);
+    if (first.counts_nodes()) f.nodes = double(stats.nodes_visited) / double(q_count);
+    if (first.counts_distances()) f.distances = double(stats.distances) / double(q_count);
+    f.memory_bytes = double(memory_) / double(total_points_);
+    f.payload_bytes = double(payload_bytes_) / double(total_points_);
+    if (payload_ != 0) f.gathered_power = gathered.power / double(q_count);
     if (payload_ == 40 || payload_ == 28)
-      m.figures[kFacing] = double(gathered.facing) / double(q_count);
+      f.gathered_facing = double(gathered.facing) / double(q_count);
     return m;
   }
 
@@ -246,82 +329,56 @@ class IndexSweepBuild : public SweepBuild {
   size_t memory_ = 0, payload_bytes_ = 0, total_points_ = 0;
 };
 
-class IndexSweep : public SweepKind {
+class IndexSweep : public IndexKind {
  public:
-  const std::vector<ParamDef>& params() const override { return index_sweep_params(); }
-  const std::vector<std::string>& timings() const override {
-    static const std::vector<std::string> t = {"balance", "query"};
-    return t;
-  }
-  const std::vector<std::string>& figures() const override {
-    static const std::vector<std::string> f = {"recall",         "nodes",         "distances",
-                                               "memory_bytes",   "payload_bytes", "gathered_power",
-                                               "gathered_facing"};
-    return f;
-  }
+  IndexSweep() : IndexKind(index_params(), index_timings(), index_figures()) {}
 
-  void validate(const Params& p) const override {
-    auto positive = [&](const char* name) {
-      if (p.integer(name) < 1)
-        throw UsageError(std::string(name) + " must be at least 1, got " + p.get(name).text +
-                         at(p));
+  void check(const IndexPoint& p) const override {
+    auto positive = [](const std::string& name, size_t v) {
+      if (v < 1) throw ParamError(name, " must be at least 1");
     };
-    for (const char* name : {"repetitions", "points", "maps", "threads", "queries", "k"})
-      positive(name);
-    if (p.integer("points") > 1000000000)
-      throw UsageError("points must be at most 1e9, got " + p.get("points").text + at(p));
-    if (p.integer("maps") > p.integer("points"))
-      throw UsageError("maps (" + p.get("maps").text + ") must not exceed points (" +
-                       p.get("points").text + ")" + at(p));
-    if (p.integer("seed") < 0) throw UsageError("seed must be >= 0" + at(p));
-    if (p.str("spread") != "all" && p.str("spread") != "one")
-      throw UsageError("spread must be all or one, got '" + p.str("spread") + "'" + at(p));
-    const std::string& payload = p.str("payload");
-    if (payload != "none" && payload != "40" && payload != "28" && payload != "16")
-      throw UsageError("payload must be none, 40, 28 or 16, got '" + payload + "'" + at(p));
-    if (p.str("locality") != "input" && p.str("locality") != "tree")
-      throw UsageError("locality must be input or tree, got '" + p.str("locality") + "'" + at(p));
-    if (!p.none("max_dist") && !(p.number("max_dist") >= 0))
-      throw UsageError("max_dist must be >= 0 or \"none\"" + at(p));
-    make_index(p.str("index"));  // UsageError listing the back ends
-    if (p.str("index_query") != "none") {
-      std::unique_ptr<PointIndex> index = make_index(p.str("index"));
-      set_query_params(*index, p.str("index_query"));
-    }
+    if (p.repetitions < 1) throw ParamError("repetitions", " must be at least 1");
+    positive("points", p.points);
+    positive("maps", p.maps);
+    if (p.threads < 1) throw ParamError("threads", " must be at least 1");
+    positive("queries", p.queries);
+    positive("k", p.k);
+    if (p.points > 1000000000) throw ParamError("points", " must be at most 1e9");
+    if (p.maps > p.points)
+      throw ParamError("maps", " must not exceed points (" + std::to_string(p.points) + ")");
+    if (p.spread != "all" && p.spread != "one") throw ParamError("spread", " must be all or one");
+    if (p.payload != "none" && p.payload != "40" && p.payload != "28" && p.payload != "16")
+      throw ParamError("payload", " must be none, 40, 28 or 16");
+    if (p.locality != "input" && p.locality != "tree")
+      throw ParamError("locality", " must be input or tree");
+    if (p.max_dist && !(*p.max_dist >= 0))
+      throw ParamError("max_dist", " must be >= 0 or \"none\"");
+    for_key("index", [&] { make_index(p.index); });  // listing the back ends
+    if (p.index_query)
+      for_key("index_query", [&] {
+        std::unique_ptr<PointIndex> index = make_index(p.index);
+        set_query_params(*index, *p.index_query);
+      });
   }
 
-  std::unique_ptr<SweepBuild> build(const Params& p) override {
+  std::unique_ptr<IndexKind::Build> make_build(const IndexPoint& p) override {
     return std::make_unique<IndexSweepBuild>(p);
   }
 
   // A model, not a measurement: 80 ns per point per level of the trees'
   // depth to build, 2 us + 30 ns per neighbour per level to query.
-  double estimate_seconds(const Params& p) const override {
-    const double n = double(p.integer("points")), maps = double(p.integer("maps"));
+  double estimate(const IndexPoint& p) const override {
+    const double n = double(p.points), maps = double(p.maps);
     const double depth = std::log2(std::max(2.0, n / maps));
-    const double reps = double(p.integer("repetitions"));
-    const double threads = double(std::max(1LL, p.integer("threads")));
-    const double build = 80e-9 * n * depth * (p.str("locality") == "tree" ? 2 : 1);
-    const double query =
-        double(p.integer("queries")) * (2e-6 + 30e-9 * double(p.integer("k")) * depth) / threads;
+    const double reps = double(p.repetitions);
+    const double threads = double(std::max(1, p.threads));
+    const double build = 80e-9 * n * depth * (p.locality == "tree" ? 2 : 1);
+    const double query = double(p.queries) * (2e-6 + 30e-9 * double(p.k) * depth) / threads;
     return reps * (build + query);
   }
 };
 
 }  // namespace
-
-const std::vector<ParamDef>& index_sweep_params() {
-  static const std::vector<ParamDef> defs = {
-      {"repetitions", T::integer, B::build, "3"}, {"points", T::integer, B::build, "100000"},
-      {"maps", T::integer, B::build, "1"},        {"index", T::text, B::build, "jensen"},
-      {"threads", T::integer, B::build, "0"},     {"seed", T::integer, B::build, "1"},
-      {"payload", T::text, B::build, "none"},     {"locality", T::text, B::build, "input"},
-      {"index_query", T::text, B::query, "none"}, {"queries", T::integer, B::query, "1000"},
-      {"spread", T::text, B::query, "all"},       {"k", T::integer, B::query, "50"},
-      {"max_dist", T::number, B::query, "none"},
-  };
-  return defs;
-}
 
 std::unique_ptr<SweepKind> make_index_sweep() {
   return std::make_unique<IndexSweep>();

@@ -1,8 +1,9 @@
 // Kind `scene`: the photon pipeline on a scene (trace, partition, maps,
 // estimate or precomputed lookup) at surface query points, with the error
 // against brute-force references over the same photons and, given a
-// `reference` file (pmlab reference), against path-traced irradiance
-// (sweep_config.h).
+// `reference` file (pmlab reference), against path-traced irradiance. The
+// parameters, timings and figures are declared below and shown by
+// `pmlab sweep --describe scene`.
 //
 // Query points: those of the reference file, or `queries` points uniform by
 // area over the triangles of the non-emitting, non-degenerate polygons,
@@ -17,6 +18,7 @@
 #include <cmath>
 #include <fstream>
 #include <map>
+#include <optional>
 #include <tuple>
 
 #include "accuracy/error_metrics.h"
@@ -43,20 +45,146 @@ namespace {
 
 constexpr uint64_t kQuerySeed = 7;
 
-enum Timing { kTrace, kPartition, kBalance, kPrecompute, kEstimate };
-enum Figure { kRelRmse, kRelRmseSingle, kMeanE, kMaps, kLargestMap, kBytesPerPhoton };
-// Against the reference file: over all points, then per region.
-const std::vector<std::string> kErrorFigures = {"err_rmse",        "err_rel_rmse", "err_bias",
-                                                "err_rel_bias",    "err_p95",      "err_bad",
-                                                "err_ref_limited", "err_ref_se"};
-const std::vector<std::string> kRegions = {"interior", "crease", "boundary"};
+// The pipeline's parameters, as photon/pipeline.h's PipelineParams gathers
+// them (until that header lands on this branch).
+struct ScenePipeline {
+  std::string scene = "cornell";
+  TraceParams trace;
+  PartitionParams partition;
+  MapSetParams maps;
+  EstimateParams estimate;  // max_dist 0: 5 % of the scene's bounding-box diagonal
+  bool precompute = false;
+  PrecomputeParams precomputation;
+};
 
-using B = ParamRole;
-using T = ParamType;
+// One grid point: the pipeline's parameters and the kind's own.
+struct ScenePoint : ScenePipeline, SweepCommon {
+  std::optional<std::string> index_query;
+  size_t queries = 1000;
+  std::optional<std::string> reference;
+  bool brute_check = true;
+};
 
-std::string at(const Params& p) {
-  return " (point " + p.describe() + ")";
+const ParamTable<ScenePoint>& scene_params() {
+  using P = ParamTable<ScenePoint>;
+  using S = ScenePoint;
+  constexpr ParamRole build = ParamRole::build, query = ParamRole::query;
+  static const P table = {
+      P::repetitions(),
+      P::param("scene", &S::scene, build,
+               "a built-in scene, a scene file or an OBJ (as pmlab's --scene)"),
+      P::param("photons", at(&S::trace, &TraceParams::photons), build,
+               "stored photons to trace; traced once per scene, photons, seed and threads, and "
+               "reused by the points that share them",
+               sweep_default(20000)),
+      P::param("seed", at(&S::trace, &TraceParams::seed), build, "of the photon paths"),
+      P::param("maps", named(at(&S::maps, &MapSetParams::mode), parse_map_mode, map_mode_name),
+               build, "single, topology or auto: one photon map, or one per partition"),
+      P::param("alpha", at(&S::partition, &PartitionParams::alpha_deg), build,
+               "the partition's crease angle in degrees, in [0, 180]"),
+      P::param("seams", at(&S::partition, &PartitionParams::seams), build,
+               "also connect boundary edges that overlap along a line"),
+      P::param("min_photons", at(&S::maps, &MapSetParams::min_photons), build,
+               "auto: a partition with fewer photons goes to one shared map"),
+      P::param("index", at(&S::maps, &MapSetParams::index), build,
+               "the maps' back end, a registry spec"),
+      P::threads(),
+      P::param("index_query", &S::index_query, query,
+               "query parameters of the back end in spec form, e.g. flann-kdtree:checks=64"),
+      P::param("k", at(&S::estimate, &EstimateParams::k), query, "photons per estimate"),
+      P::param(
+          "max_dist",
+          none_is(at(&S::estimate, &EstimateParams::max_dist), 0.0f, " must be > 0 or \"none\""),
+          query, "search radius (none: 5 % of the scene's bounding-box diagonal)"),
+      P::param("area",
+               named(at(&S::estimate, &EstimateParams::area), parse_area_method, area_method_name),
+               query, "disc or hull: the area the k photons are spread over"),
+      P::param("disc", at(&S::estimate, &EstimateParams::disc), query,
+               "shared maps: photons farther than disc * r from the tangent plane are dropped "
+               "(> 0)"),
+      P::param("precompute", &S::precompute, query,
+               "Christensen's precomputed irradiance at every stride-th photon, looked up "
+               "instead of estimated"),
+      P::param("stride", at(&S::precomputation, &PrecomputeParams::stride), query,
+               "precompute at every stride-th photon"),
+      P::param("normal_cos", at(&S::precomputation, &PrecomputeParams::normal_cos), query,
+               "precompute, shared maps: the least n . n_query accepted"),
+      P::param("queries", &S::queries, query,
+               "surface points uniform by area over the non-emitting polygons, fixed seed, front "
+               "normals"),
+      P::param("reference", &S::reference, query,
+               "a file of pmlab reference: its points are the queries (queries is ignored), and "
+               "the err_ figures are filled"),
+      P::param("brute_check", &S::brute_check, query,
+               "the rel_rmse figures, which cost a brute-force search per query (false leaves "
+               "them empty)"),
+  };
+  return table;
 }
+
+struct SceneTimings {
+  std::vector<double> trace, partition, balance, precompute, estimate;
+};
+
+const TimingTable<SceneTimings>& scene_timings() {
+  using T = SceneTimings;
+  static const TimingTable<T> table = {
+      {"trace", &T::trace,
+       "traced once per scene, photons, seed and threads, reused by the points that share "
+       "them: its one time is the median, min and max"},
+      {"partition", &T::partition, "the partition of the polygons"},
+      {"balance", &T::balance, "building the map set's indexes"},
+      {"precompute", &T::precompute,
+       "Christensen's precomputation, every stride-th photon (empty without precompute)"},
+      {"estimate", &T::estimate, "mean seconds per query: the estimate, or the precomputed lookup"},
+  };
+  return table;
+}
+
+// Against the reference file (empty without one; accuracy/error_metrics.h,
+// luminance): over all points, then rel_rmse and rel_bias per region.
+struct SceneFigures {
+  std::optional<double> rel_rmse, rel_rmse_single, mean_e, map_count, largest_map, bytes_per_photon;
+  std::optional<double> err_rmse, err_rel_rmse, err_bias, err_rel_bias, err_p95, err_bad,
+      err_ref_limited, err_ref_se;
+  std::optional<double> err_rel_rmse_interior, err_rel_rmse_crease, err_rel_rmse_boundary,
+      err_rel_bias_interior, err_rel_bias_crease, err_rel_bias_boundary;
+};
+
+const FigureTable<SceneFigures>& scene_figures() {
+  using F = SceneFigures;
+  static const FigureTable<F> table = {
+      {"rel_rmse", &F::rel_rmse,
+       "RMS of e_g minus the same photons' estimate with brute in the same maps mode, over the "
+       "mean of the latter"},
+      {"rel_rmse_single", &F::rel_rmse_single,
+       "the same against brute in single mode: topology's difference from the usual method"},
+      {"mean_e", &F::mean_e, "mean e_g"},
+      {"map_count", &F::map_count, "photon maps built"},
+      {"largest_map", &F::largest_map, "the largest map's photons"},
+      {"bytes_per_photon", &F::bytes_per_photon, "index + payload of the maps"},
+      {"err_rmse", &F::err_rmse, "against the reference (luminance; empty without one)"},
+      {"err_rel_rmse", &F::err_rel_rmse, "err_rmse over the reference's mean"},
+      {"err_bias", &F::err_bias, "signed"},
+      {"err_rel_bias", &F::err_rel_bias, "err_bias over the reference's mean"},
+      {"err_p95", &F::err_p95, "95th-percentile relative error"},
+      {"err_bad", &F::err_bad, "NaN, Inf or negative estimates"},
+      {"err_ref_limited", &F::err_ref_limited,
+       "1 when the reference's noise is more than 10 % of the measured MSE"},
+      {"err_ref_se", &F::err_ref_se, "the reference's RMS standard error over its mean"},
+      {"err_rel_rmse_interior", &F::err_rel_rmse_interior,
+       "err_rel_rmse over the interior points (empty without such points)"},
+      {"err_rel_rmse_crease", &F::err_rel_rmse_crease, "the same over the crease points"},
+      {"err_rel_rmse_boundary", &F::err_rel_rmse_boundary, "the same over the boundary points"},
+      {"err_rel_bias_interior", &F::err_rel_bias_interior,
+       "err_rel_bias over the interior points (empty without such points)"},
+      {"err_rel_bias_crease", &F::err_rel_bias_crease, "the same over the crease points"},
+      {"err_rel_bias_boundary", &F::err_rel_bias_boundary, "the same over the boundary points"},
+  };
+  return table;
+}
+
+using SceneKind = SweepKindOf<ScenePoint, SceneTimings, SceneFigures>;
 
 std::vector<SurfaceQuery> sample_surface(const Mesh& mesh, size_t n) {
   const SurfaceArea area = surface_area(mesh);
@@ -89,16 +217,9 @@ struct Traced {
   }
 };
 
-double max_dist_of(const Params& p, const Mesh& mesh) {
-  return p.none("max_dist") ? 0.05 * length(mesh.bbox_max - mesh.bbox_min) : p.number("max_dist");
-}
-
-EstimateParams estimate_params(const Params& p, const Mesh& mesh) {
-  EstimateParams e;
-  e.k = size_t(p.integer("k"));
-  e.max_dist = float(max_dist_of(p, mesh));
-  e.disc = float(p.number("disc"));
-  e.area = parse_area_method(p.str("area"));
+EstimateParams estimate_params(const ScenePoint& p, const Mesh& mesh) {
+  EstimateParams e = p.estimate;
+  if (e.max_dist == 0) e.max_dist = float(0.05 * length(mesh.bbox_max - mesh.bbox_min));
   return e;
 }
 
@@ -113,30 +234,35 @@ std::vector<double> estimates(const IrradianceEstimator& est, const std::vector<
   return e;
 }
 
-// The figures of kErrorFigures, then rel_rmse and rel_bias per region.
-std::vector<std::optional<double>> error_figures(const std::vector<Rgb>& e,
-                                                 const ReferenceSet& ref) {
+// The err_ figures.
+void error_figures(const std::vector<Rgb>& e, const ReferenceSet& ref, SceneFigures& f) {
   std::vector<ErrorPoint> points(e.size());
   for (size_t i = 0; i < e.size(); ++i) points[i] = {e[i], ref.value[i], ref.se[i], ref.region[i]};
   const auto by_region = error_metrics_by_region(points);
   auto finite = [](double v) { return std::isfinite(v) ? std::optional<double>(v) : std::nullopt; };
   const ErrorMetrics& all = by_region.front().second;
-  std::vector<std::optional<double>> f = {finite(all.rmse),
-                                          finite(all.rel_rmse),
-                                          finite(all.bias),
-                                          finite(all.rel_bias),
-                                          finite(all.p95_rel),
-                                          double(all.nan + all.inf + all.negative),
-                                          all.rmse_reference_limited ? 1.0 : 0.0,
-                                          finite(all.reference_se_rms / all.reference_mean)};
-  for (bool bias : {false, true})
-    for (const std::string& region : kRegions) {
-      std::optional<double> v;
-      for (const auto& [name, m] : by_region)
-        if (name == region) v = finite(bias ? m.rel_bias : m.rel_rmse);
-      f.push_back(v);
-    }
-  return f;
+  f.err_rmse = finite(all.rmse);
+  f.err_rel_rmse = finite(all.rel_rmse);
+  f.err_bias = finite(all.bias);
+  f.err_rel_bias = finite(all.rel_bias);
+  f.err_p95 = finite(all.p95_rel);
+  f.err_bad = double(all.nan + all.inf + all.negative);
+  f.err_ref_limited = all.rmse_reference_limited ? 1.0 : 0.0;
+  f.err_ref_se = finite(all.reference_se_rms / all.reference_mean);
+  const std::pair<const char*, std::optional<double> SceneFigures::*> rmse[] = {
+      {"interior", &SceneFigures::err_rel_rmse_interior},
+      {"crease", &SceneFigures::err_rel_rmse_crease},
+      {"boundary", &SceneFigures::err_rel_rmse_boundary}};
+  const std::pair<const char*, std::optional<double> SceneFigures::*> bias[] = {
+      {"interior", &SceneFigures::err_rel_bias_interior},
+      {"crease", &SceneFigures::err_rel_bias_crease},
+      {"boundary", &SceneFigures::err_rel_bias_boundary}};
+  for (const auto& [name, m] : by_region) {
+    for (const auto& [region, field] : rmse)
+      if (name == region) f.*field = finite(m.rel_rmse);
+    for (const auto& [region, field] : bias)
+      if (name == region) f.*field = finite(m.rel_bias);
+  }
 }
 
 std::optional<double> rel_rmse(const std::vector<double>& e, const std::vector<double>& ref) {
@@ -147,19 +273,14 @@ std::optional<double> rel_rmse(const std::vector<double>& e, const std::vector<d
   return std::sqrt(se / double(e.size())) / mean;
 }
 
-class SceneSweepBuild : public SweepBuild {
+class SceneSweepBuild : public SceneKind::Build {
  public:
-  SceneSweepBuild(const Params& p, Traced& traced)
-      : threads_(tbb::global_control::max_allowed_parallelism, size_t(p.integer("threads"))),
-        t_(traced) {
+  SceneSweepBuild(const ScenePoint& p, Traced& traced)
+      : threads_(tbb::global_control::max_allowed_parallelism, size_t(p.threads)), t_(traced) {
     const Mesh& mesh = t_.scene.mesh;
-    PartitionParams pp;
-    pp.alpha_deg = p.number("alpha");
-    pp.seams = p.boolean("seams");
-    params_.mode = parse_map_mode(p.str("maps"));
-    params_.index = p.str("index");
-    params_.min_photons = size_t(p.integer("min_photons"));
-    for (long long r = 0; r < p.integer("repetitions"); ++r) {
+    const PartitionParams pp = p.partition;
+    params_ = p.maps;
+    for (long long r = 0; r < p.repetitions; ++r) {
       Stopwatch partition;
       partition_ = partition_polygons(mesh, build_edge_table(mesh), pp);
       partition_s_.push_back(partition.seconds());
@@ -171,34 +292,29 @@ class SceneSweepBuild : public SweepBuild {
     }
   }
 
-  Measurement run(const Params& p) override {
+  SceneKind::Result run(const ScenePoint& p) override {
     const Mesh& mesh = t_.scene.mesh;
-    if (p.str("index_query") != "none")
+    if (p.index_query)
       for (size_t m = 0; m < maps_->maps(); ++m)
-        set_query_params(*maps_->map(m).index, p.str("index_query"));
-    const ReferenceSet* ref =
-        p.str("reference") == "none" ? nullptr : &t_.reference(p.str("reference"));
-    const std::vector<SurfaceQuery> qs =
-        ref ? ref->queries : sample_surface(mesh, size_t(p.integer("queries")));
+        set_query_params(*maps_->map(m).index, *p.index_query);
+    const ReferenceSet* ref = p.reference ? &t_.reference(*p.reference) : nullptr;
+    const std::vector<SurfaceQuery> qs = ref ? ref->queries : sample_surface(mesh, p.queries);
     const EstimateParams ep = estimate_params(p, mesh);
     const IrradianceEstimator est(*maps_, ep);
-    const long long reps = p.integer("repetitions");
-    Measurement m;
-    m.timings.resize(5);
-    m.timings[kTrace] = {t_.trace_s};
-    m.timings[kPartition] = partition_s_;
-    m.timings[kBalance] = balance_s_;
+    const long long reps = p.repetitions;
+    SceneKind::Result m;
+    m.timings.trace = {t_.trace_s};
+    m.timings.partition = partition_s_;
+    m.timings.balance = balance_s_;
 
     std::unique_ptr<PrecomputedIrradiance> pre;
-    if (p.boolean("precompute")) {
-      PrecomputeParams pc;
-      pc.stride = size_t(p.integer("stride"));
-      pc.normal_cos = float(p.number("normal_cos"));
+    if (p.precompute) {
+      const PrecomputeParams pc = p.precomputation;
       for (long long r = 0; r < reps; ++r) {
         pre.reset();
         Stopwatch watch;
         pre = std::make_unique<PrecomputedIrradiance>(est, mesh, pc);
-        m.timings[kPrecompute].push_back(watch.seconds());
+        m.timings.precompute.push_back(watch.seconds());
       }
     }
     std::vector<Rgb> e(qs.size());
@@ -222,39 +338,34 @@ class SceneSweepBuild : public SweepBuild {
       });
       double seconds = 0;
       for (const Scratch& s : scratch) seconds += s.seconds;
-      m.timings[kEstimate].push_back(seconds / double(qs.size()));
+      m.timings.estimate.push_back(seconds / double(qs.size()));
     }
 
-    m.figures.resize(6);
+    SceneFigures& f = m.figures;
     std::vector<double> green(e.size());
     for (size_t i = 0; i < e.size(); ++i) green[i] = e[i].g;
-    if (p.boolean("brute_check")) {
-      m.figures[kRelRmse] = rel_rmse(green, reference(p, qs, ep, false));
-      m.figures[kRelRmseSingle] = rel_rmse(green, reference(p, qs, ep, true));
+    if (p.brute_check) {
+      f.rel_rmse = rel_rmse(green, reference(p, qs, ep, false));
+      f.rel_rmse_single = rel_rmse(green, reference(p, qs, ep, true));
     }
     double mean = 0;
     for (double v : green) mean += v;
-    m.figures[kMeanE] = mean / double(e.size());
+    f.mean_e = mean / double(e.size());
     size_t largest = 0;
     for (size_t i = 0; i < maps_->maps(); ++i) largest = std::max(largest, maps_->map(i).size());
-    m.figures[kMaps] = double(maps_->maps());
-    m.figures[kLargestMap] = double(largest);
+    f.map_count = double(maps_->maps());
+    f.largest_map = double(largest);
     if (maps_->photons())
-      m.figures[kBytesPerPhoton] =
+      f.bytes_per_photon =
           double(maps_->index_bytes() + maps_->payload_bytes()) / double(maps_->photons());
-    if (ref) {
-      const auto f = error_figures(e, *ref);
-      m.figures.insert(m.figures.end(), f.begin(), f.end());
-    } else {
-      m.figures.resize(m.figures.size() + kErrorFigures.size() + 2 * kRegions.size());
-    }
+    if (ref) error_figures(e, *ref, f);
     return m;
   }
 
  private:
   // Brute force over the same photons, in this build's maps mode or in
   // single mode: built once, its estimates cached per estimate setting.
-  const std::vector<double>& reference(const Params& p, const std::vector<SurfaceQuery>& qs,
+  const std::vector<double>& reference(const ScenePoint& p, const std::vector<SurfaceQuery>& qs,
                                        const EstimateParams& ep, bool single) {
     std::unique_ptr<PhotonMapSet>& maps = single ? brute_single_ : brute_same_;
     if (!maps) {
@@ -264,8 +375,8 @@ class SceneSweepBuild : public SweepBuild {
       maps = std::make_unique<PhotonMapSet>(t_.photons.photons, partition_.map_of_polygon,
                                             partition_.maps, bp);
     }
-    const auto key = std::make_tuple(single, ep.k, ep.max_dist, ep.disc, int(ep.area),
-                                     size_t(p.integer("queries")), p.str("reference"));
+    const auto key = std::make_tuple(single, ep.k, ep.max_dist, ep.disc, int(ep.area), p.queries,
+                                     p.reference.value_or("none"));
     auto it = refs_.find(key);
     if (it == refs_.end())
       it = refs_.emplace(key, estimates(IrradianceEstimator(*maps, ep), qs)).first;
@@ -282,70 +393,45 @@ class SceneSweepBuild : public SweepBuild {
       refs_;
 };
 
-class SceneSweep : public SweepKind {
+class SceneSweep : public SceneKind {
  public:
-  const std::vector<ParamDef>& params() const override { return scene_sweep_params(); }
-  const std::vector<std::string>& timings() const override {
-    static const std::vector<std::string> t = {"trace", "partition", "balance", "precompute",
-                                               "estimate"};
-    return t;
-  }
-  const std::vector<std::string>& figures() const override {
-    static const std::vector<std::string> f = [] {
-      std::vector<std::string> f = {"rel_rmse",  "rel_rmse_single", "mean_e",
-                                    "map_count", "largest_map",     "bytes_per_photon"};
-      f.insert(f.end(), kErrorFigures.begin(), kErrorFigures.end());
-      for (const char* what : {"err_rel_rmse_", "err_rel_bias_"})
-        for (const std::string& region : kRegions) f.push_back(what + region);
-      return f;
-    }();
-    return f;
-  }
+  SceneSweep() : SceneKind(scene_params(), scene_timings(), scene_figures()) {}
 
-  void validate(const Params& p) const override {
-    for (const char* name : {"repetitions", "photons", "threads", "k", "queries", "stride"})
-      if (p.integer(name) < 1)
-        throw UsageError(std::string(name) + " must be at least 1, got " + p.get(name).text +
-                         at(p));
-    if (p.integer("seed") < 0 || p.integer("min_photons") < 0)
-      throw UsageError("seed and min_photons must be >= 0" + at(p));
-    try {
-      parse_map_mode(p.str("maps"));
-      parse_area_method(p.str("area"));
-      PartitionParams pp;
-      pp.alpha_deg = p.number("alpha");
-      check_partition_params(pp);
-      make_index(p.str("index"));
-      if (p.str("index_query") != "none") {
-        std::unique_ptr<PointIndex> index = make_index(p.str("index"));
-        set_query_params(*index, p.str("index_query"));
-      }
-    } catch (const UsageError& e) {
-      throw UsageError(std::string(e.what()) + at(p));
-    }
-    if (!p.none("max_dist") && !(p.number("max_dist") > 0))
-      throw UsageError("max_dist must be > 0 or \"none\"" + at(p));
-    if (!(p.number("disc") > 0)) throw UsageError("disc must be > 0" + at(p));
+  void check(const ScenePoint& p) const override {
+    if (p.repetitions < 1) throw ParamError("repetitions", " must be at least 1");
+    if (p.threads < 1) throw ParamError("threads", " must be at least 1");
+    if (p.queries < 1) throw ParamError("queries", " must be at least 1");
+    if (p.precomputation.stride < 1) throw ParamError("stride", " must be at least 1");
+    // The library's checks: ParamErrors naming the parameters as the table does.
+    pmlab::validate(p.trace);
+    check_partition_params(p.partition);
+    EstimateParams e = p.estimate;
+    if (e.max_dist == 0) e.max_dist = 1;  // none: the scene's default radius
+    pmlab::validate(e);
+    if (p.precompute) pmlab::validate(p.precomputation);
+    for_key("index", [&] { make_index(p.maps.index); });
+    if (p.index_query)
+      for_key("index_query", [&] {
+        std::unique_ptr<PointIndex> index = make_index(p.maps.index);
+        set_query_params(*index, *p.index_query);
+      });
+    if (!(p.estimate.disc > 0)) throw ParamError("disc", " must be > 0");
     // Before any work; the file's rows are checked against the scene when read.
-    if (p.str("reference") != "none" && !std::ifstream(p.str("reference")))
-      throw InputError(p.str("reference") + ": cannot read the reference file" + at(p));
+    if (p.reference && !std::ifstream(*p.reference))
+      throw InputError(*p.reference + ": cannot read the reference file");
   }
 
-  std::unique_ptr<SweepBuild> build(const Params& p) override {
+  std::unique_ptr<SceneKind::Build> make_build(const ScenePoint& p) override {
     // Threads are part of the key, so that the trace time is that of the point's thread count.
-    const auto key = std::make_tuple(p.str("scene"), p.integer("photons"), p.integer("seed"),
-                                     p.integer("threads"));
+    const auto key = std::make_tuple(p.scene, p.trace.photons, p.trace.seed, p.threads);
     if (!traced_ || key != traced_key_) {
       traced_.reset();
-      tbb::global_control threads(tbb::global_control::max_allowed_parallelism,
-                                  size_t(p.integer("threads")));
+      tbb::global_control threads(tbb::global_control::max_allowed_parallelism, size_t(p.threads));
       auto t = std::make_unique<Traced>();
-      t->scene = load_scene(p.str("scene"));
+      t->scene = load_scene(p.scene);
       check_traceable(t->scene);
       t->embree = std::make_unique<EmbreeScene>(t->scene.mesh);
-      TraceParams tp;
-      tp.photons = size_t(p.integer("photons"));
-      tp.seed = uint64_t(p.integer("seed"));
+      const TraceParams tp = p.trace;
       Stopwatch watch;
       t->photons = trace_photons(t->scene.mesh, *t->embree, tp);
       t->trace_s = watch.seconds();
@@ -357,41 +443,24 @@ class SceneSweep : public SweepKind {
 
   // A model: 1 us per photon to trace, 100 ns per photon per tree level to
   // partition and balance, per query 1 us + 40 ns per neighbour per level.
-  double estimate_seconds(const Params& p) const override {
-    const double n = double(p.integer("photons")), reps = double(p.integer("repetitions"));
+  double estimate(const ScenePoint& p) const override {
+    const double n = double(p.trace.photons), reps = double(p.repetitions);
     const double depth = std::log2(std::max(2.0, n));
-    const double threads = double(std::max(1LL, p.integer("threads")));
-    const double per_query = 1e-6 + 40e-9 * double(p.integer("k")) * depth;
+    const double threads = double(std::max(1, p.threads));
+    const double per_query = 1e-6 + 40e-9 * double(p.estimate.k) * depth;
     double s = 1e-6 * n / threads + reps * 100e-9 * n * depth;
-    s += reps * double(p.integer("queries")) * per_query / threads;
-    if (p.boolean("brute_check")) s += double(p.integer("queries")) * n * 3e-9 * 2 / threads;
-    if (p.boolean("precompute")) s += reps * n / double(p.integer("stride")) * per_query / threads;
+    s += reps * double(p.queries) * per_query / threads;
+    if (p.brute_check) s += double(p.queries) * n * 3e-9 * 2 / threads;
+    if (p.precompute) s += reps * n / double(p.precomputation.stride) * per_query / threads;
     return s;
   }
 
  private:
   std::unique_ptr<Traced> traced_;
-  std::tuple<std::string, long long, long long, long long> traced_key_;
+  std::tuple<std::string, size_t, uint64_t, int> traced_key_;
 };
 
 }  // namespace
-
-const std::vector<ParamDef>& scene_sweep_params() {
-  static const std::vector<ParamDef> defs = {
-      {"repetitions", T::integer, B::build, "3"},    {"scene", T::text, B::build, "cornell"},
-      {"photons", T::integer, B::build, "20000"},    {"seed", T::integer, B::build, "1"},
-      {"maps", T::text, B::build, "topology"},       {"alpha", T::number, B::build, "30"},
-      {"seams", T::boolean, B::build, "false"},      {"min_photons", T::integer, B::build, "1000"},
-      {"index", T::text, B::build, "jensen"},        {"threads", T::integer, B::build, "0"},
-      {"index_query", T::text, B::query, "none"},    {"k", T::integer, B::query, "200"},
-      {"max_dist", T::number, B::query, "none"},     {"area", T::text, B::query, "disc"},
-      {"disc", T::number, B::query, "0.1"},          {"precompute", T::boolean, B::query, "false"},
-      {"stride", T::integer, B::query, "4"},         {"normal_cos", T::number, B::query, "0.9"},
-      {"queries", T::integer, B::query, "1000"},     {"reference", T::text, B::query, "none"},
-      {"brute_check", T::boolean, B::query, "true"},
-  };
-  return defs;
-}
 
 std::unique_ptr<SweepKind> make_scene_sweep() {
   return std::make_unique<SceneSweep>();
