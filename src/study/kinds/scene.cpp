@@ -32,8 +32,8 @@
 #include "photon/partition.h"
 #include "photon/photon_map_set.h"
 #include "photon/photon_tracer.h"
+#include "photon/pipeline.h"
 #include "photon/precompute.h"
-#include "scene/edge_table.h"
 #include "scene/embree_scene.h"
 #include "scene/scene.h"
 #include "scene/surface_area.h"
@@ -45,20 +45,9 @@ namespace {
 
 constexpr uint64_t kQuerySeed = 7;
 
-// The pipeline's parameters, as photon/pipeline.h's PipelineParams gathers
-// them (until that header lands on this branch).
-struct ScenePipeline {
-  std::string scene = "cornell";
-  TraceParams trace;
-  PartitionParams partition;
-  MapSetParams maps;
-  EstimateParams estimate;  // max_dist 0: 5 % of the scene's bounding-box diagonal
-  bool precompute = false;
-  PrecomputeParams precomputation;
-};
-
-// One grid point: the pipeline's parameters and the kind's own.
-struct ScenePoint : ScenePipeline, SweepCommon {
+// One grid point: the pipeline's parameters (the table binds its keys to
+// PipelineParams' fields; scene_options stay the defaults) and the kind's own.
+struct ScenePoint : PipelineParams, SweepCommon {
   std::optional<std::string> index_query;
   size_t queries = 1000;
   std::optional<std::string> reference;
@@ -219,7 +208,7 @@ struct Traced {
 
 EstimateParams estimate_params(const ScenePoint& p, const Mesh& mesh) {
   EstimateParams e = p.estimate;
-  if (e.max_dist == 0) e.max_dist = float(0.05 * length(mesh.bbox_max - mesh.bbox_min));
+  e.max_dist = resolve_max_dist(e, mesh);
   return e;
 }
 
@@ -282,7 +271,7 @@ class SceneSweepBuild : public SceneKind::Build {
     params_ = p.maps;
     for (long long r = 0; r < p.repetitions; ++r) {
       Stopwatch partition;
-      partition_ = partition_polygons(mesh, build_edge_table(mesh), pp);
+      partition_ = partition_stage(mesh, pp);
       partition_s_.push_back(partition.seconds());
       maps_.reset();
       Stopwatch balance;
@@ -404,11 +393,7 @@ class SceneSweep : public SceneKind {
     if (p.precomputation.stride < 1) throw ParamError("stride", " must be at least 1");
     // The library's checks: ParamErrors naming the parameters as the table does.
     pmlab::validate(p.trace);
-    check_partition_params(p.partition);
-    EstimateParams e = p.estimate;
-    if (e.max_dist == 0) e.max_dist = 1;  // none: the scene's default radius
-    pmlab::validate(e);
-    if (p.precompute) pmlab::validate(p.precomputation);
+    pmlab::validate(static_cast<const PipelineParams&>(p));
     for_key("index", [&] { make_index(p.maps.index); });
     if (p.index_query)
       for_key("index_query", [&] {
@@ -432,8 +417,13 @@ class SceneSweep : public SceneKind {
       check_traceable(t->scene);
       t->embree = std::make_unique<EmbreeScene>(t->scene.mesh);
       const TraceParams tp = p.trace;
+      // The CLI's memory refusal, with the maps of this point's index.
+      PipelineParams pp;
+      pp.maps.index = p.maps.index;
+      const size_t extra = maps_bytes_per_photon(pp);
       Stopwatch watch;
-      t->photons = trace_photons(t->scene.mesh, *t->embree, tp);
+      t->photons = trace_checked(t->scene, *t->embree, tp, extra,
+                                 "photons = " + std::to_string(tp.photons));
       t->trace_s = watch.seconds();
       traced_ = std::move(t);
       traced_key_ = key;
