@@ -154,8 +154,10 @@ TEST(SweepConfig, ValuesKeepTheirLine) {
   EXPECT_EQ(g[0].points[1].params.get("points").line, 0);  // a default
 }
 
-// Every kind's defaults, as the string tables before the typed ones had them
-// (default_text): a config without a key runs what it ran.
+// The first kinds' defaults, as the string tables before the typed ones had
+// them (default_text): a config without a key runs what it ran. (A new kind
+// needs no line here: SweepCli.DescribeDefaultsAreWhatAConfigWithoutTheKeyRuns
+// covers every registered kind.)
 TEST(SweepConfig, DefaultsStayTheSame) {
   const std::map<std::string, std::string> expected = {
       {"index",
@@ -170,13 +172,12 @@ TEST(SweepConfig, DefaultsStayTheSame) {
        "repetitions=3 kernel=balance points=100000 maps=1 index=jensen seed=1 queries=200 k=500 "
        "llc=1048576 llc_ways=16 line=64 d1=49152 d1_ways=12 threads=7"},
   };
-  ASSERT_EQ(sweep_kinds().size(), expected.size());
-  for (const std::string& kind : sweep_kinds()) {
+  for (const auto& [kind, params] : expected) {
     const auto g =
         expand_grid(parse_sweep_config("name = \"t\"\nkind = \"" + kind + "\"\n", "c.toml"), 7);
     ASSERT_EQ(g.size(), 1u);
     ASSERT_EQ(g[0].points.size(), 1u);
-    EXPECT_EQ(g[0].points[0].params.describe(), expected.at(kind)) << kind;
+    EXPECT_EQ(g[0].points[0].params.describe(), params) << kind;
     auto made = make_sweep_kind(kind);
     EXPECT_NO_THROW(made->validate(g[0].points[0].params)) << kind;
   }

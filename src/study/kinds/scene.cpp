@@ -422,8 +422,8 @@ class SceneSweep : public SceneKind {
       pp.maps.index = p.maps.index;
       const size_t extra = maps_bytes_per_photon(pp);
       Stopwatch watch;
-      t->photons = trace_checked(t->scene, *t->embree, tp, extra,
-                                 "photons = " + std::to_string(tp.photons));
+      t->photons =
+          trace_checked(t->scene, *t->embree, tp, extra, "photons = " + std::to_string(tp.photons));
       t->trace_s = watch.seconds();
       traced_ = std::move(t);
       traced_key_ = key;
