@@ -289,26 +289,26 @@ TEST(PhotonTracer, RoomIsClosed) {
 TEST(PhotonTracer, BadParametersAreUsageErrors) {
   Scene scene = load_scene("furnace");
   EmbreeScene embree(scene.mesh);
-  auto expect_usage = [&](TraceParams p, const std::string& flag) {
+  auto expect_usage = [&](TraceParams p, const std::string& param) {
     try {
       trace_photons(scene.mesh, embree, p);
-      ADD_FAILURE() << "no error for " << flag;
-    } catch (const UsageError& e) {
-      EXPECT_NE(std::string(e.what()).find(flag), std::string::npos) << e.what();
+      ADD_FAILURE() << "no error for " << param;
+    } catch (const ParamError& e) {  // the CLI names the flag: --max-depth
+      EXPECT_EQ(e.param(), param) << e.what();
     }
   };
   TraceParams p;
   p.photons = 0;
-  expect_usage(p, "--photons");
+  expect_usage(p, "photons");
   p = {};
   p.max_depth = -1;
-  expect_usage(p, "--max-depth");
+  expect_usage(p, "max_depth");
   p = {};
   p.max_depth = 0;  // the indirect map needs a bounce
-  expect_usage(p, "--max-depth");
+  expect_usage(p, "max_depth");
   p = {};
   p.batch = 0;
-  expect_usage(p, "--batch");
+  expect_usage(p, "batch");
   EXPECT_EQ(parse_map_kind("global"), MapKind::global);
   EXPECT_THROW(parse_map_kind("direct"), UsageError);
 }

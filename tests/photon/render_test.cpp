@@ -75,9 +75,9 @@ TEST(CameraParse, EveryBadSpecIsAUsageErrorNamingCameraAndThePart) {
     try {
       parse_camera(spec, base);
       ADD_FAILURE() << "'" << spec << "' was accepted";
-    } catch (const UsageError& e) {
+    } catch (const ParamError& e) {  // the CLI says --camera
       std::string what = e.what();
-      EXPECT_NE(what.find("--camera"), std::string::npos) << what;
+      EXPECT_EQ(e.param(), "camera") << what;
       EXPECT_NE(what.find(part), std::string::npos) << spec << ": " << what;
     }
   }
@@ -376,15 +376,15 @@ TEST(RenderBackFaces, ShadeWithTheirAlbedoButDoNotEmit) {
 
 TEST(RenderParams, BadValuesAreUsageErrorsNamingTheFlag) {
   std::vector<std::pair<std::function<void(RenderParams&)>, std::string>> bad = {
-      {[](RenderParams& p) { p.width = 0; }, "--width"},
-      {[](RenderParams& p) { p.height = -3; }, "--height"},
-      {[](RenderParams& p) { p.width = 100000; }, "--width"},
-      {[](RenderParams& p) { p.width = p.height = 16000; }, "--width"},
-      {[](RenderParams& p) { p.samples = 0; }, "--samples"},
-      {[](RenderParams& p) { p.light_samples = -1; }, "--light-samples"},
-      {[](RenderParams& p) { p.final_gather = -1; }, "--final-gather"},
-      {[](RenderParams& p) { p.exposure = 0; }, "--exposure"},
-      {[](RenderParams& p) { p.exposure = NAN; }, "--exposure"},
+      {[](RenderParams& p) { p.width = 0; }, "width"},
+      {[](RenderParams& p) { p.height = -3; }, "height"},
+      {[](RenderParams& p) { p.width = 100000; }, "width"},
+      {[](RenderParams& p) { p.width = p.height = 16000; }, "width"},
+      {[](RenderParams& p) { p.samples = 0; }, "samples"},
+      {[](RenderParams& p) { p.light_samples = -1; }, "light_samples"},
+      {[](RenderParams& p) { p.final_gather = -1; }, "final_gather"},
+      {[](RenderParams& p) { p.exposure = 0; }, "exposure"},
+      {[](RenderParams& p) { p.exposure = NAN; }, "exposure"},
   };
   for (auto& [change, flag] : bad) {
     RenderParams p;
@@ -392,7 +392,8 @@ TEST(RenderParams, BadValuesAreUsageErrorsNamingTheFlag) {
     try {
       check_render_params(p);
       ADD_FAILURE() << flag << " accepted";
-    } catch (const UsageError& e) {
+    } catch (const ParamError& e) {  // the CLI names the flag: --light-samples
+      EXPECT_EQ(e.param(), flag) << e.what();
       EXPECT_EQ(std::string(e.what()).rfind(flag, 0), 0u) << e.what();
     }
   }
