@@ -48,6 +48,28 @@ Json json_columns(const std::vector<ColumnDef>& columns) {
   return a;
 }
 
+constexpr size_t kLineWidth = 100;
+
+// `text` from column `start` on, wrapped at kLineWidth (at least 40
+// characters a line), continued lines indented to `start`.
+std::string wrapped(const std::string& text, size_t start) {
+  const size_t width = std::max<size_t>(40, kLineWidth > start ? kLineWidth - start : 0);
+  std::string out, line;
+  size_t from = 0;
+  while (from < text.size()) {
+    size_t to = text.find(' ', from);
+    if (to == std::string::npos) to = text.size();
+    const std::string word = text.substr(from, to - from);
+    if (!line.empty() && line.size() + 1 + word.size() > width) {
+      out += line + "\n" + std::string(start, ' ');
+      line.clear();
+    }
+    line += (line.empty() ? "" : " ") + word;
+    from = to + 1;
+  }
+  return out + line;
+}
+
 std::string default_text(const ParamDef& d) {
   std::string s = is_none(d, d.default_value) ? "none" : d.default_value.text;
   if (d.cli_default)
@@ -64,11 +86,13 @@ void param_table(const std::vector<ParamDef>& defs, bool common, std::ostream& o
   std::vector<size_t> width(4, 0);
   for (const auto& r : rows)
     for (size_t c = 0; c < width.size(); ++c) width[c] = std::max(width[c], r[c].size());
+  size_t start = 2;
+  for (size_t w : width) start += w + 2;
   for (const auto& r : rows) {
     out << "  ";
     for (size_t c = 0; c < width.size(); ++c)
       out << r[c] << std::string(width[c] - r[c].size() + 2, ' ');
-    out << r[4] << "\n";
+    out << wrapped(r[4], start) << "\n";
   }
 }
 
@@ -77,7 +101,8 @@ void column_list(const char* title, const std::vector<ColumnDef>& columns, std::
   size_t width = 0;
   for (const ColumnDef& c : columns) width = std::max(width, c.name.size());
   for (const ColumnDef& c : columns)
-    out << "    " << c.name << std::string(width - c.name.size() + 2, ' ') << c.doc << "\n";
+    out << "    " << c.name << std::string(width - c.name.size() + 2, ' ')
+        << wrapped(c.doc, 4 + width + 2) << "\n";
 }
 
 void describe_text(const std::vector<const SweepKindInfo*>& kinds, std::ostream& out) {
@@ -85,14 +110,14 @@ void describe_text(const std::vector<const SweepKindInfo*>& kinds, std::ostream&
   param_table(sweep_common_params(), true, out);
   for (const SweepKindInfo* k : kinds) {
     const std::unique_ptr<SweepKind> kind = k->make();
-    out << "\nkind = \"" << k->name << "\": " << k->summary << "\n";
+    out << "\n" << wrapped("kind = \"" + k->name + "\": " + k->summary, 0) << "\n";
     param_table(kind->params(), false, out);
     column_list("timings (<name>_median_s, _min_s, _max_s: over the repetitions):", kind->timings(),
                 out);
     column_list("figures (empty: does not apply):", kind->figures(), out);
     std::string columns;
-    for (const std::string& c : sweep_columns(*kind)) columns += (columns.empty() ? "" : ",") + c;
-    out << "  columns: " << columns << "\n";
+    for (const std::string& c : sweep_columns(*kind)) columns += (columns.empty() ? "" : ", ") + c;
+    out << "  CSV columns: " << wrapped(columns, 15) << "\n";
   }
 }
 

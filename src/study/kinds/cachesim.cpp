@@ -96,10 +96,10 @@ struct CachesimFigures {
 
 const FigureTable<CachesimFigures>& cachesim_figures() {
   using F = CachesimFigures;
+  // The kernel's own counts: the run with the kernel minus the --setup-only run.
   static const char* const per =
-      ", of the kernel alone: (run with the kernel) - (run with "
-      "--setup-only), per photon (divided by points) for balance and "
-      "per query for lookup";
+      " per photon (balance: divided by points) or per query (lookup), the run with the kernel "
+      "minus the --setup-only run";
   static const FigureTable<F> table = {
       {"ir", &F::ir, std::string("instructions") + per},
       {"dr", &F::dr, std::string("data reads") + per},
