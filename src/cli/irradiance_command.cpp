@@ -78,7 +78,7 @@ void run(IrradianceArgs& a, const OutputArgs& out) {
   j["nodes_per_query"] = double(stats.nodes_visited) / double(std::max<uint64_t>(stats.queries, 1));
   j["estimate_us_per_query"] = 1e6 * p->seconds["estimate"] / double(n);
   p->seconds["total"] = total.seconds();
-  j["time_s"] = p->seconds;
+  j["time_s"] = stage_seconds_json(p->seconds);
   if (out.json) {
     std::cerr << pipeline_summary(*p);
     return print_json(j);

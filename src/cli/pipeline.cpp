@@ -151,6 +151,12 @@ Json pipeline_json(const Pipeline& p, const PipelineArgs& a) {
   return j;
 }
 
+Json stage_seconds_json(const StageSeconds& seconds) {
+  Json j = Json::object();
+  for (const auto& [stage, s] : seconds.stages) j[stage] = s;
+  return j;
+}
+
 std::string pipeline_summary(const Pipeline& p) {
   std::ostringstream s;
   s << trace_summary(p.traced.stats) << "\n"

@@ -51,6 +51,9 @@ void run_photon_stages(Pipeline& p, const PipelineArgs& args);
 // stored, auto (for --maps auto), trace, memory, precompute.
 Json pipeline_json(const Pipeline& p, const PipelineArgs& args);
 
+// The stages' seconds as a JSON object, in the order they ran.
+Json stage_seconds_json(const StageSeconds& seconds);
+
 // One human-readable paragraph of the same.
 std::string pipeline_summary(const Pipeline& p);
 

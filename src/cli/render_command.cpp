@@ -69,7 +69,7 @@ void run(RenderArgs& a, const OutputArgs& out) {
   j["indirect"] = shaded ? (p->precomputed ? "precomputed" : "estimate") : "none";
   j["out"] = a.out;
   p->seconds["total"] = total.seconds();
-  j["time_s"] = p->seconds;
+  j["time_s"] = stage_seconds_json(p->seconds);
   if (out.json) {
     std::cerr << pipeline_summary(*p);
     return print_json(j);

@@ -6,9 +6,9 @@
 #pragma once
 
 #include <cstddef>
-#include <map>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "photon/irradiance.h"
@@ -59,6 +59,17 @@ void check_photon_memory(const TraceParams& trace, size_t extra_bytes_per_photon
 // index spec included, before any work. max_dist 0 passes (the default).
 void validate(const PipelineParams& params);
 
+// Wall seconds per stage, in the order the stages first ran (reports list
+// them so).
+struct StageSeconds {
+  std::vector<std::pair<std::string, double>> stages;
+  double& operator[](const std::string& stage) {
+    for (auto& [name, s] : stages)
+      if (name == stage) return s;
+    return stages.emplace_back(stage, 0.0).second;
+  }
+};
+
 // The state of one run of the pipeline, filled stage by stage.
 struct Pipeline {
   Scene scene;
@@ -69,8 +80,8 @@ struct Pipeline {
   std::unique_ptr<PhotonMapSet> maps;
   std::unique_ptr<IrradianceEstimator> estimator;
   std::unique_ptr<PrecomputedIrradiance> precomputed;
-  std::map<std::string, double> seconds;  // load, trace, partition, balance, precompute
-  size_t bytes_per_photon = 0;            // maps_bytes_per_photon of the parameters
+  StageSeconds seconds;         // load, trace, partition, balance, precompute
+  size_t bytes_per_photon = 0;  // maps_bytes_per_photon of the parameters
 };
 
 // Validates, loads the scene (its warnings in scene.warnings), checks it is
