@@ -194,6 +194,76 @@ void read_table(const Ctx& c, const toml::table& t, const std::string& table,
                    [](const Axis& a, const Axis& b) { return a.line < b.line; });
 }
 
+// [quick]: the overrides `pmlab sweep --quick` applies (smaller sizes, for
+// experiments/run --quick). A key of [quick.fixed], [quick.build] or
+// [quick.query] leaves the other two of those tables and is set in its own
+// (in place when the table has it, else after the table's keys: [quick]
+// comes after [fixed], [build] and [query] in the file); a top-level key of
+// [quick] (repetitions) replaces the top-level one and leaves all three.
+// Checked whether or not it is applied; the config has no [quick] after it.
+void apply_quick(const Ctx& c, toml::table& root, bool apply) {
+  toml::node* q = root.get("quick");
+  if (!q) return;
+  toml::table* quick = q->as_table();
+  if (!quick) c.fail(line_of(*q), "quick: expected a table [quick]");
+  const std::vector<std::string> tables = {"fixed", "build", "query"};
+  struct Override {
+    std::string table;  // "" for the top level
+    const toml::key* key;
+    toml::node* node;
+  };
+  std::vector<Override> overrides;
+  for (auto&& [key, node] : *quick) {
+    const std::string name(key.str());
+    if (name == "repetitions") {
+      overrides.push_back({"", &key, &node});
+      continue;
+    }
+    if (std::find(tables.begin(), tables.end(), name) == tables.end())
+      c.fail(line_of(key),
+             "[quick] " + name + ": unknown key (known: repetitions, " + join(tables) + ")");
+    toml::table* t = node.as_table();
+    if (!t) c.fail(line_of(node), "[quick] " + name + ": expected a table [quick." + name + "]");
+    for (auto&& [k, v] : *t) overrides.push_back({name, &k, &v});
+  }
+  std::stable_sort(overrides.begin(), overrides.end(), [](const Override& a, const Override& b) {
+    return line_of(*a.key) < line_of(*b.key);
+  });
+  long last = 0;
+  for (const std::string& table : tables)
+    if (const toml::table* t = root.get_as<toml::table>(table))
+      for (auto&& [key, node] : *t) last = std::max({last, line_of(key), line_of(node)});
+  for (size_t i = 0; i < overrides.size(); ++i) {
+    const Override& o = overrides[i];
+    const std::string where =
+        "[quick" + (o.table.empty() ? "" : "." + o.table) + "] " + std::string(o.key->str());
+    if (line_of(*o.key) <= last)
+      c.fail(line_of(*o.key), where + ": [quick] must come after [fixed], [build] and [query]");
+    for (size_t j = 0; j < i; ++j)
+      if (overrides[j].key->str() == o.key->str())
+        c.fail(line_of(*o.key), where + ": already given in [quick" +
+                                    (overrides[j].table.empty() ? "" : "." + overrides[j].table) +
+                                    "] (a parameter belongs to one table)");
+  }
+  if (apply) {
+    for (Override& o : overrides) {
+      const std::string name(o.key->str());
+      for (const std::string& table : tables)
+        if (table != o.table)
+          if (toml::table* other = root.get_as<toml::table>(table)) other->erase(name);
+      toml::table* target = &root;
+      if (!o.table.empty()) {
+        if (!root.get(o.table)) root.insert(o.table, toml::table{});
+        target = root.get_as<toml::table>(o.table);
+        if (!target)
+          c.fail(line_of(*root.get(o.table)), o.table + ": expected a table [" + o.table + "]");
+      }
+      target->insert_or_assign(*o.key, std::move(*o.node));  // an existing key keeps its place
+    }
+  }
+  root.erase("quick");
+}
+
 std::string required_string(const Ctx& c, const toml::table& root, const std::string& key) {
   const toml::node* n = root.get(key);
   if (!n) c.fail(0, "missing top-level key '" + key + "'");
@@ -243,7 +313,9 @@ ParamValue parse_param_value(const ParamDef& def, const std::string& text) {
   return v;
 }
 
-SweepConfig parse_sweep_config(const std::string& text, const std::string& path) {
+namespace {
+
+SweepConfig parse_config(const std::string& text, const std::string& path, bool quick) {
   const Ctx c{path};
   toml::table root;
   try {
@@ -251,8 +323,9 @@ SweepConfig parse_sweep_config(const std::string& text, const std::string& path)
   } catch (const toml::parse_error& e) {
     c.fail(long(e.source().begin.line), std::string(e.description()));
   }
-  const std::vector<std::string> top = {"name",  "kind",  "repetitions", "description",
-                                        "fixed", "build", "query"};
+  apply_quick(c, root, quick);
+  const std::vector<std::string> top = {"name",  "kind",  "repetitions", "description", "group",
+                                        "fixed", "build", "query",       "quick"};
   for (auto&& [key, node] : root) {
     (void)node;
     if (std::find(top.begin(), top.end(), key.str()) == top.end())
@@ -279,11 +352,12 @@ SweepConfig parse_sweep_config(const std::string& text, const std::string& path)
     if (i->get() < 1) c.fail(line_of(*n), "repetitions: must be at least 1");
     cfg.repetitions = i->get();
   }
-  if (const toml::node* n = root.get("description")) {
-    auto s = n->as_string();
-    if (!s) c.fail(line_of(*n), "description: expected a string");
-    cfg.description = s->get();
-  }
+  for (const char* key : {"description", "group"})
+    if (const toml::node* n = root.get(key)) {
+      auto s = n->as_string();
+      if (!s) c.fail(line_of(*n), std::string(key) + ": expected a string");
+      if (std::string(key) == "description") cfg.description = s->get();
+    }
   const std::vector<ParamDef>& defs = sweep_kind_params(cfg.kind);
   std::vector<std::pair<std::string, std::string>> seen;
   for (const std::string table : {"fixed", "build", "query"}) {
@@ -306,7 +380,20 @@ SweepConfig parse_sweep_config(const std::string& text, const std::string& path)
   return cfg;
 }
 
-SweepConfig load_sweep_config(const std::string& path) {
+}  // namespace
+
+SweepConfig parse_sweep_config(const std::string& text, const std::string& path, bool quick) {
+  SweepConfig cfg = parse_config(text, path, quick);
+  // A stale [quick] fails every run, not only --quick ones.
+  if (!quick) try {
+      parse_config(text, path, true);
+    } catch (const UsageError& e) {
+      throw UsageError(std::string(e.what()) + " (with [quick] applied, as --quick does)");
+    }
+  return cfg;
+}
+
+SweepConfig load_sweep_config(const std::string& path, bool quick) {
   std::error_code ec;
   if (fs::is_directory(path, ec)) throw InputError(path + ": is a directory, not a sweep config");
   std::ifstream in(path, std::ios::binary);
@@ -314,7 +401,7 @@ SweepConfig load_sweep_config(const std::string& path) {
   std::ostringstream text;
   text << in.rdbuf();
   if (in.bad()) throw InputError(path + ": cannot read sweep config");
-  return parse_sweep_config(text.str(), path);
+  return parse_sweep_config(text.str(), path, quick);
 }
 
 size_t grid_size(const SweepConfig& config) {

@@ -8,6 +8,7 @@
 //   kind = "index"            # required: "index", "scene" or "cachesim" (the kinds below)
 //   repetitions = 5           # optional, default 3: every timing is measured this often
 //   description = "..."       # optional
+//   group = "paper"           # optional, ignored: experiments/run's group (results/<group>/)
 //   [fixed]                   # parameters that do not vary: key = value
 //   points = "random:1000000"
 //   [build]                   # build axes: key = [values] (or one value); one build per combination
@@ -15,6 +16,17 @@
 //   maps = [1, 10, 100, 1000]
 //   [query]                   # query axes: every build answers every combination of these
 //   k = [50, 500]
+//   [quick]                   # optional: what --quick changes (smaller sizes)
+//   repetitions = 2
+//   [quick.build]             # also [quick.fixed], [quick.query]
+//   maps = [1, 10]
+//
+// --quick applies [quick]: a key of [quick.X] leaves the other tables of
+// fixed, build and query and is set in [X] (in place when [X] has it, else
+// after [X]'s keys: [quick] comes after [fixed], [build] and [query]); a
+// top-level key of [quick] (only repetitions) replaces the top-level one and
+// leaves the three tables. [quick] is checked with or without --quick, as the
+// config it makes; the JSON copy is of the config run, without [quick].
 //
 // Every key must be a parameter of the kind (below); a key appears in one
 // table only; a query parameter may be in [fixed] or [query] but not in
@@ -194,9 +206,11 @@ struct SweepConfig {
 // UsageError "file:line: key: what" for bad content (a parse error, an
 // unknown kind listing the kinds, an unknown key listing the kind's
 // parameters, a wrong type, an empty array, a key in two tables, a build
-// parameter in [query] or the reverse); InputError when the file cannot be read.
-SweepConfig load_sweep_config(const std::string& path);
-SweepConfig parse_sweep_config(const std::string& text, const std::string& path);
+// parameter in [query] or the reverse, a bad [quick]); InputError when the
+// file cannot be read. quick: apply [quick] (--quick).
+SweepConfig load_sweep_config(const std::string& path, bool quick = false);
+SweepConfig parse_sweep_config(const std::string& text, const std::string& path,
+                               bool quick = false);
 
 // One grid point: its number in grid order and every parameter.
 struct GridPoint {

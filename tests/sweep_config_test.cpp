@@ -140,6 +140,86 @@ TEST(SweepConfig, ErrorsNameFileLineAndKey) {
             std::string::npos);  // a scene parameter
 }
 
+const char* kQuick = R"(name = "q"
+kind = "index"
+repetitions = 5
+group = "paper"
+[fixed]
+points = 1000
+queries = 10
+[build]
+index = ["jensen", "brute"]
+maps = [1, 10, 100]
+[query]
+k = [1, 4]
+[quick]
+repetitions = 2
+[quick.build]
+maps = [1, 10]
+points = [100, 200]
+[quick.query]
+queries = [5, 6]
+)";
+
+// [quick] changes nothing without --quick; with it, a key of [quick.X]
+// leaves the other tables and is set in [X], in place or after X's keys.
+TEST(SweepConfig, QuickAppliesItsTablesOnlyWithQuick) {
+  SweepConfig full = parse_sweep_config(kQuick, "q.toml");
+  EXPECT_EQ(full.repetitions, 5);
+  EXPECT_EQ(grid_size(full), 2u * 3 * 2);
+  ASSERT_EQ(full.fixed.size(), 2u);
+  EXPECT_EQ(full.json.find("quick"), std::string::npos);  // the config run, without [quick]
+  EXPECT_NE(full.json.find("\"group\""), std::string::npos);
+
+  SweepConfig q = parse_sweep_config(kQuick, "q.toml", true);
+  EXPECT_EQ(q.repetitions, 2);
+  EXPECT_TRUE(q.fixed.empty());  // points and queries left [fixed]
+  ASSERT_EQ(q.build.size(), 3u);
+  EXPECT_EQ(q.build[0].name, "index");
+  EXPECT_EQ(q.build[1].name, "maps");  // replaced in place
+  EXPECT_EQ(q.build[1].values.size(), 2u);
+  EXPECT_EQ(q.build[2].name, "points");  // new in [build]: after its keys
+  ASSERT_EQ(q.query.size(), 2u);
+  EXPECT_EQ(q.query[0].name, "k");
+  EXPECT_EQ(q.query[1].name, "queries");
+  EXPECT_EQ(grid_size(q), 2u * 2 * 2 * 2 * 2);
+  std::vector<BuildGroup> g = expand_grid(q, 1);
+  EXPECT_EQ(g[0].build.integer("points"), 100);
+  EXPECT_EQ(g[1].build.integer("points"), 200);  // the last axis, fastest
+  EXPECT_EQ(g[0].points[1].params.integer("queries"), 6);
+  EXPECT_EQ(g[0].points[0].params.integer("repetitions"), 2);
+  EXPECT_EQ(q.json.find("quick"), std::string::npos);
+  EXPECT_NE(q.json.find("200"), std::string::npos);
+  // A config without [quick] is the same either way.
+  EXPECT_EQ(grid_size(parse_sweep_config(kValid, "c.toml", true)), 2u * 3 * 2 * 2);
+}
+
+TEST(SweepConfig, QuickIsCheckedWithoutQuickToo) {
+  const std::string head = "name = \"t\"\nkind = \"index\"\n[build]\nmaps = [1]\n";
+  // A stale key fails every run, saying it is [quick]'s.
+  const std::string stale = error_of(head + "[quick.build]\npointz = [1]\n");
+  EXPECT_NE(stale.find("c.toml:6: [build] pointz: unknown parameter"), std::string::npos) << stale;
+  EXPECT_NE(stale.find("with [quick] applied"), std::string::npos) << stale;
+  EXPECT_NE(error_of(head + "[quick.build]\nk = [1]\n").find("k: a query parameter"),
+            std::string::npos);
+  EXPECT_NE(error_of(head + "[quick]\nscale = 2\n").find("c.toml:6: [quick] scale: unknown key"),
+            std::string::npos);
+  EXPECT_NE(error_of(head + "[quick]\nbuild = 2\n").find("expected a table [quick.build]"),
+            std::string::npos);
+  EXPECT_NE(error_of("quick = 1\n" + head).find("c.toml:1: quick: expected a table"),
+            std::string::npos);
+  EXPECT_NE(error_of(head + "[quick.build]\nk = [1]\n[quick.query]\nk = [2]\n")
+                .find("c.toml:8: [quick.query] k: already given in [quick.build]"),
+            std::string::npos);
+  EXPECT_NE(error_of("name = \"t\"\nkind = \"index\"\n[quick.build]\nmaps = [1]\n"
+                     "[build]\npoints = [1]\n")
+                .find("c.toml:4: [quick.build] maps: [quick] must come after"),
+            std::string::npos);
+  EXPECT_NE(error_of("group = 1\n" + head).find("c.toml:1: group: expected a string"),
+            std::string::npos);
+  EXPECT_EQ(error_of("name = \"t\"\nkind = \"index\"\ngroup = \"x\"\n"), "");
+}
+
 TEST(SweepConfig, UnreadableFileIsAnInputError) {
   EXPECT_THROW(load_sweep_config(test::temp_dir() + "/absent.toml"), InputError);
   EXPECT_THROW(load_sweep_config(test::temp_dir()), InputError);

@@ -27,7 +27,7 @@ constexpr double kLongSweepSeconds = 3600;
 
 struct SweepArgs {
   std::string config, out, shard = "0/1";
-  bool resume = false, dry_run = false;
+  bool resume = false, dry_run = false, quick = false;
 };
 
 std::string duration(double s) {
@@ -48,7 +48,7 @@ void run(const SweepArgs& a, const OutputArgs& out) {
   parse_shard(a.shard, options.shard, options.shards);
   options.resume = a.resume;
   options.threads_default = out.threads;
-  const SweepConfig config = load_sweep_config(a.config);
+  const SweepConfig config = load_sweep_config(a.config, a.quick);
   std::unique_ptr<SweepKind> kind = make_sweep_kind(config.kind);
   options.out_dir = a.out.empty() ? "results/sweeps/" + config.name : a.out;
 
@@ -115,6 +115,8 @@ void add_sweep_command(CLI::App& app) {
   cmd->add_flag("--dry-run", args->dry_run,
                 "Print the points and an estimated time; run and write nothing");
   cmd->add_option("--shard", args->shard, "i/n: run the points whose number % n == i (0-based)");
+  cmd->add_flag("--quick", args->quick,
+                "Apply the config's [quick] tables: the same experiment at smaller sizes");
   add_output_args(*cmd, *out);
   cmd->callback([args, out] { run(*args, *out); });
 }
