@@ -1,23 +1,22 @@
-#!/usr/bin/python3
-"""Writes results/accuracy/report.md from experiments/run accuracy's outputs
-in that folder: per scene its reference, the Pareto-optimal configurations
+"""results/accuracy/report.md from experiments/run accuracy's outputs in
+that folder: per scene its reference, the Pareto-optimal configurations
 and the answers to issue 7's questions (topology against single, where each
 is biased, what auto picks, where the paper's method does not pay, what
 dropping the precomputed photons' normal costs), then the analytic checks
 and the hard cases of the test suite. Every sentence is computed from the
-data. Usage: accuracy_report.py DIR"""
-import csv
+data."""
 import glob
 import json
 import math
 import os
 import statistics
-import sys
 
-sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "plots"))
-import accuracy as acc  # noqa: E402
-import sweep_csv as sc  # noqa: E402
-from markdown import table, write_report  # noqa: E402
+from .. import accuracy as acc
+from ..csvio import read
+from ..markdown import table
+from . import head, section
+
+GROUP = "accuracy"
 
 REGIONS = ["interior", "crease", "boundary"]
 
@@ -41,7 +40,7 @@ def scenes(d):
 
 
 def rows_of(d, name):
-    return acc.scored(sc.read(os.path.join(d, name + ".csv")))
+    return acc.scored(read(os.path.join(d, name + ".csv")))
 
 
 def grid_middle(rows):
@@ -66,13 +65,12 @@ def reference_section(d, name):
     the channels, as pmlab reference's median_rel_se."""
     j = json.load(open(os.path.join(d, name + "_reference.json")))
     rel, lum = {}, {}
-    with open(os.path.join(d, name + "_reference.csv"), newline="") as f:
-        for row in csv.DictReader(f):
-            r = max(float(row[f"se_{c}"]) / float(row[f"e_{c}"]) if float(row[f"e_{c}"]) > 0
-                    else math.inf for c in "rgb")
-            region = row.get("region", "all")
-            rel.setdefault(region, []).append(r)
-            lum.setdefault(region, []).append(sum(float(row[f"e_{c}"]) for c in "rgb"))
+    for row in read(os.path.join(d, name + "_reference.csv"), numbers=False):
+        r = max(float(row[f"se_{c}"]) / float(row[f"e_{c}"]) if float(row[f"e_{c}"]) > 0
+                else math.inf for c in "rgb")
+        region = row.get("region", "all")
+        rel.setdefault(region, []).append(r)
+        lum.setdefault(region, []).append(sum(float(row[f"e_{c}"]) for c in "rgb"))
     body = []
     for region, v in rel.items():
         finite = sorted(x for x in v if math.isfinite(x))
@@ -331,6 +329,12 @@ def answers(summary, d):
     return "\n".join(out)
 
 
+@section(GROUP, "accuracy_scenes", needs=lambda d: bool(scene_sections(d)[0]))
+def scenes_section(d):
+    return "\n".join(scene_sections(d)[0])
+
+
+@section(GROUP, "accuracy_checks", needs="checks.json")
 def checks_section(d):
     path = os.path.join(d, "checks.json")
     j = json.load(open(path))
@@ -351,23 +355,16 @@ def checks_section(d):
     return "\n".join(out)
 
 
-def main():
-    if len(sys.argv) != 2:
-        sys.exit(__doc__)
-    d = sys.argv[1]
-    sections, summary = scene_sections(d)
-    head = ["# pmlab: speed against error\n",
-            "Written by `experiments/run accuracy`. Every configuration's estimates at a scene's "
-            "sample points (`pmlab samples`) are scored against path-traced indirect irradiance "
-            "(`pmlab reference`) with `src/error_metrics.h` (luminance; relative figures over the "
-            "reference's mean). Cost: trace + partition + balance + precompute + "
-            f"{acc.LOOKUPS:,} lookups at the measured seconds per lookup, divided by the "
-            "threads (plots/accuracy.py).\n"]
+@head(GROUP)
+def opening(d):
+    _, summary = scene_sections(d)
+    out = ["# pmlab: speed against error\n",
+           "Written by `experiments/run accuracy`. Every configuration's estimates at a scene's "
+           "sample points (`pmlab samples`) are scored against path-traced indirect irradiance "
+           "(`pmlab reference`) with `src/error_metrics.h` (luminance; relative figures over the "
+           "reference's mean). Cost: trace + partition + balance + precompute + "
+           f"{acc.LOOKUPS:,} lookups at the measured seconds per lookup, divided by the "
+           "threads (plots/pmlab/accuracy.py).\n"]
     if summary:
-        head.append(answers(summary, d))
-    head += sections
-    write_report(d, head, [("checks.json", checks_section)])
-
-
-if __name__ == "__main__":
-    main()
+        out.append(answers(summary, d))
+    return out

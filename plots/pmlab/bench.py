@@ -1,16 +1,17 @@
-#!/usr/bin/python3
 """Figures 5, 6 and 7 from Google Benchmark instead of a sweep: the JSON of
   build/pmlab-bench --benchmark_format=json --benchmark_out=bench.json
 (Build/<index>/n:N, Query/<index>/n:N/k:500, Split/<index>/maps:M/total:N and
-SplitQuery/<index>/maps:M/total:N/k:500) drawn as the sweep plots draw them,
-so two builds' JSON files (compared with Google Benchmark's tools/compare.py)
-give the same pictures. Usage:
-  bench.py BENCH.json OUT_PREFIX   (writes OUT_PREFIX-fig5.png, -fig6.png, -fig7.png)"""
+SplitQuery/<index>/maps:M/total:N/k:500) drawn as the sweep figures draw
+them, so two builds' JSON files (compared with Google Benchmark's
+tools/compare.py) give the same pictures. Usage:
+  python3 -m pmlab.bench BENCH.json OUT_PREFIX   (writes OUT_PREFIX-fig5.png, -fig6.png, -fig7.png)"""
 import json
 import re
 import sys
 
-import sweep_csv as sc
+from . import paper
+from .figures import plt, save
+from .figures.paper import plot_against_size
 
 UNIT = {"ns": 1e-9, "us": 1e-6, "ms": 1e-3, "s": 1.0}
 
@@ -41,28 +42,28 @@ def runs(path):
 
 def fig7(split, split_query, path):
     """Ratios to M = 1 of the total build and of the lookup, with the paper's."""
-    fig, axes = sc.plt.subplots(1, 2, figsize=(10, 4.2))
-    for ax, series, paper, what in ((axes[0], split, sc.PAPER_BALANCE_S, "total build time"),
-                                    (axes[1], split_query, sc.PAPER_LOOKUP_US, "500-NN lookup")):
+    fig, axes = plt.subplots(1, 2, figsize=(10, 4.2))
+    for ax, series, published, what in ((axes[0], split, paper.BALANCE_S, "total build time"),
+                                        (axes[1], split_query, paper.LOOKUP_US, "500-NN lookup")):
         for index, pts in series.items():
             pts = sorted(pts)
             ax.plot([p[0] for p in pts], [p[1] / pts[0][1] for p in pts], marker="o", ms=3,
                     label=index)
-        ax.plot(sc.PAPER_MAPS, [v / paper[0] for v in paper], "k--", marker="s", label="paper")
+        ax.plot(paper.MAPS, [v / published[0] for v in published], "k--", marker="s", label="paper")
         ax.set_xscale("log")
         ax.set_xlabel("maps M")
         ax.set_ylabel(f"{what} / its value at M = 1")
         ax.set_title(f"Figure 7 (pmlab-bench): {what}")
         ax.grid(True, which="both", alpha=0.3)
         ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
+    save(fig, path)
 
 
-def main():
-    if len(sys.argv) != 3:
+def main(argv=None):
+    argv = sys.argv[1:] if argv is None else argv
+    if len(argv) != 2:
         sys.exit(__doc__)
-    rs = runs(sys.argv[1])
+    rs = runs(argv[0])
     build, query, split, split_query = {}, {}, {}, {}
     for kind, index, n, k, s in rs:
         if kind == "Build":
@@ -74,18 +75,16 @@ def main():
         elif kind == "SplitQuery" and k == 500:
             split_query.setdefault(index, []).append((n, s))
     if not (build or query or split or split_query):
-        sys.exit(f"bench.py: no Build/, Query/.../k:500, Split/ or SplitQuery/ runs in {sys.argv[1]}")
+        sys.exit(f"pmlab.bench: no Build/, Query/.../k:500, Split/ or SplitQuery/ runs in {argv[0]}")
     if split or split_query:
-        fig7(split, split_query, sys.argv[2] + "-fig7.png")
+        fig7(split, split_query, argv[1] + "-fig7.png")
     if build:
-        sc.plot_against_size(build, sc.PAPER_BALANCE_US_PER_PHOTON, "points in the map",
-                             "build time per point (us)",
-                             "Figure 5 (pmlab-bench): build cost against size",
-                             sys.argv[2] + "-fig5.png")
+        plot_against_size(build, paper.BALANCE_US_PER_PHOTON, "points in the map",
+                          "build time per point (us)",
+                          "Figure 5 (pmlab-bench): build cost against size", argv[1] + "-fig5.png")
     if query:
-        sc.plot_against_size(query, sc.PAPER_LOOKUP_US, "points in the map", "500-NN query (us)",
-                             "Figure 6 (pmlab-bench): query cost against size",
-                             sys.argv[2] + "-fig6.png")
+        plot_against_size(query, paper.LOOKUP_US, "points in the map", "500-NN query (us)",
+                          "Figure 6 (pmlab-bench): query cost against size", argv[1] + "-fig6.png")
 
 
 if __name__ == "__main__":

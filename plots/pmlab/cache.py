@@ -1,9 +1,9 @@
-"""What the cache plots and the cache report share: the bytes a layout keeps
+"""What the cache figures and the cache report share: the bytes a layout keeps
 per photon, the machine's caches as the sweep rows record them, and the
 knees of one CSV's curves."""
 import math
 
-import knee as kn
+from . import knee as kn
 
 # Bytes a k-NN touches per point, by index spec: the record the tree stores
 # (the 16-byte record keeps its split axis in a side array, half a byte a

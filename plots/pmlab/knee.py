@@ -1,4 +1,3 @@
-#!/usr/bin/python3
 """The knee of a cost curve: where its log-log slope changes.
 
 Method: a continuous two-segment line (a hinge) is fitted by least squares to
@@ -20,7 +19,7 @@ space; for it, crossing() gives the size where a ratio first reaches a
 level (interpolated in log x between the two grid points that bracket it,
 which are its lo and hi).
 
-Usage: knee.py CSV --x COLUMN --y COLUMN [--per COLUMN] [--group COLUMN...]
+Usage: python3 -m pmlab.knee CSV --x COLUMN --y COLUMN [--per COLUMN] [--group COLUMN...]
   prints one JSON object a group: the knee (in x's units), lo, hi, the
   slopes before and after, p and significant. --per divides y by a column
   (e.g. points, for a cost per photon)."""
@@ -31,6 +30,8 @@ import sys
 
 import numpy as np
 from scipy import stats
+
+from . import csvio
 
 
 class _Hinges:
@@ -119,20 +120,17 @@ def crossing(xs, ratios, level=0.5):
 
 
 def main():
-    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap = argparse.ArgumentParser(prog="python3 -m pmlab.knee", description=__doc__.split("\n\n")[0])
     ap.add_argument("csv")
     ap.add_argument("--x", required=True)
     ap.add_argument("--y", required=True)
     ap.add_argument("--per")
     ap.add_argument("--group", nargs="*", default=[])
     a = ap.parse_args()
-    import csv
-
-    with open(a.csv, newline="") as f:
-        rows = list(csv.DictReader(f))
+    rows = csvio.read(a.csv, numbers=False)
     for col in [a.x, a.y] + ([a.per] if a.per else []) + a.group:
         if rows and col not in rows[0]:
-            sys.exit(f"knee.py: {a.csv}: no column '{col}'")
+            sys.exit(f"pmlab.knee: {a.csv}: no column '{col}'")
     groups = {}
     for r in rows:
         groups.setdefault(tuple(r[g] for g in a.group), []).append(r)

@@ -1,22 +1,24 @@
-#!/usr/bin/python3
-"""Writes results/cache/report.md from the cache experiments' outputs in that
+"""results/cache/report.md from the cache experiments' outputs in that
 folder: the machine's caches, the knees of the timed curves per record
 layout, the simulated caches' knees, the split under each simulated cache,
 locality, and whether the paper's explanation (40-byte photons filling a
 512 KB L2 at about 13,000 photons) holds. Every sentence is computed from
-the data. Usage: cache_report.py DIR"""
+the data."""
 import json
 import math
 import os
-import sys
 
-sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "plots"))
-import cache_common as cc  # noqa: E402
-import sweep_csv as sc  # noqa: E402
-from markdown import table, write_report  # noqa: E402
+from .. import cache as cc
+from .. import paper
+from ..csvio import group, read
+from ..markdown import table
+from . import head, section
 
-PAPER_L2 = 512 << 10
-PAPER_RECORD = 40
+GROUP = "cache"
+PAPER_L2 = paper.L2_BYTES
+PAPER_RECORD = paper.PHOTON_BYTES
+PAPER_L2_TEXT = f"{PAPER_L2 >> 10} KB"
+
 # A last-level miss's cost in instructions' time, for the split's model
 # only (a DRAM access of about 80 ns at 4 instructions a ns): stated, not
 # measured.
@@ -90,13 +92,14 @@ def timed_knees(rows):
     for timing, value, xmin in (("balance", cc.balance_per_level, 0),
                                 ("lookup", lambda r: r["query_median_s"],
                                  cc.LOOKUP_MIN_POINTS_PER_K * k_nn)):
-        for spec, rs in sc.group(rows, "index").items():
+        for spec, rs in group(rows, "index").items():
             found[(timing, spec)] = cc.knee_of([(r["points"], value(r)) for r in rs], xmin)
     return found
 
 
+@section(GROUP, "cache_knee")
 def cache_knee(d):
-    rows = sc.read(os.path.join(d, "cache_knee.csv"))
+    rows = read(os.path.join(d, "cache_knee.csv"))
     caches = cc.machine_caches(rows[0])
     k_nn = rows[0]["k"]
     out = ["## cache_knee: map size against the caches\n",
@@ -104,7 +107,7 @@ def cache_knee(d):
            f"{count(min(r['points'] for r in rows))} to {count(max(r['points'] for r in rows))}, "
            f"{threads_text(rows)}, medians of the repetitions; balance = building the tree, "
            f"lookup = one {int(k_nn)}-NN query (mean of the queries). The knee is where the log-log slope changes "
-           "(plots/knee.py: a continuous two-segment fit, its approximate 90 % interval by a residual "
+           "(plots/pmlab/knee.py: a continuous two-segment fit, its approximate 90 % interval by a residual "
            "bootstrap, significant when it beats a straight line at p < 0.01 and the slope "
            "changes by 0.15 or more). The balance's knee is fitted to its time per photon per "
            "tree level, t / (N log2 N), which is flat while the caches serve it; the "
@@ -126,7 +129,7 @@ def cache_knee(d):
     for timing, footprint in (("balance", lambda s: cc.BALANCE_ITEM_BYTES),
                               ("lookup", cc.record_bytes)):
         body = [knee_row(cc.layout_name(spec), found[(timing, spec)], footprint(spec), caches)
-                for spec in sc.group(rows, "index")]
+                for spec in group(rows, "index")]
         out += [f"**{timing}**\n", table(KNEE_HEADER, body)]
     paper_knee = PAPER_L2 / PAPER_RECORD
     look = {s: k for (t, s), k in found.items() if t == "lookup" and k and k["significant"]}
@@ -141,12 +144,13 @@ def cache_knee(d):
                    f"(working set at the knee varies {spread_bytes:.2g} x, photon count "
                    f"{spread_points:.2g} x)")
         out.append(f"The lookup's knee {verdict}.\n")
-    out.append(f"The paper's figure: 512 KB / 40 B = {count(paper_knee)} photons.\n")
+    out.append(f"The paper's figure: {PAPER_L2_TEXT} / {PAPER_RECORD} B = {count(paper_knee)} photons.\n")
     return "\n".join(out)
 
 
+@section(GROUP, "cache_locality")
 def cache_locality(d):
-    rows = sc.read(os.path.join(d, "cache_locality.csv"))
+    rows = read(os.path.join(d, "cache_locality.csv"))
     def payload(r):
         v = r["payload"]
         return str(int(v)) if isinstance(v, float) else str(v)
@@ -170,7 +174,7 @@ def cache_locality(d):
 
 
 def sim_knees(rows, kernel):
-    """{(spec, llc): knee} of the simulated curves (cache_common.sim_knee)."""
+    """{(spec, llc): knee} of the simulated curves (pmlab.cache.sim_knee)."""
     out = {}
     for r in rows:
         if r["kernel"] == kernel:
@@ -192,8 +196,9 @@ def follows(knees, spec):
             sum((p[0] - mx) ** 2 for p in pts), len(pts))
 
 
+@section(GROUP, "cache_sim")
 def cache_sim(d):
-    rows = sc.read(os.path.join(d, "cache_sim.csv"))
+    rows = read(os.path.join(d, "cache_sim.csv"))
     q = [r["queries"] for r in rows if r["kernel"] == "lookup"]
     out = ["## cache_sim: simulated last-level caches (cachegrind)\n",
            "The same kernels under `valgrind --tool=cachegrind` (pmlab-cache-kernel, built for "
@@ -240,11 +245,11 @@ def split_data(d):
     """Per kernel: (lo, hi, [(llc, misses lo, misses hi, instruction ratio,
     modelled speed-up)], timed speed-up or None) from cache_split.csv and
     cache_split_time.csv."""
-    rows = sc.read(os.path.join(d, "cache_split.csv"))
+    rows = read(os.path.join(d, "cache_split.csv"))
     timed = {}
     path = os.path.join(d, "cache_split_time.csv")
     if os.path.exists(path):
-        timed = {r["maps"]: r for r in sc.read(path)}
+        timed = {r["maps"]: r for r in read(path)}
     out = {}
     for kernel, key in (("balance", "balance_median_s"), ("lookup", "query_median_s")):
         rs = [r for r in rows if r["kernel"] == kernel]
@@ -278,6 +283,7 @@ def share_text(t, ir):
             f"speed-up (in log terms) is the work saved, {1 - share:.0%} memory behaviour")
 
 
+@section(GROUP, "cache_split", also=("cache_split_time",))
 def cache_split(d):
     out = ["## cache_split: does splitting help more when the cache is small?\n",
            "1e6 photons split into M maps (the paper's Figure 7), under each simulated "
@@ -322,7 +328,7 @@ def verdict(d):
     paper_knee = PAPER_L2 / PAPER_RECORD
     sim_path = os.path.join(d, "cache_sim.csv")
     if os.path.exists(sim_path):
-        rows = sc.read(sim_path)
+        rows = read(sim_path)
         look, bal = sim_knees(rows, "lookup"), sim_knees(rows, "balance")
         # The paper's 512 KiB, or the simulated size nearest it.
         ref = min({r["llc"] for r in rows}, key=lambda l: abs(math.log(l / PAPER_L2)))
@@ -363,11 +369,11 @@ def verdict(d):
                        f"LL^{max(x[0] for x in fb):.2f}.")
     knee_path = os.path.join(d, "cache_knee.csv")
     if os.path.exists(knee_path):
-        rows = sc.read(knee_path)
+        rows = read(knee_path)
         found = timed_knees(rows)
         sig = [(t, s) for (t, s), k in found.items() if k and k["significant"]]
         per_level = {spec: sorted((r["points"], 1e9 * cc.balance_per_level(r)) for r in rs)
-                     for spec, rs in sc.group(rows, "index").items()}
+                     for spec, rs in group(rows, "index").items()}
         p40 = per_level.get("jensen:record=40")
         text = (f"- **On this machine's own caches: " +
                 ("no knee.** " if not sig else f"{len(sig)} significant knee(s).** ") +
@@ -422,21 +428,11 @@ def record_spread(knees):
     return f"but not with the record: {where} and {sb:.2g} x in bytes", False
 
 
-SECTIONS = [("cache_knee.csv", cache_knee), ("cache_locality.csv", cache_locality),
-            ("cache_sim.csv", cache_sim), ("cache_split.csv", cache_split)]
-
-
-def main():
-    if len(sys.argv) != 2:
-        sys.exit(__doc__)
-    d = sys.argv[1]
-    head = ["# pmlab: cache-size sensitivity\n",
+@head(GROUP)
+def opening(d):
+    return ["# pmlab: cache-size sensitivity\n",
             "Written by `experiments/run cache`. The paper explains its balance-time knee by "
-            "40-byte photons filling a 512 KB L2 at about 13,000 photons; these experiments "
+            f"{PAPER_RECORD}-byte photons filling a {PAPER_L2_TEXT} L2 at about "
+            f"{round(paper.l2_photons(), -3):,.0f} photons; these experiments "
             "test that on this machine's caches and on simulated ones.\n", verdict(d),
             machine(d)]
-    write_report(d, head, SECTIONS)
-
-
-if __name__ == "__main__":
-    main()
