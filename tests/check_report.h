@@ -1,7 +1,7 @@
-// The report of a check (tests/analytic_test.cpp, tests/hard_cases_test.cpp):
+// The report of a check (tests/photon/analytic_test.cpp, tests/photon/hard_cases_test.cpp):
 // every such test records what it checked, what it expected and what it
 // measured as the GoogleTest properties `case`, `expectation` and `outcome`,
-// so that `pmlab_tests --gtest_filter='Analytic*:HardCase*'
+// so that `pmlab_tests_photon --gtest_filter='Analytic*:HardCase*'
 // --gtest_output=json:F` holds the report. The outcome is also printed.
 #pragma once
 
