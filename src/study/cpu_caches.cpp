@@ -15,15 +15,11 @@
 #endif
 
 #include "base/error.h"
+#include "base/trim.h"
 
 namespace pmlab {
 
 namespace {
-
-std::string trim(const std::string& s) {
-  size_t b = s.find_first_not_of(" \t\r\n"), e = s.find_last_not_of(" \t\r\n");
-  return b == std::string::npos ? std::string() : s.substr(b, e - b + 1);
-}
 
 std::string lower(std::string s) {
   for (char& c : s) c = char(std::tolower((unsigned char)c));

@@ -5,6 +5,8 @@
 #include <ctime>
 #include <fstream>
 
+#include "base/trim.h"
+
 #if defined(__x86_64__) || defined(__i386__)
 #include <cpuid.h>
 #define PMLAB_HAVE_CPUID 1
@@ -27,11 +29,6 @@
 namespace pmlab {
 
 namespace {
-
-std::string trim(const std::string& s) {
-  size_t b = s.find_first_not_of(" \t\r\n"), e = s.find_last_not_of(" \t\r\n");
-  return b == std::string::npos ? std::string() : s.substr(b, e - b + 1);
-}
 
 std::string cpu_model() {
   std::ifstream in("/proc/cpuinfo");
