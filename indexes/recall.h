@@ -9,7 +9,7 @@
 namespace pmlab {
 
 // A distance computed by another code path may differ in the last bits
-// (DESIGN.md): a found neighbour counts as a true one when its dist2 is at
+// (docs/indexes.md): a found neighbour counts as a true one when its dist2 is at
 // most the true k-th dist2 times (1 + kTieTolerance).
 constexpr float kTieTolerance = 1e-6f;
 

@@ -1,4 +1,4 @@
-// The reference CSV that `pmlab reference --queries --out` writes (DESIGN.md,
+// The reference CSV that `pmlab reference --queries --out` writes (docs/formats.md,
 // "Formats"): the columns of its surface query file but scene_id, followed
 // by the reference irradiance e_r,e_g,e_b, its standard error se_r,se_g,se_b
 // and the scene_id of the scene it was computed on; any other query column

@@ -1,4 +1,4 @@
-// Output files that appear whole or not at all (DESIGN.md, "Conventions": no
+// Output files that appear whole or not at all (docs/design.md, "Conventions": no
 // partial output file). Writes go to a temporary file beside the target,
 // which commit() renames over it; without commit() (an exception, an early
 // return) the temporary is removed and an existing target is left untouched.

@@ -22,8 +22,9 @@ template <class T>
 using AlignedBuffer = std::unique_ptr<T[], FreeDeleter>;
 
 // Uninitialised storage for n trivial T, 64-byte aligned. Blocks of 2 MiB
-// and more are 2 MiB-aligned and offered transparent huge pages: on this VM a 4 KiB page
-// fault costs several microseconds, which is most of a build's time.
+// and more are 2 MiB-aligned and offered transparent huge pages: where a 4 KiB
+// page fault costs microseconds, faults are most of a build's time
+// (experiments/RESULTS.md, "The machine").
 template <class T>
 AlignedBuffer<T> allocate_aligned(size_t n) {
   constexpr size_t kHuge = size_t(2) << 20;

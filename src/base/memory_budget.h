@@ -1,5 +1,5 @@
 // Refusing work that cannot fit in memory up front, with the estimate, rather
-// than failing (or swapping) half way (DESIGN.md, "Bad input").
+// than failing (or swapping) half way (docs/design.md, "Bad input").
 #pragma once
 
 #include <cstddef>

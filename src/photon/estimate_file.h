@@ -1,4 +1,4 @@
-// The estimate CSV that `pmlab irradiance --out` writes (DESIGN.md,
+// The estimate CSV that `pmlab irradiance --out` writes (docs/formats.md,
 // "Formats"): the columns of its surface query file (surface_queries.h, face
 // -1 resolved to the polygon found) followed by e_r,e_g,e_b,n_found,r2, and
 // its reader, as `pmlab compare` scores it against a reference

@@ -1,7 +1,7 @@
 // The paper's topology partitioner: polygons that share an edge across which
 // the surface bends by at most alpha degrees belong to one photon map
-// (union-find over the connected edges; DESIGN.md, "Photons and the
-// partition rule").
+// (union-find over the connected edges; docs/pipeline.md,
+// "Partition").
 #pragma once
 
 #include <cstdint>

@@ -1,5 +1,5 @@
 // Photon files: the photons of one trace, to reuse them with --photons-in
-// (DESIGN.md, "Photon files"). Written by `pmlab trace --out F`.
+// (docs/formats.md, "Photon files"). Written by `pmlab trace --out F`.
 //
 // LAYOUT (format version 1). Little-endian; u32/u64 unsigned, i32 signed,
 // f32/f64 IEEE 754. A 120-byte header, then the records.

@@ -1,6 +1,6 @@
 // The photon tracer: photons leave the area lights, bounce diffusely with
-// Russian roulette and are stored where they land (DESIGN.md, "Photons and
-// the partition rule").
+// Russian roulette and are stored where they land (docs/pipeline.md,
+// "Tracer").
 //
 // Paths: a light is chosen with probability proportional to its power (the
 // sum of its RGB channels), a point uniformly by area on it, a direction

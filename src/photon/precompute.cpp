@@ -73,7 +73,7 @@ PrecomputedIrradiance::PrecomputedIrradiance(const IrradianceEstimator& estimato
                       for (size_t i = range.begin(); i != range.end(); ++i) {
                         const Task& t = tasks[i];
                         const PhotonMap& map = maps_.map(t.map);
-                        // The front side's irradiance, as every query asks (DESIGN.md).
+                        // The front side's irradiance, as every query asks (docs/design.md).
                         SurfaceQuery q{map.positions[t.row],
                                        Vec3f(mesh.normals[map.polygon[t.row]]), map.polygon[t.row]};
                         PrecomputedMap& pre = pre_[t.map];

@@ -1,4 +1,4 @@
-// Surface query files (DESIGN.md, "Formats"): x,y,z,nx,ny,nz,face in world
+// Surface query files (docs/formats.md, "Formats"): x,y,z,nx,ny,nz,face in world
 // coordinates, face = polygon index or -1 to find it by a short ray along
 // -n; extra columns are carried through to the output.
 #pragma once

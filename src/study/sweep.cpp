@@ -284,9 +284,9 @@ SweepSummary run_sweep(const SweepConfig& config, SweepKind& kind, const SweepOp
   };
   const std::vector<std::string> env_part = env_cells(env);
   // The first point to run is measured once more before it counts, and that
-  // measurement dropped: on this VM the first 10-20 ms of a process's
-  // measured work ran up to 3x slower, whatever that work was, and fell on
-  // the first point alone.
+  // measurement dropped: a process's first 10-20 ms of measured work can run
+  // up to 3x slower, whatever that work is, and fall on the first point alone
+  // (experiments/RESULTS.md, "The machine").
   bool warmed = false;
 
   for (const BuildGroup& g : groups) {

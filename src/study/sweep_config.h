@@ -48,8 +48,9 @@
 // axes in file order, the last axis varying fastest. Points are numbered
 // from 0 in this order; --shard i/n runs the points whose number % n == i.
 // The first point a run measures is measured once more before that, the
-// result dropped: a warm-up (on this VM a process's first 10-20 ms of work
-// ran up to 3x slower); not for `cachesim`, whose counts are deterministic.
+// result dropped: a warm-up (a process's first 10-20 ms of work can run up to
+// 3x slower: experiments/RESULTS.md); not for `cachesim`, whose counts are
+// deterministic for the same binary and environment.
 //
 // ## Outputs (DIR = --out, default results/sweeps/<name>/)
 //

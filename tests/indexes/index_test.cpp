@@ -5,7 +5,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iterator>
 #include <random>
+#include <string>
+#include <vector>
 
 #include "base/error.h"
 #include "index_checks.h"
@@ -18,9 +21,19 @@ namespace {
 using test::expect_exact;
 using test::uniform_points;
 
-// The exact back ends and the record layouts and leaf sizes worth covering.
-const char* kExact[] = {"jensen",    "jensen:record=28", "jensen:record=40", "jensen:record=soa",
-                        "nanoflann", "nanoflann:leaf=1", "flann-single",     "embree"};
+// Every registered exact back end at its defaults (brute is the oracle), so
+// a new back end is covered by registering it, plus the record layouts and
+// leaf sizes worth covering.
+const char* kVariants[] = {"jensen:record=28", "jensen:record=40", "jensen:record=soa",
+                           "nanoflann:leaf=1"};
+
+std::vector<std::string> exact_specs() {
+  std::vector<std::string> specs;
+  for (const IndexBackend& b : index_backends())
+    if (b.name != "brute" && make_index(b.name)->exact()) specs.push_back(b.name);
+  specs.insert(specs.end(), std::begin(kVariants), std::end(kVariants));
+  return specs;
+}
 
 struct Case {
   std::string name;
@@ -85,7 +98,7 @@ std::vector<Case> cases() {
   return c;
 }
 
-class ExactIndex : public ::testing::TestWithParam<const char*> {};
+class ExactIndex : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(ExactIndex, MatchesBruteOnHardCases) {
   for (const Case& c : cases()) {
@@ -188,12 +201,13 @@ TEST_P(ExactIndex, ParallelBuildsAnswerLikeSerialOnes) {
   build_indexes({});  // nothing to do
 }
 
-INSTANTIATE_TEST_SUITE_P(Backends, ExactIndex, ::testing::ValuesIn(kExact), [](const auto& info) {
-  std::string s = info.param;
-  for (char& ch : s)
-    if (!std::isalnum(static_cast<unsigned char>(ch))) ch = '_';
-  return s;
-});
+INSTANTIATE_TEST_SUITE_P(Backends, ExactIndex, ::testing::ValuesIn(exact_specs()),
+                         [](const auto& info) {
+                           std::string s = info.param;
+                           for (char& ch : s)
+                             if (!std::isalnum(static_cast<unsigned char>(ch))) ch = '_';
+                           return s;
+                         });
 
 TEST(IndexRegistry, RejectsUnknownNamesAndKeysListingWhatExists) {
   try {
@@ -211,7 +225,6 @@ TEST(IndexRegistry, RejectsUnknownNamesAndKeysListingWhatExists) {
   }
   EXPECT_THROW(make_index(""), UsageError);
   EXPECT_THROW(make_index("brute:=1"), UsageError);
-  EXPECT_EQ(index_backends().size(), 6u);
 }
 
 }  // namespace

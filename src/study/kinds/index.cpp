@@ -204,8 +204,8 @@ class IndexSweepBuild : public IndexKind::Build {
       if (payload_ == 16) fill(payloads_[m].p16);
     }
     // Repetition -1 is an untimed warm-up: the first build of a size touches
-    // its memory for the first time (page faults, 3x the build on this VM
-    // for small maps), which is not the cost of balancing.
+    // its memory for the first time (page faults: 3x the build for small maps
+    // on the machine of experiments/RESULTS.md), not the cost of balancing.
     for (long long r = -1; r < p.repetitions; ++r) {
       indexes_.clear();  // one set alive at a time
       for (size_t m = 0; m < maps; ++m) indexes_.push_back(make_index(p.index));
