@@ -10,13 +10,7 @@
 
 #include "cli/cli_common.h"
 #include "cli/photon_args.h"
-#include "photon/irradiance.h"
-#include "photon/partition.h"
-#include "photon/photon_map_set.h"
 #include "photon/pipeline.h"
-#include "photon/precompute.h"
-#include "scene/embree_scene.h"
-#include "scene/scene.h"
 
 namespace pmlab::cli {
 
