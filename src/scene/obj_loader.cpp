@@ -1,16 +1,14 @@
 #include "scene/obj_loader.h"
 
-#include <tiny_obj_loader.h>
-
-#include <cerrno>
-#include <cmath>
-#include <cstdlib>
-#include <cstring>
+#include <cstdint>
 #include <filesystem>
-#include <fstream>
-#include <sstream>
+#include <limits>
+#include <unordered_map>
+#include <unordered_set>
 
 #include "base/error.h"
+#include "scene/mtl_loader.h"
+#include "scene/obj_syntax.h"
 
 namespace fs = std::filesystem;
 
@@ -18,174 +16,319 @@ namespace pmlab {
 
 namespace {
 
-std::vector<std::string> split_ws(const std::string& line) {
-  std::vector<std::string> tokens;
-  std::istringstream in(line);
-  for (std::string t; in >> t;) tokens.push_back(t);
-  return tokens;
+constexpr uint32_t kNoMaterial = std::numeric_limits<uint32_t>::max();
+constexpr uint32_t kNoGroup = std::numeric_limits<uint32_t>::max();
+constexpr uint64_t kMaxCount = std::numeric_limits<uint32_t>::max();  // ids are uint32
+
+// OBJ statements pmlab does not need and skips without a word: texture
+// coordinates, normals, parameter-space vertices, lines, points, smoothing
+// groups, merging groups, display and render attributes, and tinyobjloader's
+// `t` (tags, e.g. creases) and `vw` (skin weights) extensions.
+bool is_ignored(std::string_view k) {
+  static const char* const kIgnored[] = {"vp",    "l",      "p",      "s",          "mg",
+                                         "t",     "vw",     "bevel",  "c_interp",   "d_interp",
+                                         "lod",   "maplib", "usemap", "shadow_obj", "trace_obj",
+                                         "ctech", "stech"};
+  for (const char* i : kIgnored)
+    if (k == i) return true;
+  return false;
 }
 
-// Strict: the whole token must be a number.
-bool parse_double(const std::string& s, double& out) {
-  errno = 0;
-  char* end = nullptr;
-  out = std::strtod(s.c_str(), &end);
-  return !s.empty() && *end == '\0';
+// Free-form curves and surfaces: geometry pmlab does not read.
+bool is_free_form(std::string_view k) {
+  static const char* const kFreeForm[] = {"cstype", "deg",  "bmat", "step", "curv", "curv2", "surf",
+                                          "parm",   "trim", "hole", "scrv", "sp",   "end",   "con"};
+  for (const char* i : kFreeForm)
+    if (k == i) return true;
+  return false;
 }
 
-bool parse_long(const std::string& s, long& out) {
-  errno = 0;
-  char* end = nullptr;
-  out = std::strtol(s.c_str(), &end, 10);
-  return !s.empty() && *end == '\0' && errno != ERANGE;
-}
-
-// Reads the numbers after the keyword; a bad one is an InputError at file:line.
-std::vector<double> numbers(const std::vector<std::string>& tokens, const std::string& file,
-                            long line, const std::string& what) {
-  std::vector<double> v;
-  for (size_t i = 1; i < tokens.size(); ++i) {
-    double d;
-    if (!parse_double(tokens[i], d))
-      throw InputError(located(file, line, "non-numeric " + what + " '" + tokens[i] + "'"));
-    if (std::isnan(d)) throw InputError(located(file, line, "NaN " + what));
-    if (std::isinf(d)) throw InputError(located(file, line, "infinite " + what));
-    // Stored as float (by tinyobjloader, then by the mesh).
-    if (std::isinf(float(d))) throw InputError(located(file, line, what + " outside float range"));
-    v.push_back(d);
-  }
-  return v;
-}
-
-std::vector<std::string> read_lines(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path + ": cannot open file (" + std::strerror(errno) + ")");
-  std::vector<std::string> lines;
-  for (std::string l; std::getline(in, l);) {
-    if (!l.empty() && l.back() == '\r') l.pop_back();
-    lines.push_back(std::move(l));
-  }
-  if (in.bad()) throw InputError(path + ": read error");
-  return lines;
-}
-
-// The checks tinyobjloader does not make, with line numbers. Returns the face
-// count and the mtllib file names.
-size_t check_obj(const std::string& path, const std::vector<std::string>& lines,
-                 std::vector<std::string>& mtllibs) {
-  size_t vertices = 0;
-  for (const std::string& l : lines)
-    if (l.size() > 1 && l[0] == 'v' && (l[1] == ' ' || l[1] == '\t')) ++vertices;
-
-  size_t seen = 0, faces = 0;
-  for (size_t n = 0; n < lines.size(); ++n) {
-    const long line = long(n + 1);
-    std::vector<std::string> t = split_ws(lines[n]);
-    if (t.empty() || t[0][0] == '#') continue;
-    if (t[0] == "v") {
-      std::vector<double> c = numbers(t, path, line, "coordinate");
-      if (c.size() < 3)
-        throw InputError(located(
-            path, line, "vertex with " + std::to_string(c.size()) + " coordinates (3 needed)"));
-      ++seen;
-    } else if (t[0] == "f") {
-      if (t.size() < 4)
-        throw InputError(
-            located(path, line,
-                    "face with " + std::to_string(t.size() - 1) + " vertices (at least 3 needed)"));
-      for (size_t i = 1; i < t.size(); ++i) {
-        long idx;
-        std::string head = t[i].substr(0, t[i].find('/'));
-        if (!parse_long(head, idx))
-          throw InputError(located(path, line, "non-numeric vertex index '" + t[i] + "'"));
-        if (idx == 0) throw InputError(located(path, line, "vertex index 0 (OBJ counts from 1)"));
-        if ((idx > 0 && size_t(idx) > vertices) || (idx < 0 && size_t(-idx) > seen))
-          throw InputError(located(path, line,
-                                   "vertex index " + head + " out of range (" +
-                                       std::to_string(idx > 0 ? vertices : seen) + " vertices)"));
-      }
-      ++faces;
-    } else if (t[0] == "mtllib") {
-      // A file name may contain spaces; tinyobjloader takes the first name.
-      mtllibs.push_back(lines[n].substr(lines[n].find("mtllib") + 6));
-      std::string& name = mtllibs.back();
-      name.erase(0, name.find_first_not_of(" \t"));
-      name.erase(name.find_last_not_of(" \t") + 1);
+// The file names of an mtllib line: the whole rest when it names a file
+// (names with spaces, as some exporters write them), else the words, with
+// "\ " for a space inside a name (tinyobjloader's convention).
+std::vector<std::string> library_names(std::string_view rest, const fs::path& dir) {
+  std::error_code ec;
+  if (fs::exists(dir / std::string(rest), ec)) return {std::string(rest)};
+  std::vector<std::string> names;
+  std::string name;
+  for (size_t i = 0; i < rest.size(); ++i) {
+    const char c = rest[i];
+    if (c == '\\' && i + 1 < rest.size() && (rest[i + 1] == ' ' || rest[i + 1] == '\t')) {
+      name += rest[++i];
+    } else if (c == ' ' || c == '\t') {
+      if (!name.empty()) names.push_back(name);
+      name.clear();
+    } else {
+      name += c;
     }
   }
-  return faces;
+  if (!name.empty()) names.push_back(name);
+  return names;
 }
 
-// Kd and Ke must be finite and non-negative.
-void check_mtl(const std::string& path) {
-  std::vector<std::string> lines = read_lines(path);
-  for (size_t n = 0; n < lines.size(); ++n) {
-    std::vector<std::string> t = split_ws(lines[n]);
-    if (t.empty() || (t[0] != "Kd" && t[0] != "Ke")) continue;
-    for (double d : numbers(t, path, long(n + 1), t[0] + " value"))
-      if (d < 0) throw InputError(located(path, long(n + 1), "negative " + t[0]));
+// Everything one pass over the file builds.
+class ObjReader {
+ public:
+  ObjReader(const std::string& path, std::vector<std::string>& warnings)
+      : path_(path), dir_(fs::path(path).parent_path()), warnings_(warnings) {}
+
+  PolygonSoup read() {
+    ObjStatements file(path_, "OBJ");
+    for (ObjStatement s; file.next(s);) {
+      statement(s);
+      ++statements_;
+    }
+    return finish();
   }
-}
+
+ private:
+  void statement(const ObjStatement& s) {
+    const std::string_view k = s.keyword;
+    if (k == "v") {
+      vertex(s);
+    } else if (k == "f") {
+      face(s);
+    } else if (k == "vt") {
+      ++texcoords_;
+    } else if (k == "vn") {
+      ++normals_;
+    } else if (k == "g") {
+      std::string name;
+      for (std::string_view w : s.words) name += (name.empty() ? "" : " ") + std::string(w);
+      set_group(name);
+    } else if (k == "o") {
+      set_group(std::string(s.rest));
+    } else if (k == "usemtl") {
+      use_material(s);
+    } else if (k == "mtllib") {
+      libraries(s);
+    } else if (is_free_form(k)) {
+      skipped_.add(k, s.line, "free-form geometry is not read, ignored");
+    } else if (k == "call" || k == "csh") {
+      skipped_.add(k, s.line, "other files and commands are not run, ignored");
+    } else if (!is_ignored(k)) {
+      skipped_.add(k, s.line, "unknown OBJ statement, ignored");
+    }
+  }
+
+  void vertex(const ObjStatement& s) {
+    const size_t n = words_before_comment(s.words);
+    if (n < 3)
+      throw InputError(
+          located(path_, s.line, "vertex with " + std::to_string(n) + " coordinates (3 needed)"));
+    float c[3] = {0, 0, 0};
+    for (size_t i = 0; i < n; ++i) {
+      const float v = parse_obj_real(s.words[i], path_, s.line, "coordinate");
+      if (i < 3) c[i] = v;
+    }
+    if (soup_.positions.size() >= kMaxCount)
+      throw InputError(located(path_, s.line, "more than 4294967295 vertices"));
+    soup_.add_vertex({c[0], c[1], c[2]});
+  }
+
+  // A reference's index, 0-based; `count` of its kind read so far. Out of
+  // range ahead (a forward reference, allowed) is noted in `ahead` and
+  // checked at the end.
+  struct Ahead {
+    int64_t index = 0;
+    long line = 0;
+  };
+  static bool resolve(int64_t i, uint64_t count, Ahead& ahead, long line, uint64_t& out) {
+    if (i < 0) {
+      if (uint64_t(-i) > count) return false;
+      out = count - uint64_t(-i);
+    } else {
+      if (uint64_t(i) > count && i > ahead.index) ahead = {i, line};
+      out = uint64_t(i - 1);
+    }
+    return true;
+  }
+
+  void face(const ObjStatement& s) {
+    const size_t n = words_before_comment(s.words);
+    if (n < 3)
+      throw InputError(located(path_, s.line,
+                               "face with " + std::to_string(n) + " vertices (at least 3 needed)"));
+    ring_.clear();
+    for (size_t w = 0; w < n; ++w) {
+      const std::string_view ref = s.words[w];
+      const size_t a = ref.find('/');
+      const size_t b = a == std::string_view::npos ? a : ref.find('/', a + 1);
+      if (b != std::string_view::npos && ref.find('/', b + 1) != std::string_view::npos)
+        bad_reference(s.line, ref);
+      const std::string_view v = ref.substr(0, a);
+      int64_t i;
+      if (!parse_obj_integer(v, i))
+        throw InputError(located(path_, s.line, "non-numeric vertex index " + quoted_word(ref)));
+      if (i == 0) throw InputError(located(path_, s.line, "vertex index 0 (OBJ counts from 1)"));
+      uint64_t id;
+      if (!resolve(i, soup_.positions.size(), vertex_ahead_, s.line, id) || id >= kMaxCount)
+        out_of_range(s.line, v, soup_.positions.size());
+      ring_.push_back(uint32_t(id));
+      if (a == std::string_view::npos) continue;
+      // v/vt, v//vn or v/vt/vn: pmlab reads neither, but they must be indices.
+      const std::string_view vt = ref.substr(a + 1, b == std::string_view::npos ? b : b - a - 1);
+      if (!vt.empty() || b == std::string_view::npos)
+        other_index(s.line, ref, vt, "texture coordinate", texcoords_, texcoord_ahead_,
+                    texcoord_range_);
+      if (b != std::string_view::npos)
+        other_index(s.line, ref, ref.substr(b + 1), "normal", normals_, normal_ahead_,
+                    normal_range_);
+    }
+    if (soup_.indices.size() + ring_.size() > kMaxCount)
+      throw InputError(located(path_, s.line, "more than 4294967295 vertex references"));
+    // A group is made by its first face: groups without faces are not kept.
+    if (group_ == kNoGroup) {
+      auto [it, added] = group_index_.try_emplace(group_name_, uint32_t(soup_.groups.size()));
+      if (added) soup_.groups.push_back(group_name_);
+      group_ = it->second;
+    }
+    soup_.add_polygon(ring_, material_, group_);
+  }
+
+  // A vt or vn index: an integer, not 0; out of range is a warning (the
+  // first line), as these are not read.
+  void other_index(long line, std::string_view ref, std::string_view word, const char* what,
+                   uint64_t count, Ahead& ahead, long& range_line) {
+    int64_t i;
+    if (!parse_obj_integer(word, i)) bad_reference(line, ref);
+    if (i == 0)
+      throw InputError(
+          located(path_, line,
+                  std::string(what) + " index 0 in " + quoted_word(ref) + " (OBJ counts from 1)"));
+    uint64_t id;
+    if (!resolve(i, count, ahead, line, id) && range_line == 0) range_line = line;
+  }
+
+  [[noreturn]] void bad_reference(long line, std::string_view ref) {
+    throw InputError(located(path_, line,
+                             "bad vertex reference " + quoted_word(ref) +
+                                 " (v, v/vt, v//vn or v/vt/vn, with integer indices)"));
+  }
+
+  [[noreturn]] void out_of_range(long line, std::string_view index, uint64_t count) {
+    throw InputError(located(path_, line,
+                             "vertex index " + std::string(index) + " out of range (" +
+                                 std::to_string(count) + " vertices)"));
+  }
+
+  void set_group(std::string name) {
+    group_name_ = std::move(name);
+    group_ = kNoGroup;
+  }
+
+  void use_material(const ObjStatement& s) {
+    const auto it = material_index_.find(std::string(s.rest));
+    if (it != material_index_.end()) {
+      material_ = it->second;
+      return;
+    }
+    material_ = kNoMaterial;
+    unknown_materials_.add(s.rest, s.line,
+                           libraries_.empty()
+                               ? "material used, but no material library loaded: default material"
+                               : "material not in the material libraries: default material");
+  }
+
+  void libraries(const ObjStatement& s) {
+    if (s.rest.empty()) {
+      warnings_.push_back(located(path_, s.line, "warning: mtllib without a file name"));
+      return;
+    }
+    for (const std::string& name : library_names(s.rest, dir_)) {
+      const fs::path file = dir_ / name;
+      std::error_code ec;
+      if (!fs::exists(file, ec)) {
+        warnings_.push_back(
+            located(path_, s.line,
+                    "warning: material library '" + name + "' not found; default materials used"));
+        continue;
+      }
+      // Named by the file, so not a device or a FIFO (/dev/zero would never end).
+      if (!fs::is_regular_file(file, ec))
+        throw InputError(located(path_, s.line,
+                                 "material library '" + name + "' is not a regular file"));
+      if (!libraries_.insert(file.lexically_normal().string()).second) continue;  // loaded
+      for (const MtlMaterial& m : load_mtl(file.string(), warnings_)) {
+        const std::string& n = m.material.name;
+        auto [it, added] = material_index_.try_emplace(n, uint32_t(materials_.size()));
+        if (added) {
+          materials_.push_back(m.material);
+          defined_at_.push_back(file.string() + ":" + std::to_string(m.line));
+          continue;
+        }
+        // As before pmlab read MTL itself: the last values win.
+        warnings_.push_back(located(file.string(), m.line,
+                                    "warning: material '" + n + "' defined again (first at " +
+                                        defined_at_[it->second] + "); this definition is used"));
+        materials_[it->second] = m.material;
+      }
+    }
+  }
+
+  PolygonSoup finish() {
+    if (uint64_t(vertex_ahead_.index) > soup_.positions.size())
+      out_of_range(vertex_ahead_.line, std::to_string(vertex_ahead_.index), soup_.positions.size());
+    if (uint64_t(texcoord_ahead_.index) > texcoords_ && texcoord_range_ == 0)
+      texcoord_range_ = texcoord_ahead_.line;
+    if (uint64_t(normal_ahead_.index) > normals_ && normal_range_ == 0)
+      normal_range_ = normal_ahead_.line;
+    if (texcoord_range_ > 0)
+      warnings_.push_back(located(path_, texcoord_range_,
+                                  "warning: texture coordinate index out of range (" +
+                                      std::to_string(texcoords_) +
+                                      " vt lines), ignored as pmlab reads none"));
+    if (normal_range_ > 0)
+      warnings_.push_back(located(path_, normal_range_,
+                                  "warning: normal index out of range (" +
+                                      std::to_string(normals_) +
+                                      " vn lines), ignored as pmlab reads none"));
+    skipped_.report(path_, "statements of more keywords, ignored", warnings_);
+    unknown_materials_.report(path_, "more unknown materials: default material", warnings_);
+    if (soup_.polygon_count() == 0)
+      throw InputError(path_ + ": no faces (" +
+                       (statements_ == 0
+                            ? std::string("the file is empty or only comments")
+                            : std::to_string(soup_.positions.size()) + " vertices, no f line") +
+                       "): not a scene");
+
+    // The libraries' materials first, then "default" when a face needs it (a
+    // library material of that name serves).
+    soup_.materials = materials_;
+    uint32_t fallback = kNoMaterial;
+    for (uint32_t& m : soup_.material) {
+      if (m != kNoMaterial) continue;
+      if (fallback == kNoMaterial) {
+        const auto it = material_index_.find("default");
+        fallback = it != material_index_.end() ? it->second : soup_.material_id("default");
+      }
+      m = fallback;
+    }
+    return std::move(soup_);
+  }
+
+  const std::string path_;
+  const fs::path dir_;
+  std::vector<std::string>& warnings_;
+  PolygonSoup soup_;
+  std::vector<uint32_t> ring_;
+  uint64_t statements_ = 0, texcoords_ = 0, normals_ = 0;
+  Ahead vertex_ahead_, texcoord_ahead_, normal_ahead_;
+  long texcoord_range_ = 0, normal_range_ = 0;  // first line out of range
+  std::string group_name_;                      // "" before any g or o
+  uint32_t group_ = kNoGroup;
+  uint32_t material_ = kNoMaterial;
+  std::unordered_map<std::string, uint32_t> group_index_, material_index_;
+  std::vector<Material> materials_;
+  std::vector<std::string> defined_at_;  // "file:line" of each material's first newmtl
+  std::unordered_set<std::string> libraries_;
+  SkippedLines skipped_, unknown_materials_;
+};
 
 }  // namespace
 
 PolygonSoup load_obj(const std::string& path, std::vector<std::string>& warnings) {
-  std::vector<std::string> lines = read_lines(path);
-  std::vector<std::string> mtllibs;
-  const size_t faces = check_obj(path, lines, mtllibs);
-  lines.clear();
-  const fs::path dir = fs::path(path).parent_path();
-  for (const std::string& m : mtllibs) {
-    if (fs::exists(dir / m))
-      check_mtl((dir / m).string());
-    else
-      warnings.push_back(path + ": warning: material library '" + m +
-                         "' not found; default materials used");
-  }
-
-  tinyobj::ObjReaderConfig config;
-  config.triangulate = false;
-  config.vertex_color = false;
-  config.mtl_search_path = dir.string();
-  tinyobj::ObjReader reader;
-  if (!reader.ParseFromFile(path, config))
-    throw InputError(path + ": " + (reader.Error().empty() ? "cannot parse" : reader.Error()));
-  std::istringstream warn(reader.Warning());
-  for (std::string w; std::getline(warn, w);)
-    if (!w.empty() && w.find("] not found in a path") == std::string::npos)  // said above
-      warnings.push_back(path + ": warning: " + w);
-
-  PolygonSoup soup;
-  const auto& v = reader.GetAttrib().vertices;
-  soup.positions.reserve(v.size() / 3);
-  for (size_t i = 0; i + 2 < v.size(); i += 3) soup.add_vertex({v[i], v[i + 1], v[i + 2]});
-
-  std::vector<uint32_t> material_ids;
-  for (const tinyobj::material_t& m : reader.GetMaterials()) {
-    uint32_t id = soup.material_id(m.name);
-    soup.materials[id].albedo = {float(m.diffuse[0]), float(m.diffuse[1]), float(m.diffuse[2])};
-    soup.materials[id].emission = {float(m.emission[0]), float(m.emission[1]),
-                                   float(m.emission[2])};
-    material_ids.push_back(id);
-  }
-  std::vector<uint32_t> ring;
-  for (const tinyobj::shape_t& shape : reader.GetShapes()) {
-    const uint32_t group = soup.group_id(shape.name);
-    size_t k = 0;
-    for (size_t f = 0; f < shape.mesh.num_face_vertices.size(); ++f) {
-      ring.clear();
-      for (unsigned i = 0; i < shape.mesh.num_face_vertices[f]; ++i)
-        ring.push_back(uint32_t(shape.mesh.indices[k++].vertex_index));
-      int m = shape.mesh.material_ids.empty() ? -1 : shape.mesh.material_ids[f];
-      uint32_t material =
-          m >= 0 && size_t(m) < material_ids.size() ? material_ids[m] : soup.material_id("default");
-      soup.add_polygon(ring, material, group);
-    }
-  }
-  if (soup.polygon_count() != faces)
-    throw InputError(path + ": tinyobjloader read " + std::to_string(soup.polygon_count()) +
-                     " faces, the file has " + std::to_string(faces));
-  return soup;
+  return ObjReader(path, warnings).read();
 }
 
 }  // namespace pmlab
