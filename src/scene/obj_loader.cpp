@@ -244,10 +244,6 @@ class ObjReader {
                     "warning: material library '" + name + "' not found; default materials used"));
         continue;
       }
-      // Named by the file, so not a device or a FIFO (/dev/zero would never end).
-      if (!fs::is_regular_file(file, ec))
-        throw InputError(located(path_, s.line,
-                                 "material library '" + name + "' is not a regular file"));
       if (!libraries_.insert(file.lexically_normal().string()).second) continue;  // loaded
       for (const MtlMaterial& m : load_mtl(file.string(), warnings_)) {
         const std::string& n = m.material.name;

@@ -36,9 +36,14 @@ std::string_view trimmed(std::string_view s) {
 }
 
 std::string read_whole_file(const std::string& path) {
+  // Only regular files: a device or a FIFO named by a scene file or an
+  // mtllib line (/dev/zero) could be read forever.
   std::error_code ec;
-  if (std::filesystem::is_directory(path, ec))
+  const std::filesystem::file_status st = std::filesystem::status(path, ec);
+  if (std::filesystem::is_directory(st))
     throw InputError(path + ": cannot open file (it is a directory)");
+  if (std::filesystem::exists(st) && !std::filesystem::is_regular_file(st))
+    throw InputError(path + ": cannot open file (not a regular file)");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path + ": cannot open file (" + std::strerror(errno) + ")");
   std::string text;

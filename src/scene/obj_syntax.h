@@ -19,13 +19,12 @@ struct ObjStatement {
 };
 
 // The statements of one OBJ or MTL file, in order. The whole file is read at
-// construction (InputError when it cannot be). Lines end with LF or CRLF; blank
-// lines and lines whose first word starts with '#' are skipped; spaces and tabs
-// before the keyword are allowed. next() throws InputError naming the file and
-// line for what is not a text statement: a NUL or other control byte (tab
-// aside), a carriage return inside a line, a keyword that is not
-// [A-Za-z_][A-Za-z0-9_]*, a line continuation (a final '\'). A UTF-8 byte order
-// mark is skipped; a UTF-16 one is refused.
+// construction (InputError when it cannot be, or is not a regular file). Lines end with LF or CRLF;
+// blank lines and lines whose first word starts with '#' are skipped; spaces and tabs before the
+// keyword are allowed. next() throws InputError naming the file and line for what is not a text
+// statement: a NUL or other control byte (tab aside), a carriage return inside a line, a keyword
+// that is not [A-Za-z_][A-Za-z0-9_]*, a line continuation (a final '\'). A UTF-8 byte order mark is
+// skipped; a UTF-16 one is refused.
 class ObjStatements {
  public:
   // format: "OBJ" or "MTL", for the messages.

@@ -78,7 +78,7 @@ TEST(ObjCli, KdAndKeWithOneTwoOrThreeValues) {
       "cli_obj/grey.obj", "mtllib grey.mtl\n" + std::string(kTriangle) + "usemtl lamp\nf 1 2 3\n");
   nlohmann::json j = scene_json(obj);
   EXPECT_EQ(j["lights"], 1);
-  EXPECT_NEAR(j["emitted_power"][0].get<double>(), M_PI * 2 * 0.5, 1e-9);
+  EXPECT_NEAR(j["emitted_power"][0].get<double>(), M_PI * 2 * 0.5, 1e-6);  // float radiance
   EXPECT_EQ(j["emitted_power"][1], j["emitted_power"][0]);
   EXPECT_EQ(j["emitted_power"][2], j["emitted_power"][0]);
   // Kd 1.5 is grey too: the albedo warning shows all three channels.
@@ -93,7 +93,7 @@ TEST(ObjCli, KdAndKeWithOneTwoOrThreeValues) {
   obj = write_file("cli_obj/rgb.obj",
                    "mtllib rgb.mtl\n" + std::string(kTriangle) + "usemtl lamp\nf 1 2 3\n");
   j = scene_json(obj);
-  EXPECT_NEAR(j["emitted_power"][1].get<double>(), 2 * j["emitted_power"][0].get<double>(), 1e-9);
+  EXPECT_NEAR(j["emitted_power"][1].get<double>(), 2 * j["emitted_power"][0].get<double>(), 1e-6);
   // Two values, or more than three, or a form pmlab does not read.
   for (const char* kd : {"Kd 0.5 0.5", "Kd 0.5 0.5 0.5 0.5", "Ke 1 1", "Kd spectral a.rfl"}) {
     SCOPED_TRACE(kd);
