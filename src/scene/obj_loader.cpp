@@ -44,8 +44,8 @@ bool is_free_form(std::string_view k) {
 }
 
 // The file names of an mtllib line: the whole rest when it names a file
-// (names with spaces, as some exporters write them), else the words, with
-// "\ " for a space inside a name (tinyobjloader's convention).
+// (names with spaces, as some exporters write them), else the words up to a
+// '#' comment, with "\ " for a space inside a name (tinyobjloader's way).
 std::vector<std::string> library_names(std::string_view rest, const fs::path& dir) {
   std::error_code ec;
   if (fs::exists(dir / std::string(rest), ec)) return {std::string(rest)};
@@ -58,6 +58,8 @@ std::vector<std::string> library_names(std::string_view rest, const fs::path& di
     } else if (c == ' ' || c == '\t') {
       if (!name.empty()) names.push_back(name);
       name.clear();
+    } else if (c == '#' && name.empty()) {
+      break;  // a trailing comment
     } else {
       name += c;
     }
@@ -218,7 +220,10 @@ class ObjReader {
   }
 
   void use_material(const ObjStatement& s) {
-    const auto it = material_index_.find(std::string(s.rest));
+    auto it = material_index_.find(std::string(s.rest));
+    // Else the first word, as tinyobjloader read the name ("usemtl red # x").
+    if (it == material_index_.end() && s.words.size() > 1)
+      it = material_index_.find(std::string(s.words[0]));
     if (it != material_index_.end()) {
       material_ = it->second;
       return;

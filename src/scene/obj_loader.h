@@ -1,8 +1,8 @@
-// Wavefront OBJ files (with their MTL libraries, mtl_loader.h), read by
-// pmlab itself, untriangulated, in one pass that checks every line it uses.
-// pmlab reads its own: tinyobjloader (Debian's 2.0.0rc10) reads bad numbers
-// as 0, names no lines and keeps a face's vertex count in 8 bits, so a face
-// of 256 or more vertices lost vertices and shifted the faces after it.
+// Wavefront OBJ files (with their MTL libraries, mtl_loader.h), untriangulated,
+// read by pmlab itself in one pass that checks every line it uses; not by
+// tinyobjloader (Debian's 2.0.0rc10), which reads bad numbers as 0, names no
+// lines and keeps a face's vertex count in 8 bits (a face of 256 or more
+// vertices lost vertices and shifted the faces after it).
 #pragma once
 
 #include <string>
@@ -14,15 +14,17 @@ namespace pmlab {
 
 // What is read, in the lexical rules of obj_syntax.h (leading whitespace,
 // CRLF and trailing '#' comments after numbers allowed):
-// - `v x y z [more]`: a position (floats; the values after z are checked and
-//   dropped). `f` with `v`, `v/vt`, `v//vn` or `v/vt/vn` references, 1-based
+// - `v x y z [more]`: a position (floats; values after z, w or colours, are
+//   checked and dropped). `f` with `v`, `v/vt`, `v//vn` or `v/vt/vn` references, 1-based
 //   or negative (relative), any number (at least 3) of them. Polygon i is the
 //   i-th `f` line of the file, across all groups.
 // - `g` names (joined by a space; none is the unnamed group) and `o` names
-//   become group names; `usemtl NAME` and `newmtl NAME` take the rest of the
-//   line, so names may hold spaces. Faces before any `usemtl`, or after one
-//   naming no material of the libraries (a warning with file:line), get the
-//   material "default" (albedo 0.5, no emission).
+//   become group names, kept when a face uses them. `usemtl NAME` and
+//   `newmtl NAME` take the rest of the line, so names may hold spaces (a
+//   usemtl whose whole rest names no material takes its first word). Faces
+//   before any `usemtl`, or after one naming no material of the libraries
+//   loaded so far (a warning with file:line), get the material "default"
+//   (albedo 0.5, no emission).
 // - `mtllib`: the rest of the line names one file when that file exists,
 //   else it is split at whitespace (a backslash escapes a space) into several
 //   files, each loaded and checked; a missing one is a warning. All the

@@ -421,6 +421,19 @@ TEST(ObjLoader, MtllibAndMaterialNamesWithSpaces) {
   EXPECT_EQ(soup.materials[soup.material[1]].name, "two");
 }
 
+TEST(ObjLoader, CommentsAfterNames) {
+  write_file("namecomments/m.mtl", "newmtl red\nKd 1 0 0\nnewmtl Material #25\nKd 0 0 1\n");
+  std::string obj = write_file("namecomments/a.obj",
+                               "mtllib m.mtl # the colours\nv 0 0 0\nv 1 0 0\nv 0 1 0\n"
+                               "usemtl red # as tinyobjloader read it\nf 1 2 3\n"
+                               "usemtl Material #25\nf 1 2 3\n");
+  std::vector<std::string> warnings;
+  PolygonSoup soup = load_obj(obj, warnings);
+  EXPECT_TRUE(warnings.empty()) << warnings[0];
+  EXPECT_EQ(soup.materials[soup.material[0]].name, "red");
+  EXPECT_EQ(soup.materials[soup.material[1]].name, "Material #25");  // 3ds Max names
+}
+
 TEST(ObjLoader, EmptyOrFacelessFilesAreRefused) {
   const struct {
     const char* name;
