@@ -128,9 +128,10 @@ class ObjReader {
     soup_.add_vertex({c[0], c[1], c[2]});
   }
 
-  // A reference's index, 0-based; `count` of its kind read so far. Out of
-  // range ahead (a forward reference, allowed) is noted in `ahead` and
-  // checked at the end.
+  // A 1-based or negative (relative to the `count` read so far) index, made
+  // 0-based in `out`; false when a negative one reaches before the first. A
+  // positive one beyond `count` (a forward reference, allowed) is noted in
+  // `ahead` and checked at the end.
   struct Ahead {
     int64_t index = 0;
     long line = 0;
