@@ -26,7 +26,6 @@ endif()
 # Dependencies: Debian 12 packages only (see tests/install-deps).
 find_package(embree 3 REQUIRED)
 find_package(TBB REQUIRED)
-find_package(tinyobjloader CONFIG REQUIRED)
 find_package(tomlplusplus REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(CLI11 REQUIRED)
@@ -88,7 +87,7 @@ target_compile_options(pmlab_indexes_v3 PRIVATE -march=x86-64-v3)
 # scene: polygons, meshes, loaders, built-in scenes, cameras, the Embree BVH.
 file(GLOB PMLAB_SCENE_SOURCES CONFIGURE_DEPENDS src/scene/*.cpp)
 pmlab_layer(pmlab_scene SOURCES ${PMLAB_SCENE_SOURCES} PUBLIC pmlab_base pmlab_embree_device
-  PRIVATE tinyobjloader::tinyobjloader tomlplusplus::tomlplusplus)
+  PRIVATE tomlplusplus::tomlplusplus)
 
 # photon: tracing, partition, photon map sets, irradiance, precompute, render,
 # and the pipeline that assembles them.
