@@ -12,12 +12,12 @@
 #include <sstream>
 #include <thread>
 
-#include "cli/cli_common.h"
-#include "cli/sweep_describe.h"
-#include "study/environment.h"
 #include "base/error.h"
 #include "base/progress.h"
 #include "base/stopwatch.h"
+#include "cli/cli_common.h"
+#include "cli/sweep_describe.h"
+#include "study/environment.h"
 #include "study/sweep.h"
 
 namespace pmlab::cli {
@@ -28,7 +28,7 @@ constexpr double kLongSweepSeconds = 3600;
 
 struct SweepArgs {
   std::string config, out, shard = "0/1";
-  bool resume = false, dry_run = false, describe = false, quick = false;
+  bool resume = false, dry_run = false, describe = false, quick = false, force = false;
 };
 
 std::string duration(double s) {
@@ -49,30 +49,35 @@ void run(const SweepArgs& a, const OutputArgs& out) {
   parse_shard(a.shard, options.shard, options.shards);
   options.resume = a.resume;
   options.threads_default = out.threads;
+  options.force = a.force;
   const SweepConfig config = load_sweep_config(a.config, a.quick);
   std::unique_ptr<SweepKind> kind = make_sweep_kind(config.kind);
   options.out_dir = a.out.empty() ? "results/sweeps/" + config.name : a.out;
 
   // Read first, so a bad PMLAB_CACHES is refused (exit 2) even by --dry-run.
   const Environment env = environment();
-  const std::vector<BuildGroup> groups = expand_grid(config, options.threads_default);
+  const Grid grid(config, options.threads_default);  // the count: exit 2 beyond 64 bits
+  check_grid_limit(config, grid, options.force);
+  // Every point is checked before one is printed or run; the grid is
+  // enumerated, not held (--dry-run of a --force'd grid streams its lines).
   double estimate = 0;
   size_t in_shard = 0;
-  for (const BuildGroup& g : groups)
-    for (const GridPoint& p : g.points) {
-      validate_point(config, *kind, p.params);
-      if (p.index % options.shards != options.shard) continue;
-      ++in_shard;
-      const double s = kind->estimate_seconds(p.params);
-      estimate += s;
-      if (a.dry_run) std::cout << p.index << ": " << p.params.describe() << "\n";
-    }
+  validate_grid(config, *kind, grid, [&](const GridPoint& p) {
+    if (p.index % options.shards != options.shard) return;
+    ++in_shard;
+    estimate += kind->estimate_seconds(p.params);
+  });
   if (estimate > kLongSweepSeconds)
     std::cerr << "sweep: warning: " << config.name << " is estimated at " << duration(estimate)
               << " for " << in_shard << " points (--dry-run lists them; --shard splits them)\n";
   if (a.dry_run) {
-    std::cout << in_shard << " points of " << grid_size(config) << ", estimated "
-              << duration(estimate) << " (a cost model, not a measurement)\n";
+    for (uint64_t b = 0; b < grid.builds(); ++b)
+      grid.for_each_in_build(b, [&](const GridPoint& p) {
+        if (p.index % options.shards == options.shard)
+          std::cout << p.index << ": " << p.params.describe() << "\n";
+      });
+    std::cout << in_shard << " points of " << grid.size() << ", estimated " << duration(estimate)
+              << " (a cost model, not a measurement)\n";
     return;
   }
 
@@ -116,6 +121,9 @@ void add_sweep_command(CLI::App& app) {
   cmd->add_flag("--resume", args->resume, "Skip the points already in the CSV");
   cmd->add_flag("--dry-run", args->dry_run,
                 "Print the points and an estimated time; run and write nothing");
+  cmd->add_flag("--force", args->force,
+                "Run (or, with --dry-run, list) a grid of more than 10^6 points; without it "
+                "such a grid is refused (exit 2) with its count");
   cmd->add_option("--shard", args->shard, "i/n: run the points whose number % n == i (0-based)");
   cmd->add_flag("--describe", args->describe,
                 "Print each kind's parameters, timings and figures (--json: as JSON); no config");

@@ -8,13 +8,16 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <optional>
 #include <set>
 #include <sstream>
+#include <thread>
 
 #include "base/atomic_file.h"
 #include "base/csv.h"
 #include "base/error.h"
+#include "base/file_lock.h"
 #include "base/statistics.h"
 #include "base/stopwatch.h"
 
@@ -68,29 +71,36 @@ std::string toml_text(const ParamDef& def, const ParamValue& v) {
   return v.text;
 }
 
-// What a ParamError of point p says with the config's key, file and line.
-std::string point_message(const SweepConfig& config, const Params& p, const ParamError& e) {
+// What an error about parameter `param` of point p says with the config's
+// key, file and line.
+// A file's error names the file as the message of a file does ("key: PATH:
+// cannot read ..."), a value's the value as the config writes it.
+std::string point_message(const SweepConfig& config, const Params& p, const std::string& param,
+                          const std::string& what, std::string detail, bool file = false) {
   const std::string at = " (point " + p.describe() + ")";
   for (size_t i = 0; i < p.defs().size(); ++i) {
     const ParamDef& d = p.defs()[i];
-    if (e.param() != (d.library.empty() ? d.name : d.library)) continue;
-    std::string detail = e.detail();
+    if (param != (d.library.empty() ? d.name : d.library)) continue;
     const size_t start = detail.find_first_not_of(" :");
     detail = start == std::string::npos ? "" : detail.substr(start);
     const ParamValue& v = p.values()[i];
-    return located(config.path, v.line, d.name + " = " + toml_text(d, v) + ": " + detail + at);
+    const std::string value = file ? d.name + ": " + v.text : d.name + " = " + toml_text(d, v);
+    return located(config.path, v.line, value + ": " + detail + at);
   }
-  return located(config.path, 0, e.what() + at);
+  return located(config.path, 0, what + at);
 }
 
-// Calls f, a ParamError becoming a UsageError that names the config's key,
-// file and line; with add_point, another error gains the point too.
+// Calls f, a ParamError becoming a UsageError (a ParamInputError an
+// InputError) that names the config's key, file and line; with add_point,
+// another error gains the point too.
 template <class F>
 auto for_point(const SweepConfig& config, const Params& p, bool add_point, F&& f) {
   try {
     return f();
   } catch (const ParamError& e) {
-    throw UsageError(point_message(config, p, e));
+    throw UsageError(point_message(config, p, e.param(), e.what(), e.detail()));
+  } catch (const ParamInputError& e) {
+    throw InputError(point_message(config, p, e.param(), e.what(), e.detail(), true));
   } catch (const UsageError& e) {
     if (!add_point) throw;
     throw UsageError(e.what() + (" (point " + p.describe() + ")"));
@@ -182,10 +192,12 @@ uintmax_t drop_cut_row(const std::string& path) {
   return keep;
 }
 
-// The parameter keys of the rows already in the CSV.
+// The parameter keys of the rows already in the CSV. With resume, a point
+// found twice (two sweeps that wrote the file at once) is an InputError
+// naming both lines: resuming would keep both rows.
 std::set<std::string> existing_keys(const std::string& path, const std::vector<std::string>& header,
-                                    size_t param_columns, size_t& rows) {
-  std::set<std::string> keys;
+                                    size_t param_columns, bool resume, size_t& rows) {
+  std::map<std::string, long> keys;  // the line of each
   CsvReader csv(path);
   if (csv.columns() != header) {
     std::string got, want;
@@ -199,10 +211,17 @@ std::set<std::string> existing_keys(const std::string& path, const std::vector<s
   while (csv.next()) {
     std::vector<std::string> t;
     for (size_t c = 0; c < param_columns; ++c) t.push_back(csv.text(c));
-    keys.insert(key_of(t));
+    const auto [it, fresh] = keys.emplace(key_of(t), csv.line());
+    if (!fresh && resume)
+      throw InputError(located(path, csv.line(),
+                               "the same point as line " + std::to_string(it->second) +
+                                   " (the CSV holds a point twice: written by two sweeps at "
+                                   "once?): remove the duplicate rows, or the file, to resume"));
     ++rows;
   }
-  return keys;
+  std::set<std::string> out;
+  for (auto& [k, line] : keys) out.insert(out.end(), k);
+  return out;
 }
 
 }  // namespace
@@ -225,6 +244,22 @@ void validate_point(const SweepConfig& config, const SweepKind& kind, const Para
   for_point(config, point, true, [&] { kind.validate(point); });
 }
 
+void check_grid_limit(const SweepConfig& config, const Grid& grid, bool force) {
+  if (grid.size() > kMaxGridPoints && !force)
+    throw UsageError(config.path + ": the grid has " + std::to_string(grid.size()) +
+                     " points, more than " + std::to_string(kMaxGridPoints) +
+                     ": --force runs (or lists) it anyway");
+}
+
+void validate_grid(const SweepConfig& config, const SweepKind& kind, const Grid& grid,
+                   const std::function<void(const GridPoint&)>& f) {
+  for (uint64_t b = 0; b < grid.builds(); ++b)
+    grid.for_each_in_build(b, [&](const GridPoint& p) {
+      validate_point(config, kind, p.params);
+      if (f) f(p);
+    });
+}
+
 void parse_shard(const std::string& text, size_t& shard, size_t& shards) {
   const size_t slash = text.find('/');
   auto digits = [](const std::string& s) {
@@ -244,12 +279,12 @@ SweepSummary run_sweep(const SweepConfig& config, SweepKind& kind, const SweepOp
                        const Environment& env) {
   Stopwatch total;
   SweepSummary summary;
-  const std::vector<BuildGroup> groups = expand_grid(config, options.threads_default);
+  const Grid grid(config, options.threads_default);
+  check_grid_limit(config, grid, options.force);
   const std::vector<std::string> header = sweep_columns(kind);
   const size_t param_columns = kind.params().size();
 
-  for (const BuildGroup& g : groups)
-    for (const GridPoint& p : g.points) validate_point(config, kind, p.params);
+  validate_grid(config, kind, grid);
 
   std::error_code ec;
   fs::create_directories(options.out_dir, ec);
@@ -259,11 +294,22 @@ SweepSummary run_sweep(const SweepConfig& config, SweepKind& kind, const SweepOp
   const std::string csv = (fs::path(options.out_dir) / (config.name + ".csv")).string();
   summary.csv = csv;
 
+  // One writer per CSV, for the whole run, before the file is read or cut.
+  std::optional<FileLock> lock;
+  try {
+    lock.emplace(csv + ".lock");
+  } catch (const FileLockBusy& e) {
+    throw InputError(csv + ": another sweep is writing it (" +
+                     (e.pid() > 0 ? "pid " + std::to_string(e.pid()) + " on host " + e.host()
+                                  : std::string("its lock file does not say which")) +
+                     ", lock " + csv + ".lock): wait for it to end, or use another --out");
+  }
+
   std::set<std::string> done;
   const bool exists = fs::exists(csv) && drop_cut_row(csv) > 0;
   if (exists) {
     size_t rows = 0;
-    std::set<std::string> keys = existing_keys(csv, header, param_columns, rows);
+    std::set<std::string> keys = existing_keys(csv, header, param_columns, options.resume, rows);
     if (!options.resume && rows > 0)
       throw UsageError(csv + ": holds " + std::to_string(rows) +
                        " rows already: --resume continues the sweep, or remove the file");
@@ -289,38 +335,55 @@ SweepSummary run_sweep(const SweepConfig& config, SweepKind& kind, const SweepOp
   // (experiments/RESULTS.md, "The machine").
   bool warmed = false;
 
-  for (const BuildGroup& g : groups) {
-    std::vector<const GridPoint*> todo;
-    for (const GridPoint& p : g.points) {
-      ++summary.points;
-      if (p.index % options.shards != options.shard) continue;
-      ++summary.in_shard;
-      if (done.count(key_of(p.params))) {
-        ++summary.skipped;
-        continue;
-      }
-      todo.push_back(&p);
+  // A grid whose threads axis holds 0 and this machine's core count holds
+  // its points twice: each is run (and written) once.
+  bool may_repeat = false;
+  for (const Axis& a : config.build)
+    if (a.name == "threads") {
+      const long long cores = std::max(1u, std::thread::hardware_concurrency());
+      bool zero = false, all = false;
+      for (const ParamValue& v : a.values) zero |= v.integer == 0, all |= v.integer == cores;
+      may_repeat = zero && all;
     }
-    if (todo.empty()) continue;
-    const Params& first = todo.front()->params;
+  // Whether point p is this run's to measure (in the shard, not in the CSV).
+  auto todo = [&](const GridPoint& p) {
+    return p.index % options.shards == options.shard && !done.count(key_of(p.params));
+  };
+  for (uint64_t b = 0; b < grid.builds(); ++b) {
+    // Counted first, then enumerated again: no list of a build's points is held.
+    std::optional<GridPoint> first;
+    grid.for_each_in_build(b, [&](GridPoint p) {
+      ++summary.points;
+      if (p.index % options.shards != options.shard) return;
+      ++summary.in_shard;
+      if (!todo(p)) {
+        ++summary.skipped;
+        return;
+      }
+      if (!first) first = std::move(p);
+    });
+    if (!first) continue;
+    const Params& first_params = first->params;
     if (!warmed && kind.needs_warm_up()) {
       Stopwatch warm_watch;
-      for_point(config, first, false, [&] { kind.build(first)->run(first); });
+      for_point(config, first_params, false, [&] { kind.build(first_params)->run(first_params); });
       summary.kind_s += warm_watch.seconds();
     }
     warmed = true;
     Stopwatch build_watch;
     std::unique_ptr<SweepBuild> build =
-        for_point(config, first, false, [&] { return kind.build(first); });
+        for_point(config, first_params, false, [&] { return kind.build(first_params); });
     summary.kind_s += build_watch.seconds();
     ++summary.builds;
-    for (const GridPoint* p : todo) {
+    for (uint64_t q = first->index - b * grid.per_build(); q < grid.per_build(); ++q) {
+      const GridPoint p = grid.point(b, q);
+      if (!todo(p)) continue;
       Stopwatch run_watch;
       const Measurement m =
-          for_point(config, p->params, false, [&] { return build->run(p->params); });
+          for_point(config, p.params, false, [&] { return build->run(p.params); });
       summary.kind_s += run_watch.seconds();
       std::vector<std::string> cells;
-      for (const ParamValue& v : p->params.values()) cells.push_back(v.none ? "" : v.text);
+      for (const ParamValue& v : p.params.values()) cells.push_back(v.none ? "" : v.text);
       for (size_t t = 0; t < kind.timings().size(); ++t) {
         const auto s = t < m.timings.size() ? summarize(m.timings[t]) : std::nullopt;
         for (double v : {s ? s->median : 0, s ? s->min : 0, s ? s->max : 0})
@@ -332,6 +395,7 @@ SweepSummary run_sweep(const SweepConfig& config, SweepKind& kind, const SweepOp
       }
       cells.insert(cells.end(), env_part.begin(), env_part.end());
       write_row(cells);
+      if (may_repeat) done.insert(key_of(p.params));
       ++summary.run;
       if (options.on_point) options.on_point();
     }

@@ -14,6 +14,7 @@
 #include <functional>
 #include <memory>
 #include <optional>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -128,6 +129,36 @@ void for_key(const std::string& key, F&& f) {
   }
 }
 
+// A file a parameter names that cannot be read (exit 1, as any input):
+// validate_point names the TOML key, file and line as for a ParamError.
+class ParamInputError : public InputError {
+ public:
+  ParamInputError(std::string param, std::string detail)
+      : InputError(param + detail), param_(std::move(param)), detail_(std::move(detail)) {}
+  const std::string& param() const { return param_; }
+  const std::string& detail() const { return detail_; }
+
+ private:
+  std::string param_, detail_;
+};
+
+// A kind's checks that cost (an index made from its spec, a scene built, a
+// file opened) run once per distinct value, not once per grid point: a
+// million-point grid of a few distinct values validates in seconds.
+class CheckOnce {
+ public:
+  // Runs check() unless `key` passed before; an exception leaves it unmarked.
+  template <class F>
+  void operator()(const std::string& key, F&& check) const {
+    if (passed_.count(key)) return;
+    check();
+    passed_.insert(key);
+  }
+
+ private:
+  mutable std::set<std::string> passed_;
+};
+
 // The registry: every kind, in the order --describe lists them.
 struct SweepKindInfo {
   std::string name;
@@ -163,11 +194,22 @@ const std::vector<std::string>& sweep_environment_columns();
 // (UsageError, InputError) keeps its type and gains the " (point ...)".
 void validate_point(const SweepConfig& config, const SweepKind& kind, const Params& point);
 
+// The most points a sweep runs or lists without --force.
+constexpr uint64_t kMaxGridPoints = 1000000;
+// UsageError naming the config and the count when the grid has more than
+// kMaxGridPoints points, unless force.
+void check_grid_limit(const SweepConfig& config, const Grid& grid, bool force);
+// validate_point for every point of the grid, in order, before any work;
+// then f(point) for each (nullptr: none), e.g. the estimate.
+void validate_grid(const SweepConfig& config, const SweepKind& kind, const Grid& grid,
+                   const std::function<void(const GridPoint&)>& f = nullptr);
+
 struct SweepOptions {
   std::string out_dir;  // holds <name>.csv and <name>.json
   bool resume = false;
   size_t shard = 0, shards = 1;
   int threads_default = 0;  // for `threads`; 0: all cores
+  bool force = false;       // run a grid of more than kMaxGridPoints points
   // Called after each point is written (the CLI's progress bar).
   std::function<void()> on_point;
 };
@@ -183,10 +225,15 @@ struct SweepSummary {
   std::string csv;
 };
 
-// Runs the points of this shard that the CSV does not hold yet. InputError
-// when the output cannot be written; UsageError when the CSV exists with
-// rows and resume is off, or when its header differs from this kind's; a
-// ParamError of a point as validate_point says.
+// Runs the points of this shard that the CSV does not hold yet, holding
+// the lock DIR/<name>.csv.lock (base/file_lock.h) for the whole run: a
+// second writer of the same CSV gets InputError naming the holder's host
+// and pid, and the CSV is left as it is. InputError when the output cannot
+// be written, or when resume finds a point twice in the CSV (naming the
+// line); UsageError when the CSV exists with rows and resume is off, or when
+// its header differs from this kind's, or as check_grid_limit; a ParamError
+// of a point as validate_point says. Every point is validated before the
+// lock is taken or any file touched.
 SweepSummary run_sweep(const SweepConfig& config, SweepKind& kind, const SweepOptions& options,
                        const Environment& env);
 

@@ -8,6 +8,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <sstream>
 #include <stdexcept>
 #include <thread>
@@ -167,7 +168,16 @@ void read_table(const Ctx& c, const toml::table& t, const std::string& table,
     if (const toml::array* a = node.as_array()) {
       if (!arrays) c.fail(line_of(node), where + ": [fixed] takes one value, not an array");
       if (a->empty()) c.fail(line_of(node), where + ": empty array (an axis needs a value)");
-      for (const toml::node& e : *a) axis.values.push_back(value_at(c, *def, e, where));
+      std::map<std::string, long> lines;  // of each value's text
+      for (const toml::node& e : *a) {
+        axis.values.push_back(value_at(c, *def, e, where));
+        const ParamValue& v = axis.values.back();
+        // Two equal points would be two rows of one point, which --resume refuses.
+        const auto [it, fresh] = lines.emplace(v.text, v.line);
+        if (!fresh)
+          c.fail(v.line, where + ": " + v.text + " is given twice (also on line " +
+                             std::to_string(it->second) + "): each point would be run twice");
+      }
     } else if (node.is_table()) {
       c.fail(line_of(node), where + ": expected a value or an array of values, not a table");
     } else {
@@ -368,29 +378,38 @@ SweepConfig load_sweep_config(const std::string& path, bool quick) {
   return parse_sweep_config(text.str(), path, quick);
 }
 
-size_t grid_size(const SweepConfig& config) {
-  size_t n = 1;
-  for (const Axis& a : config.build) n *= a.values.size();
-  for (const Axis& a : config.query) n *= a.values.size();
+namespace {
+
+// The product of the axes' lengths; false when it does not fit in 64 bits.
+bool axes_product(const std::vector<Axis>& axes, uint64_t& n) {
+  n = 1;
+  for (const Axis& a : axes)
+    if (__builtin_mul_overflow(n, uint64_t(a.values.size()), &n)) return false;
+  return true;
+}
+
+[[noreturn]] void too_many(const SweepConfig& config) {
+  throw UsageError(config.path + ": the grid has more than 2^64 - 1 points (" +
+                   "the product of the axes' lengths does not fit in 64 bits)");
+}
+
+}  // namespace
+
+std::optional<uint64_t> grid_count(const SweepConfig& config) {
+  uint64_t b = 0, q = 0, n = 0;
+  if (!axes_product(config.build, b) || !axes_product(config.query, q) ||
+      __builtin_mul_overflow(b, q, &n))
+    return std::nullopt;
   return n;
 }
 
-namespace {
-
-// Every combination of the axes' values, last axis fastest.
-std::vector<std::vector<const ParamValue*>> combinations(const std::vector<Axis>& axes) {
-  std::vector<std::vector<const ParamValue*>> out(1);
-  for (const Axis& a : axes) {
-    std::vector<std::vector<const ParamValue*>> next;
-    for (const auto& prefix : out)
-      for (const ParamValue& v : a.values) {
-        next.push_back(prefix);
-        next.back().push_back(&v);
-      }
-    out = std::move(next);
-  }
-  return out;
+size_t grid_size(const SweepConfig& config) {
+  const std::optional<uint64_t> n = grid_count(config);
+  if (!n) too_many(config);
+  return size_t(*n);
 }
+
+namespace {
 
 // threads = 0 means all cores: the row says how many that was.
 void resolve_threads(Params& p) {
@@ -404,9 +423,21 @@ void resolve_threads(Params& p) {
   }
 }
 
+// Sets combination c of the axes (mixed radix, the last axis fastest).
+void set_combination(const std::vector<Axis>& axes, uint64_t c, Params& p) {
+  for (size_t i = axes.size(); i-- > 0;) {
+    const uint64_t n = axes[i].values.size();
+    p.set(axes[i].name, axes[i].values[size_t(c % n)]);
+    c /= n;
+  }
+}
+
 }  // namespace
 
-std::vector<BuildGroup> expand_grid(const SweepConfig& config, int threads_default) {
+Grid::Grid(const SweepConfig& config, int threads_default) : config_(&config) {
+  if (!grid_count(config)) too_many(config);
+  axes_product(config.build, builds_);
+  axes_product(config.query, per_build_);
   const std::vector<ParamDef>& defs = sweep_kind_params(config.kind);
   std::vector<ParamValue> base;
   for (const ParamDef& d : defs) {
@@ -417,23 +448,25 @@ std::vector<BuildGroup> expand_grid(const SweepConfig& config, int threads_defau
     else
       base.push_back(d.default_value);
   }
-  Params fixed(&defs, base);
-  for (const Axis& a : config.fixed) fixed.set(a.name, a.values[0]);
+  fixed_ = Params(&defs, base);
+  for (const Axis& a : config.fixed) fixed_.set(a.name, a.values[0]);
+}
+
+GridPoint Grid::point(uint64_t b, uint64_t q) const {
+  GridPoint p{size_t(b * per_build_ + q), fixed_};
+  set_combination(config_->build, b, p.params);
+  set_combination(config_->query, q, p.params);
+  resolve_threads(p.params);
+  return p;
+}
+
+std::vector<BuildGroup> expand_grid(const SweepConfig& config, int threads_default) {
+  const Grid grid(config, threads_default);
   std::vector<BuildGroup> groups;
-  size_t index = 0;
-  const auto builds = combinations(config.build);
-  const auto queries = combinations(config.query);
-  for (const auto& b : builds) {
+  for (uint64_t b = 0; b < grid.builds(); ++b) {
     BuildGroup g;
-    g.build = fixed;
-    for (size_t i = 0; i < b.size(); ++i) g.build.set(config.build[i].name, *b[i]);
-    for (const auto& q : queries) {
-      GridPoint p{index++, g.build};
-      for (size_t i = 0; i < q.size(); ++i) p.params.set(config.query[i].name, *q[i]);
-      g.points.push_back(std::move(p));
-    }
-    for (GridPoint& p : g.points) resolve_threads(p.params);
-    if (!g.points.empty()) g.build = g.points.front().params;
+    grid.for_each_in_build(b, [&](GridPoint p) { g.points.push_back(std::move(p)); });
+    g.build = g.points.front().params;
     groups.push_back(std::move(g));
   }
   return groups;

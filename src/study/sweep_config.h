@@ -47,6 +47,12 @@
 // Grid order: build points outer, query points inner; within each table the
 // axes in file order, the last axis varying fastest. Points are numbered
 // from 0 in this order; --shard i/n runs the points whose number % n == i.
+// An axis holds each value once (two equal points would be two rows of one).
+// The grid is counted first and enumerated, never held: one of more than
+// 10^6 points is refused, with its count, unless --force (exit 2; one beyond
+// 2^64 - 1 points always). Every point, and every file, scene and index
+// spec the axes name, is checked before --dry-run prints or a run measures
+// the first point.
 // The first point a run measures is measured once more before that, the
 // result dropped: a warm-up (a process's first 10-20 ms of work can run up to
 // 3x slower: experiments/RESULTS.md); not for `cachesim`, whose counts are
@@ -56,6 +62,9 @@
 //
 // DIR/<name>.json: the config as JSON, written (whole) with the first row; neither file exists
 // until a point has been measured.
+// DIR/<name>.csv.lock: held (flock) by the one sweep writing the CSV, for its whole run, with
+// its host and pid; a second sweep on the same CSV (or --resume) exits 1 naming them. Removed
+// at the end; one left by a killed sweep is no lock (the kernel dropped it).
 // DIR/<name>.csv: one row per point, each written whole and flushed. Columns, fixed per kind:
 // the kind's parameters in its table's order (--describe), then <timing>_median_s,
 // <timing>_min_s, <timing>_max_s for each timing, then the figures, then the environment: cpu,
@@ -110,10 +119,40 @@ struct BuildGroup {
   std::vector<GridPoint> points;
 };
 
-// Expands the grid in the documented order. threads_default fills `threads`
-// when the config does not set it.
-std::vector<BuildGroup> expand_grid(const SweepConfig& config, int threads_default);
+// The number of grid points; nullopt when it does not fit in 64 bits.
+std::optional<uint64_t> grid_count(const SweepConfig& config);
+// grid_count, or UsageError "FILE: the grid has more than 2^64 - 1 points".
 size_t grid_size(const SweepConfig& config);
+
+// The grid, enumerated lazily in the documented order (the same points and
+// numbers as expand_grid): build combination b (0 <= b < builds()) holds
+// points b * per_build() ... (b + 1) * per_build() - 1, one per query
+// combination. Holds only the config's axes, whatever the grid's size.
+// UsageError as grid_size when the count does not fit in 64 bits.
+class Grid {
+ public:
+  // threads_default fills `threads` when the config does not set it.
+  Grid(const SweepConfig& config, int threads_default);
+  uint64_t size() const { return builds_ * per_build_; }
+  uint64_t builds() const { return builds_; }
+  uint64_t per_build() const { return per_build_; }
+  // Query combination q of build combination b: point b * per_build() + q.
+  GridPoint point(uint64_t b, uint64_t q) const;
+  // Calls f(point) for every point of build combination b, in order.
+  template <class F>
+  void for_each_in_build(uint64_t b, F&& f) const {
+    for (uint64_t q = 0; q < per_build_; ++q) f(point(b, q));
+  }
+
+ private:
+  const SweepConfig* config_;
+  Params fixed_;
+  uint64_t builds_ = 1, per_build_ = 1;
+};
+
+// Expands the whole grid in memory (small grids: tests; run_sweep and the
+// CLI enumerate a Grid). threads_default as for Grid.
+std::vector<BuildGroup> expand_grid(const SweepConfig& config, int threads_default);
 
 // The value `text` (config syntax: 12, 0.5, true, a string) as a parameter
 // of `def`'s type; UsageError naming the parameter when it does not fit.

@@ -120,6 +120,13 @@ std::string Params::describe() const {
   return s;
 }
 
+void check_common_params(const SweepCommon& p) {
+  if (p.repetitions < 1) throw ParamError("repetitions", " must be at least 1");
+  if (p.threads < 1) throw ParamError("threads", " must be at least 1");
+  if (p.threads > kMaxSweepThreads)
+    throw ParamError("threads", " must be at most " + std::to_string(kMaxSweepThreads));
+}
+
 const std::vector<ParamDef>& sweep_common_params() {
   using P = ParamTable<SweepCommon>;
   static const P table = {P::repetitions(), P::threads()};

@@ -419,6 +419,13 @@ class ParamTable {
 // The parameters every kind takes (repetitions, threads), for --describe.
 const std::vector<ParamDef>& sweep_common_params();
 
+// The most worker threads a point takes (as pmlab's --threads).
+constexpr int kMaxSweepThreads = 1024;
+// ParamError for a bad common parameter: repetitions below 1, threads
+// outside [1, kMaxSweepThreads] (after 0 became the core count). Every
+// kind's check calls it.
+void check_common_params(const SweepCommon& p);
+
 // ---- Timings and figures: named fields of the kind's result structs.
 
 struct ColumnDef {

@@ -230,8 +230,7 @@ class CachesimSweep : public CachesimKind {
   CachesimSweep() : CachesimKind(cachesim_params(), cachesim_timings(), cachesim_figures()) {}
 
   void check(const CachesimPoint& p) const override {
-    if (p.repetitions < 1) throw ParamError("repetitions", " must be at least 1");
-    if (p.threads < 1) throw ParamError("threads", " must be at least 1");
+    check_common_params(p);
     const std::pair<const char*, size_t> positive[] = {
         {"points", p.points}, {"maps", p.maps}, {"queries", p.queries},
         {"k", p.k},           {"llc", p.llc},   {"llc_ways", p.llc_ways},
@@ -243,15 +242,7 @@ class CachesimSweep : public CachesimKind {
       throw ParamError("maps", " must not exceed points (" + std::to_string(p.points) + ")");
     if (p.kernel != "balance" && p.kernel != "lookup")
       throw ParamError("kernel", " must be balance or lookup");
-    for_key("index", [&] {
-      const std::string name = make_index(p.index)->name();  // UsageError listing back ends
-      bool in_kernel = false;
-      for (const char* b : kKernelBackends) in_kernel = in_kernel || name == b;
-      if (!in_kernel)
-        throw ParamError("index", std::string(": ") + kKernelName +
-                                      " holds brute, jensen and nanoflann only (no Embree or "
-                                      "FLANN)");
-    });
+    checked_(p.index, [&] { check_index(p); });
     const CacheHierarchy h = hierarchy_of(p);
     const std::string line = ", line = " + std::to_string(p.line);
     for_key("llc", [&] {
@@ -261,6 +252,19 @@ class CachesimSweep : public CachesimKind {
       check_cache_geometry(h.d1, "with d1_ways = " + std::to_string(p.d1_ways) + line);
     });
     for_key("line", [&] { check_cache_geometry(h.i1, "the I1 cache (32768 bytes, 8 ways)"); });
+  }
+
+  // The spec parsed (an index made, not built) once per distinct spec.
+  void check_index(const CachesimPoint& p) const {
+    for_key("index", [&] {
+      const std::string name = make_index(p.index)->name();  // UsageError listing back ends
+      bool in_kernel = false;
+      for (const char* b : kKernelBackends) in_kernel = in_kernel || name == b;
+      if (!in_kernel)
+        throw ParamError("index", std::string(": ") + kKernelName +
+                                      " holds brute, jensen and nanoflann only (no Embree or "
+                                      "FLANN)");
+    });
   }
 
   std::unique_ptr<CachesimKind::Build> make_build(const CachesimPoint& p) override {
@@ -293,6 +297,7 @@ class CachesimSweep : public CachesimKind {
 
  private:
   std::string valgrind_, kernel_;
+  CheckOnce checked_;
 };
 
 }  // namespace

@@ -325,10 +325,9 @@ class IndexSweep : public IndexKind {
     auto positive = [](const std::string& name, size_t v) {
       if (v < 1) throw ParamError(name, " must be at least 1");
     };
-    if (p.repetitions < 1) throw ParamError("repetitions", " must be at least 1");
+    check_common_params(p);
     positive("points", p.points);
     positive("maps", p.maps);
-    if (p.threads < 1) throw ParamError("threads", " must be at least 1");
     positive("queries", p.queries);
     positive("k", p.k);
     if (p.points > 1000000000) throw ParamError("points", " must be at most 1e9");
@@ -341,11 +340,21 @@ class IndexSweep : public IndexKind {
       throw ParamError("locality", " must be input or tree");
     if (p.max_dist && !(*p.max_dist >= 0))
       throw ParamError("max_dist", " must be >= 0 or \"none\"");
-    for_key("index", [&] { make_index(p.index); });  // listing the back ends
+    check_specs(p);
+  }
+
+  // The back end's spec and its query spec, parsed (an index made, not
+  // built) once per distinct pair.
+  void check_specs(const IndexPoint& p) const {
+    checked_("index\x1f" + p.index, [&] {
+      for_key("index", [&] { make_index(p.index); });  // listing the back ends
+    });
     if (p.index_query)
-      for_key("index_query", [&] {
-        std::unique_ptr<PointIndex> index = make_index(p.index);
-        set_query_params(*index, *p.index_query);
+      checked_("index_query\x1f" + p.index + "\x1f" + *p.index_query, [&] {
+        for_key("index_query", [&] {
+          std::unique_ptr<PointIndex> index = make_index(p.index);
+          set_query_params(*index, *p.index_query);
+        });
       });
   }
 
@@ -364,6 +373,9 @@ class IndexSweep : public IndexKind {
     const double query = double(p.queries) * (2e-6 + 30e-9 * double(p.k) * depth) / threads;
     return reps * (build + query);
   }
+
+ private:
+  CheckOnce checked_;
 };
 
 }  // namespace

@@ -15,7 +15,10 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
+#include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <optional>
@@ -34,6 +37,7 @@
 #include "photon/photon_tracer.h"
 #include "photon/pipeline.h"
 #include "photon/precompute.h"
+#include "scene/builtin_scenes.h"
 #include "scene/embree_scene.h"
 #include "scene/scene.h"
 #include "scene/surface_area.h"
@@ -387,23 +391,63 @@ class SceneSweep : public SceneKind {
   SceneSweep() : SceneKind(scene_params(), scene_timings(), scene_figures()) {}
 
   void check(const ScenePoint& p) const override {
-    if (p.repetitions < 1) throw ParamError("repetitions", " must be at least 1");
-    if (p.threads < 1) throw ParamError("threads", " must be at least 1");
+    check_common_params(p);
     if (p.queries < 1) throw ParamError("queries", " must be at least 1");
     if (p.precomputation.stride < 1) throw ParamError("stride", " must be at least 1");
     // The library's checks: ParamErrors naming the parameters as the table does.
     pmlab::validate(p.trace);
     pmlab::validate(static_cast<const PipelineParams&>(p));
-    for_key("index", [&] { make_index(p.maps.index); });
-    if (p.index_query)
-      for_key("index_query", [&] {
-        std::unique_ptr<PointIndex> index = make_index(p.maps.index);
-        set_query_params(*index, *p.index_query);
-      });
     if (!(p.estimate.disc > 0)) throw ParamError("disc", " must be > 0");
-    // Before any work; the file's rows are checked against the scene when read.
-    if (p.reference && !std::ifstream(*p.reference))
-      throw InputError(*p.reference + ": cannot read the reference file");
+    check_values(p);
+  }
+
+  // The checks that cost, once per distinct value (CheckOnce): the scene (a
+  // built-in made, a file opened), the index specs (an index made, not
+  // built), the reference file opened (its rows are checked against the
+  // scene when it is read).
+  void check_values(const ScenePoint& p) const {
+    checked_("scene\x1f" + p.scene, [&] { check_scene(p.scene); });
+    checked_("index\x1f" + p.maps.index,
+             [&] { for_key("index", [&] { make_index(p.maps.index); }); });
+    if (p.index_query)
+      checked_("index_query\x1f" + p.maps.index + "\x1f" + *p.index_query, [&] {
+        for_key("index_query", [&] {
+          std::unique_ptr<PointIndex> index = make_index(p.maps.index);
+          set_query_params(*index, *p.index_query);
+        });
+      });
+    if (p.reference)
+      checked_("reference\x1f" + *p.reference,
+               [&] { check_readable("reference", *p.reference, "the reference file"); });
+  }
+
+  // As load_scene tells its sources apart, without loading a file.
+  static void check_scene(const std::string& spec) {
+    auto ends_with = [&](const char* suffix) {
+      const std::string s(suffix);
+      return spec.size() >= s.size() && spec.compare(spec.size() - s.size(), s.size(), s) == 0;
+    };
+    if (ends_with(".toml") || ends_with(".obj")) return check_readable("scene", spec, "the scene");
+    if (is_builtin(spec)) return for_key("scene", [&] { make_builtin(spec); });
+    std::error_code ec;
+    if (std::filesystem::exists(spec, ec))
+      throw ParamInputError("scene",
+                            ": unknown scene format (pmlab reads .obj and .toml scene "
+                            "files)");
+    std::string names;
+    for (const std::string& n : builtin_names()) names += (names.empty() ? "" : ", ") + n;
+    throw ParamError("scene", ": no such file, and not a built-in scene (" + names + ")");
+  }
+
+  // A file that a parameter names opens for reading (and is not a directory).
+  static void check_readable(const std::string& key, const std::string& path,
+                             const std::string& what) {
+    std::error_code ec;
+    if (std::filesystem::is_directory(path, ec))
+      throw ParamInputError(key, ": is a directory, not " + what);
+    std::ifstream in(path, std::ios::binary);
+    if (!in)
+      throw ParamInputError(key, ": cannot read " + what + " (" + std::strerror(errno) + ")");
   }
 
   std::unique_ptr<SceneKind::Build> make_build(const ScenePoint& p) override {
@@ -448,6 +492,7 @@ class SceneSweep : public SceneKind {
  private:
   std::unique_ptr<Traced> traced_;
   std::tuple<std::string, size_t, uint64_t, int> traced_key_;
+  CheckOnce checked_;
 };
 
 }  // namespace

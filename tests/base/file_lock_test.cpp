@@ -1,0 +1,70 @@
+#include "base/file_lock.h"
+
+#include <fcntl.h>
+#include <gtest/gtest.h>
+#include <sys/file.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <memory>
+
+#include "base/error.h"
+#include "test_util.h"
+
+namespace pmlab {
+namespace {
+
+namespace fs = std::filesystem;
+
+TEST(FileLock, WritesHostAndPidAndRemovesTheFileOnRelease) {
+  const std::string path = test::fresh_dir("lock_basic") + "/x.lock";
+  {
+    FileLock lock(path);
+    EXPECT_EQ(test::read_file(path), host_name() + " " + std::to_string(::getpid()) + "\n");
+  }
+  EXPECT_FALSE(fs::exists(path));
+  FileLock again(path);  // free once released
+}
+
+// flock locks an open file description: a second open, even in this
+// process, is a second writer.
+TEST(FileLock, ASecondLockIsBusyNamingTheHolder) {
+  const std::string path = test::fresh_dir("lock_busy") + "/x.lock";
+  FileLock lock(path);
+  try {
+    FileLock second(path);
+    FAIL() << "a second lock was taken";
+  } catch (const FileLockBusy& e) {
+    EXPECT_EQ(e.host(), host_name());
+    EXPECT_EQ(e.pid(), long(::getpid()));
+    EXPECT_NE(std::string(e.what()).find(path + ": locked by pid " + std::to_string(::getpid())),
+              std::string::npos)
+        << e.what();
+  }
+  EXPECT_TRUE(fs::exists(path));  // the holder's file is left alone
+}
+
+TEST(FileLock, AFileNobodyLocksIsNotALock) {
+  const std::string path = test::write_file("lock_stale/x.lock", "gone 123\n");
+  FileLock lock(path);
+  EXPECT_EQ(test::read_file(path), host_name() + " " + std::to_string(::getpid()) + "\n");
+}
+
+TEST(FileLock, AnUnlockableFileIsAnInputError) {
+  EXPECT_THROW(FileLock(test::temp_dir() + "/no/such/dir/x.lock"), InputError);
+}
+
+// A lock on a file the holder removed is taken again on the file there now.
+TEST(FileLock, ALockOnARemovedFileIsRetaken) {
+  const std::string path = test::fresh_dir("lock_removed") + "/x.lock";
+  auto first = std::make_unique<FileLock>(path);
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);  // as a waiting writer would
+  first.reset();                                              // unlinks, then unlocks
+  ASSERT_EQ(::flock(fd, LOCK_EX | LOCK_NB), 0);               // the old inode is free, but gone
+  FileLock second(path);                                      // a new file, not the old inode
+  EXPECT_TRUE(fs::exists(path));
+  ::close(fd);
+}
+
+}  // namespace
+}  // namespace pmlab
