@@ -5,6 +5,11 @@
 // --dry-run's estimate is each kind's simple cost model (SweepKind::
 // estimate_seconds), not a calibration: it tells minutes from hours. A grid
 // estimated above kLongSweepSeconds gets a warning with the estimate.
+//
+// The grid is counted before anything else and enumerated, never held
+// (study/sweep_config.h, Grid): above kMaxGridPoints it is refused unless
+// --force, and --dry-run streams its lines. Every point is validated before
+// the first line is printed or the first point run.
 #include <algorithm>
 #include <filesystem>
 #include <iomanip>
@@ -117,8 +122,11 @@ void add_sweep_command(CLI::App& app) {
       app.add_subcommand("sweep", "Run a parameter grid from a TOML config: one CSV row per point");
   cmd->add_option("config", args->config,
                   "The sweep config (.toml); with --describe, a kind (default: every kind)");
-  cmd->add_option("--out", args->out, "Output directory (default: results/sweeps/<name>/)");
-  cmd->add_flag("--resume", args->resume, "Skip the points already in the CSV");
+  cmd->add_option("--out", args->out,
+                  "Output directory (default: results/sweeps/<name>/); one sweep at a time "
+                  "writes a CSV: another exits 1 naming its host and pid (<name>.csv.lock)");
+  cmd->add_flag("--resume", args->resume,
+                "Skip the points already in the CSV (refused when it holds a point twice)");
   cmd->add_flag("--dry-run", args->dry_run,
                 "Print the points and an estimated time; run and write nothing");
   cmd->add_flag("--force", args->force,

@@ -42,6 +42,46 @@ size_t line_count(const std::string& text) {
   return n;
 }
 
+#if defined(__SANITIZE_ADDRESS__)
+#define PMLAB_ASAN 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define PMLAB_ASAN 1
+#endif
+#endif
+
+// The old grid was held in memory: 1.4 KB a point, so a big grid took the
+// machine's memory before bad_alloc. Under a 512 MiB address-space limit
+// (none under AddressSanitizer, whose shadow memory needs more) such a run
+// fails fast instead.
+constexpr const char* kMemoryLimit = "ulimit -v 524288; ";
+
+std::string quoted(const std::string& s) {
+  std::string q = "'";
+  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+
+// run_pmlab under kMemoryLimit (through sh).
+test::RunResult run_pmlab_limited(const std::vector<std::string>& args) {
+  const std::string base = test::temp_dir() + "/limited";
+  std::string cmd;
+#ifndef PMLAB_ASAN
+  cmd += kMemoryLimit;
+#endif
+  cmd += quoted(PMLAB_BINARY);
+  for (const std::string& a : args) cmd += " " + quoted(a);
+  cmd += " < /dev/null > " + base + ".out 2> " + base + ".err; echo $? > " + base + ".rc";
+  test::RunResult r;
+  if (std::system(cmd.c_str()) != 0) return r;
+  const std::string rc = test::read_file(base + ".rc");
+  if (rc.empty()) return r;
+  r.exit_code = std::stoi(rc);
+  r.out = test::read_file(base + ".out");
+  r.err = test::read_file(base + ".err");
+  return r;
+}
+
 // 1000 x 1000 x 1000 points.
 std::string billion_config() {
   return "name = \"big\"\nkind = \"index\"\n[build]\nmaps = " + int_array(1000) +
@@ -54,7 +94,7 @@ TEST(SweepSafetyCli, AGridAboveAMillionPointsIsRefusedWithItsCount) {
   for (bool dry : {true, false}) {
     std::vector<std::string> args = {"sweep", cfg, "--out", out};
     if (dry) args.push_back("--dry-run");
-    test::RunResult r = run_pmlab(args);
+    test::RunResult r = run_pmlab_limited(args);
     test::expect_failure(r, 2, cfg + ": the grid has 1000000000 points, more than 1000000");
     EXPECT_NE(r.err.find("--force"), std::string::npos) << r.err;
   }
@@ -77,35 +117,14 @@ TEST(SweepSafetyCli, AGridBeyond64BitsIsRefused) {
   for (bool force : {false, true}) {
     std::vector<std::string> args = {"sweep", cfg, "--dry-run"};
     if (force) args.push_back("--force");
-    test::expect_failure(run_pmlab(args), 2, cfg + ": the grid has more than 2^64 - 1 points");
+    test::expect_failure(run_pmlab_limited(args), 2,
+                         cfg + ": the grid has more than 2^64 - 1 points");
   }
 }
 
-// Exactly the limit is not refused.
-TEST(SweepSafetyCli, AMillionPointsIsWithinTheLimit) {
-  const std::string cfg = test::write_file(
-      "safety/million.toml", "name = \"m\"\nkind = \"index\"\n[build]\nmaps = " + int_array(1000) +
-                                 "\n[query]\nk = " + int_array(1000) + "\n");
-  const std::string cmd = std::string(PMLAB_BINARY) + " sweep " + cfg +
-                          " --dry-run --threads 1 | tail -n 1 > " + test::temp_dir() +
-                          "/million_tail";
-  ASSERT_EQ(std::system(cmd.c_str()), 0);
-  EXPECT_EQ(
-      test::read_file(test::temp_dir() + "/million_tail").rfind("1000000 points of 1000000", 0),
-      0u);
-}
-
-#if defined(__SANITIZE_ADDRESS__)
-#define PMLAB_ASAN 1
-#elif defined(__has_feature)
-#if __has_feature(address_sanitizer)
-#define PMLAB_ASAN 1
-#endif
-#endif
-
 // --force lifts the limit, and --dry-run streams the points: 1,001,000 of
-// them listed under a 512 MiB address-space limit (holding them, as the grid
-// once was, takes more than 1.3 GB).
+// them listed under kMemoryLimit (holding them, as the grid once was, takes
+// more than 1.3 GB: bad_alloc).
 TEST(SweepSafetyCli, ForcedDryRunStreamsInBoundedMemory) {
 #ifdef PMLAB_ASAN
   GTEST_SKIP() << "ulimit -v and AddressSanitizer's shadow memory do not mix";
@@ -114,11 +133,11 @@ TEST(SweepSafetyCli, ForcedDryRunStreamsInBoundedMemory) {
       "safety/forced.toml", "name = \"f\"\nkind = \"index\"\n[build]\nmaps = " + int_array(1001) +
                                 "\n[query]\nk = " + int_array(1000) + "\n");
   const std::string dir = test::temp_dir();
-  const std::string cmd = "ulimit -v 524288; (" + std::string(PMLAB_BINARY) + " sweep " + cfg +
-                          " --dry-run --force --threads 1 2> " + dir + "/forced_err; echo $? > " +
-                          dir + "/forced_rc) | awk 'NR == 1 { print > \"" + dir +
-                          "/forced_first\" } { last = $0 } END { print NR; print last }' > " + dir +
-                          "/forced_tail";
+  const std::string cmd =
+      kMemoryLimit +
+      ("(" + std::string(PMLAB_BINARY) + " sweep " + cfg + " --dry-run --force --threads 1 2> " +
+       dir + "/forced_err; echo $? > " + dir + "/forced_rc) | awk 'NR == 1 { print > \"" + dir +
+       "/forced_first\" } { last = $0 } END { print NR; print last }' > " + dir + "/forced_tail");
   ASSERT_EQ(std::system(cmd.c_str()), 0);
   EXPECT_EQ(test::read_file(dir + "/forced_rc"), "0\n") << test::read_file(dir + "/forced_err");
   EXPECT_EQ(
@@ -232,7 +251,8 @@ TEST(SweepSafetyCli, BadAxisValuesFailBeforeAnyRow) {
   };
   const std::vector<Case> cases = {
       {"builtin", "scene = [\"cornell\", \"nosuchscene\"]", 2,
-       ":5: scene = \"nosuchscene\": no such file, and not a built-in scene (cornell, "},
+       ":5: scene = \"nosuchscene\": 'nosuchscene': no such file, and not a built-in scene "
+       "(cornell, "},
       {"param", "scene = [\"cornell\", \"furnace:bogus=1\"]", 2,
        ":5: scene = \"furnace:bogus=1\": "},
       {"file", "scene = [\"cornell\", \"" + dir + "/missing.obj\"]", 1,

@@ -33,6 +33,12 @@ std::string array(size_t n) {
   return s + "]";
 }
 
+std::string strings(size_t n) {
+  std::string s = "[";
+  for (size_t i = 0; i < n; ++i) s += (i ? ", \"v" : "\"v") + std::to_string(i) + "\"";
+  return s + "]";
+}
+
 TEST(SweepGrid, EnumeratesTheExpandedGridLazily) {
   const SweepConfig c = parse_sweep_config(kConfig, "c.toml");
   const std::vector<BuildGroup> groups = expand_grid(c, 3);
@@ -53,15 +59,21 @@ TEST(SweepGrid, EnumeratesTheExpandedGridLazily) {
   EXPECT_NE(grid.point(0, 0).params.integer("threads"), 0);  // 0: the core count
 }
 
-TEST(SweepGrid, CountsWithOverflowChecks) {
-  // 2^16 build combinations x 2^48 query combinations = 2^64: one too many.
+// Every parameter of kind index an axis: 32^12 * 16 = 2^64 points, one too
+// many for 64 bits; with 15 values on the last axis, 15 * 2^60 fit.
+std::string every_axis(size_t last) {
   std::string text = "name = \"o\"\nkind = \"index\"\n[build]\n";
-  for (const char* key : {"points", "maps", "threads", "seed"})
-    text += std::string(key) + " = " + array(16) + "\n";
-  text += "[query]\n";
-  for (const char* key : {"queries", "k", "max_dist"})
-    text += std::string(key) + " = " + array(65536) + "\n";
-  const SweepConfig c = parse_sweep_config(text, "o.toml");
+  for (const char* key : {"repetitions", "points", "maps", "threads", "seed"})
+    text += std::string(key) + " = " + array(32) + "\n";
+  for (const char* key : {"index", "payload", "locality"})
+    text += std::string(key) + " = " + strings(32) + "\n";
+  text += "[query]\nindex_query = " + strings(32) + "\nspread = " + strings(32) + "\n";
+  text += "queries = " + array(32) + "\nk = " + array(32) + "\nmax_dist = " + array(last) + "\n";
+  return text;
+}
+
+TEST(SweepGrid, CountsWithOverflowChecks) {
+  const SweepConfig c = parse_sweep_config(every_axis(16), "o.toml");
   EXPECT_FALSE(grid_count(c));
   try {
     grid_size(c);
@@ -70,10 +82,7 @@ TEST(SweepGrid, CountsWithOverflowChecks) {
     EXPECT_EQ(std::string(e.what()).rfind("o.toml: the grid has more than 2^64 - 1 points", 0), 0u);
   }
   EXPECT_THROW(Grid(c, 1), UsageError);
-  // One value fewer on one axis fits: 16^4 * 65536^2 * 65535.
-  const std::string fits = text.substr(0, text.rfind(", 65536]")) + "]\n";
-  EXPECT_EQ(grid_count(parse_sweep_config(fits, "o.toml")),
-            uint64_t(65536) * 65536 * 65536 * 65535);
+  EXPECT_EQ(grid_count(parse_sweep_config(every_axis(15), "o.toml")), uint64_t(15) << 60);
 }
 
 TEST(SweepGrid, LimitsTheGridWithoutForce) {

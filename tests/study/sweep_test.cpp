@@ -215,7 +215,7 @@ TEST(Sweep, LibraryParamErrorsNameTheKeyFileAndLine) {
   EXPECT_EQ(e.rfind("p.toml:5: maps = 20: must not exceed points (10)", 0), 0u) << e;
   e = point_error("name = \"x\"\nkind = \"index\"\n[fixed]\nmaps = 200000\n", dir);
   EXPECT_EQ(e.rfind("p.toml:4: maps = 200000: must not exceed points (100000)", 0), 0u) << e;
-  // After validation too: load_scene's ParamError, at the first build.
+  // load_scene's ParamError, said by the validation before any build.
   e = point_error(head + "scene = \"no-such-scene\"\n", dir);
   EXPECT_EQ(e.rfind("p.toml:5: scene = \"no-such-scene\": 'no-such-scene': no such file, and not "
                     "a built-in scene (",

@@ -436,7 +436,8 @@ class SceneSweep : public SceneKind {
                             "files)");
     std::string names;
     for (const std::string& n : builtin_names()) names += (names.empty() ? "" : ", ") + n;
-    throw ParamError("scene", ": no such file, and not a built-in scene (" + names + ")");
+    throw ParamError("scene", " '" + spec + "': no such file, and not a built-in scene (" + names +
+                                  ")");  // as load_scene says it
   }
 
   // A file that a parameter names opens for reading (and is not a directory).
