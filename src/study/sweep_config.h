@@ -50,9 +50,10 @@
 // An axis holds each value once (two equal points would be two rows of one).
 // The grid is counted first and enumerated, never held: one of more than
 // 10^6 points is refused, with its count, unless --force (exit 2; one beyond
-// 2^64 - 1 points always). Every point, and every file, scene and index
-// spec the axes name, is checked before --dry-run prints or a run measures
-// the first point.
+// 2^64 - 1 points always). Every point is checked before --dry-run prints
+// or a run measures the first point: its values' ranges, its built-in scene
+// and index specs parsed, the files it names (scene, reference) readable (a
+// file's content is read at its first build).
 // The first point a run measures is measured once more before that, the
 // result dropped: a warm-up (a process's first 10-20 ms of work can run up to
 // 3x slower: experiments/RESULTS.md); not for `cachesim`, whose counts are
