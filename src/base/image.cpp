@@ -13,8 +13,17 @@
 
 #include "base/atomic_file.h"
 #include "base/error.h"
+#include "base/memory_budget.h"
 
 namespace pmlab {
+
+size_t image_bytes(int width, int height, size_t extra_per_pixel) {
+  // The PNG writer's 8-bit copy, its filtered rows and its zlib output: 12 B
+  // a pixel at most.
+  const size_t per_pixel = saturating_add(sizeof(Rgb) + 12, extra_per_pixel);
+  const size_t pixels = saturating_bytes(size_t(std::max(width, 0)), size_t(std::max(height, 0)));
+  return saturating_bytes(pixels, per_pixel);
+}
 
 namespace {
 

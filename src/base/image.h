@@ -1,6 +1,7 @@
 // A linear RGB image and its files: PFM (linear, exact) and PNG (sRGB, 8 bit).
 #pragma once
 
+#include <cstddef>
 #include <string>
 #include <vector>
 
@@ -18,6 +19,11 @@ struct Image {
   Rgb& at(int x, int y) { return pixels[size_t(y) * width + x]; }
   const Rgb& at(int x, int y) const { return pixels[size_t(y) * width + x]; }
 };
+
+// Bytes of a width x height image on its way to a file: its pixels and a
+// PNG's 8-bit copy, plus extra_per_pixel of the caller's; saturating at
+// SIZE_MAX (base/memory_budget.h checks it against the budget).
+size_t image_bytes(int width, int height, size_t extra_per_pixel = 0);
 
 // Little-endian colour PFM ("PF", scale -1), bottom row first as PFM requires.
 // Through AtomicFile: InputError naming `path` on failure, no partial file.

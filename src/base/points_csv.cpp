@@ -82,4 +82,14 @@ std::vector<Vec3f> load_points(const std::string& source, uint64_t default_seed)
   return random_points(size_t(*n), seed);
 }
 
+size_t random_points_count(const std::string& source) {
+  const std::string prefix = "random:";
+  if (source.compare(0, prefix.size(), prefix) != 0) return 0;
+  const std::string rest = source.substr(prefix.size());
+  std::optional<uint64_t> n = parse_unsigned(rest.substr(0, rest.find(':')));
+  if (!n || *n < 1 || *n > 1000000000)
+    throw UsageError("'" + source + "': random:N[:seed] needs an integer N in 1..1000000000");
+  return size_t(*n);
+}
+
 }  // namespace pmlab

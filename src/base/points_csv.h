@@ -25,4 +25,9 @@ std::vector<Vec3f> random_points(size_t n, uint64_t seed);
 // (./random:5 names a file). UsageError for a bad N or seed.
 std::vector<Vec3f> load_points(const std::string& source, uint64_t default_seed);
 
+// The N of a random:N[:seed] source, before its points are made (so that
+// their memory can be checked first); 0 for a CSV path, whose count is
+// known once read. UsageError for a bad N, as load_points.
+size_t random_points_count(const std::string& source);
+
 }  // namespace pmlab

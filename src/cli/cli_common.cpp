@@ -6,6 +6,7 @@
 #include <tbb/info.h>
 
 #include "base/error.h"
+#include "base/memory_budget.h"
 
 namespace pmlab::cli {
 
@@ -33,6 +34,24 @@ void add_output_args(CLI::App& cmd, OutputArgs& args) {
   cmd.add_flag("--json", args.json, "Print one JSON object on stdout; text goes to stderr");
   cmd.add_option("--threads", args.threads, "Worker threads (0: all cores)")
       ->check(CLI::NonNegativeNumber);
+  add_max_memory_arg(cmd);
+}
+
+void add_max_memory_arg(CLI::App& cmd) {
+  const CLI::Validator size(
+      [](std::string& text) {
+        return parse_memory_size(text)
+                   ? std::string()
+                   : "'" + text + "' is not a size: expected " + kMemorySizeSyntax;
+      },
+      "SIZE");
+  cmd.add_option_function<std::string>(
+         "--max-memory", [](const std::string& text) { set_max_memory(text); },
+         std::string("Refuse work whose memory estimate exceeds SIZE (") + kMemorySizeSyntax +
+             "); default PMLAB_MAX_MEMORY, else the available memory less max(10 %, 512 MiB)")
+      ->check(size);
+  // A bad PMLAB_MAX_MEMORY is refused before any work, as a bad flag is.
+  cmd.parse_complete_callback([] { check_max_memory_env(); });
 }
 
 ThreadLimit::ThreadLimit(int threads) {

@@ -29,7 +29,11 @@ struct OutputArgs {
   bool json = false;
   int threads = 0;  // 0: all cores
 };
+// --json, --threads and --max-memory.
 void add_output_args(CLI::App& cmd, OutputArgs& args);
+// --max-memory SIZE (base/memory_budget.h), which sets the process's memory
+// budget; a bad PMLAB_MAX_MEMORY exits 2 once the command line is parsed.
+void add_max_memory_arg(CLI::App& cmd);
 
 // Limits TBB to --threads for as long as it lives; threads() is the count in force.
 class ThreadLimit {

@@ -29,10 +29,12 @@
 
 #include "base/atomic_file.h"
 #include "base/error.h"
+#include "base/memory_budget.h"
 #include "base/points_csv.h"
 #include "base/statistics.h"
 #include "base/stopwatch.h"
 #include "cli/cli_common.h"
+#include "cli/pipeline.h"
 #include "indexes/neighbours_csv.h"
 #include "indexes/recall.h"
 #include "indexes/registry.h"
@@ -120,6 +122,37 @@ Run run_index(PointIndex& index, const Workload& w, bool keep_answers) {
   run.query_mean_s = sum / queries;
   run.query_median_s = median(std::move(seconds));
   return run;
+}
+
+// Refuses (InputError, with the estimate) a run that cannot fit: the points
+// and queries, every index (each stays built until the report), and the
+// answers kept (the truth, each approximate back end's, --out's). n and
+// queries are the counts, known from random:N before the points are made.
+void check_knn_memory(const KnnArgs& a, const std::vector<std::unique_ptr<PointIndex>>& indexes,
+                      size_t n, size_t queries, bool keep_single_answer) {
+  double index_bytes = 0;  // per point, all indexes together
+  size_t kept = keep_single_answer ? 1 : 0;
+  bool need_truth = false;
+  for (const auto& index : indexes) {
+    index_bytes += index_bytes_per_point(index->spec());
+    kept += !index->exact();
+    need_truth = need_truth || !index->exact();
+  }
+  kept += need_truth;
+  const size_t k = std::min(size_t(a.k), n);
+  const size_t per_point = sizeof(Vec3f) + size_t(std::ceil(index_bytes));
+  // Per query: its point, its time, and kept * (k neighbours and a vector).
+  const size_t per_query =
+      saturating_add(sizeof(Vec3f) + sizeof(double),
+                     saturating_bytes(kept, saturating_add(saturating_bytes(k, sizeof(Neighbor)),
+                                                           sizeof(std::vector<Neighbor>))));
+  const size_t bytes =
+      saturating_add(saturating_bytes(n, per_point), saturating_bytes(queries, per_query));
+  check_memory(bytes, "--points " + a.points + " and --queries " + a.queries,
+               std::to_string(n) + " points at " + std::to_string(per_point) +
+                   " B with the indexes, " + std::to_string(queries) + " queries at " +
+                   std::to_string(per_query) + " B with " + std::to_string(kept) +
+                   " answer sets of --k " + std::to_string(k));
 }
 
 // Runs every index, the truth first when an approximate one needs it; the
@@ -214,9 +247,13 @@ void run(const KnnArgs& a, const OutputArgs& out) {
   if (!a.out.empty()) file.emplace(a.out);
 
   Stopwatch load;
+  // random:N is checked before its points are made, a file once read.
+  const size_t random_n = random_points_count(a.points), random_q = random_points_count(a.queries);
+  if (random_n || random_q) check_knn_memory(a, indexes, random_n, random_q, file.has_value());
   const std::vector<Vec3f> points = load_points(a.points, kPointsSeed);
   const std::vector<Vec3f> queries = load_points(a.queries, kQueriesSeed);
   const double load_s = load.seconds();
+  check_knn_memory(a, indexes, points.size(), queries.size(), file.has_value());
   if (size_t(a.k) > points.size())
     print_warnings({"knn: k = " + std::to_string(a.k) + " > " + std::to_string(points.size()) +
                     " points: every query returns them all"});

@@ -3,6 +3,7 @@
 #include <CLI/CLI.hpp>
 
 #include <iostream>
+#include <new>
 
 #include "base/error.h"
 #include "cli/cli_common.h"
@@ -33,8 +34,15 @@ int main(int argc, char** argv) {
   } catch (const pmlab::UsageError& e) {
     std::cerr << "pmlab: " << e.what() << "\n";
     return 2;
+  } catch (const std::bad_alloc&) {
+    // What the memory checks' estimates missed (or a smaller ulimit -v).
+    std::cerr << "pmlab: out of memory (an allocation failed)\n";
+    return 1;
   } catch (const std::exception& e) {
     std::cerr << "pmlab: " << e.what() << "\n";
+    return 1;
+  } catch (...) {
+    std::cerr << "pmlab: an unknown error ended the command\n";
     return 1;
   }
   return 0;

@@ -3,6 +3,7 @@
 // surface points, the reference CSV (accuracy/reference_file.h): the query
 // columns plus e_r,e_g,e_b,se_r,se_g,se_b,scene_id. With
 // --image, a full path-traced image comparable to pmlab render's.
+#include <filesystem>
 #include <functional>
 #include <iostream>
 #include <optional>
@@ -13,6 +14,7 @@
 #include "base/atomic_file.h"
 #include "base/error.h"
 #include "base/image.h"
+#include "base/memory_budget.h"
 #include "base/stopwatch.h"
 #include "cli/cli_common.h"
 #include "photon/render.h"
@@ -30,6 +32,30 @@ struct ReferenceArgs {
   RenderParams render;  // --width, --height, --exposure
   bool no_cache = false;
 };
+
+// A query file in memory: each field a string (32 B, and its text beyond
+// 15 characters), its row's vector, the query and its value and standard
+// error, about 8 times the file's bytes for rows of short numbers.
+constexpr size_t kQueryFileMemoryFactor = 8;
+
+// Refuses (InputError) what cannot fit, before the scene is loaded: the image
+// and the value and standard error of each pixel, or the query file.
+void check_reference_memory(const ReferenceArgs& a) {
+  if (!a.image.empty()) {
+    const size_t extra = 2 * sizeof(Rgb);  // value and standard error
+    check_memory(image_bytes(a.render.width, a.render.height, extra),
+                 "--width " + std::to_string(a.render.width) + " --height " +
+                     std::to_string(a.render.height),
+                 std::to_string(image_bytes(1, 1, extra)) + " B per pixel");
+    return;
+  }
+  std::error_code error;
+  const uintmax_t size = std::filesystem::file_size(a.queries, error);
+  if (error) return;  // the reader says what is wrong with it
+  check_memory(saturating_bytes(size_t(size), kQueryFileMemoryFactor),
+               "--queries " + a.queries + " (" + format_bytes(double(size)) + ")",
+               std::to_string(kQueryFileMemoryFactor) + " B per byte of the file");
+}
 
 // Usage errors before any work (exit 2).
 void check_usage(ReferenceArgs& a) {
@@ -80,6 +106,7 @@ void run(ReferenceArgs& a, const OutputArgs& out) {
   Stopwatch total;
   ThreadLimit limit(out.threads);
   check_usage(a);
+  check_reference_memory(a);
   const bool points = a.image.empty();
   Json time_s = Json::object();
 

@@ -8,6 +8,7 @@
 #include "base/atomic_file.h"
 #include "base/error.h"
 #include "base/image.h"
+#include "base/memory_budget.h"
 #include "base/stopwatch.h"
 #include "cli/cli_common.h"
 #include "cli/pipeline.h"
@@ -32,6 +33,10 @@ void run(RenderArgs& a, const OutputArgs& out) {
   a.render.seed = a.pipeline.photons.params.seed;  // one --seed for the photons and the pixels
   check_render_params(a.render);
   check_image_extension(a.out, "--out");
+  check_memory(
+      image_bytes(a.render.width, a.render.height),
+      "--width " + std::to_string(a.render.width) + " --height " + std::to_string(a.render.height),
+      std::to_string(image_bytes(1, 1)) + " B per pixel");
   const bool shaded = a.render.show != Show::partitions;
   a.pipeline.params.precompute = shaded && a.precompute;
   std::unique_ptr<Pipeline> p = load_stage(a.pipeline);

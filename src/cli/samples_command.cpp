@@ -4,12 +4,13 @@
 // --queries` and `pmlab reference --queries`, scored by `pmlab compare`.
 #include <iostream>
 
-#include "base/atomic_file.h"
-#include "cli/cli_common.h"
-#include "base/error.h"
-#include "cli/pipeline.h"
 #include "accuracy/sample_set.h"
+#include "base/atomic_file.h"
+#include "base/error.h"
+#include "base/memory_budget.h"
 #include "base/stopwatch.h"
+#include "cli/cli_common.h"
+#include "cli/pipeline.h"
 
 namespace pmlab::cli {
 
@@ -49,7 +50,11 @@ void run(const SceneArgs& scene_args, SamplesArgs& a, const OutputArgs& out) {
   if (a.n < 1) throw UsageError("--n must be in [1, 1e9], got " + std::to_string(a.n));
   a.params.n = size_t(a.n);
   check_sample_set_params(a.params);  // before any work or file
-  AtomicFile file(a.out);             // an unwritable path fails before the work
+  // A point, its position and its region while the regions are classified.
+  const size_t per_point = sizeof(SamplePoint) + sizeof(Vec3f) + sizeof(Region);
+  check_memory(saturating_bytes(a.params.n, per_point), "--n " + std::to_string(a.n),
+               std::to_string(per_point) + " B per point");
+  AtomicFile file(a.out);  // an unwritable path fails before the work
 
   Scene scene = load_scene(scene_args.scene, scene_args.options());
   const double load_s = total.seconds();

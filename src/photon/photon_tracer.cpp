@@ -10,6 +10,7 @@
 
 #include "base/enum_names.h"
 #include "base/error.h"
+#include "base/memory_budget.h"
 #include "base/progress.h"
 #include "base/rng.h"
 #include "base/sampling.h"
@@ -111,6 +112,16 @@ const EnumName<MapKind> kMapKindNames[] = {{MapKind::indirect, "indirect"},
                                            {MapKind::global, "global"}};
 }  // namespace
 
+size_t trace_batches_in_flight() {
+  const size_t threads = size_t(std::max(1, tbb::this_task_arena::max_concurrency()));
+  return std::max<size_t>(2, kBatchesPerThread * threads);
+}
+
+size_t trace_buffer_bytes(const TraceParams& params) {
+  const size_t per_path = sizeof(PathEnd) + kPhotonsPerPathEstimate * sizeof(Photon);
+  return saturating_bytes(trace_batches_in_flight(), saturating_bytes(params.batch, per_path));
+}
+
 const char* map_kind_name(MapKind map) {
   return enum_name(kMapKindNames, map);
 }
@@ -142,8 +153,7 @@ TraceResult trace_photons(const Mesh& mesh, const EmbreeScene& scene, const Trac
   TraceStats& stats = result.stats;
   // A path stores at most max_depth + 1 photons, so this is enough.
   result.photons.reserve(params.photons + size_t(params.max_depth) + 1);
-  const size_t threads = size_t(std::max(1, tbb::this_task_arena::max_concurrency()));
-  const size_t tokens = std::max<size_t>(2, kBatchesPerThread * threads);
+  const size_t tokens = trace_batches_in_flight();
   const double batch = params.batch;
   // Tokens leave the in-order merge in the order they entered, at most
   // `tokens` at a time, so token k can use slot k % tokens.

@@ -89,4 +89,16 @@ TraceResult trace_photons(const Mesh& mesh, const EmbreeScene& scene, const Trac
 
 constexpr uint64_t kMaxBarrenPaths = 1000000;
 
+// Batches the tracer keeps in flight under the current TBB arena: a few per
+// thread that can run (this_task_arena::max_concurrency, which TBB caps at
+// the machine's cores whatever max_allowed_parallelism asks for).
+size_t trace_batches_in_flight();
+
+// The tracer's own buffers beyond the photons it returns: each batch in
+// flight holds `batch` path ends and their photons, counted at
+// kPhotonsPerPathEstimate each (the built-in scenes store one to three
+// photons per path; a batch's vectors keep their capacity).
+constexpr size_t kPhotonsPerPathEstimate = 4;
+size_t trace_buffer_bytes(const TraceParams& params);
+
 }  // namespace pmlab

@@ -34,17 +34,35 @@ size_t maps_bytes_per_photon(const PipelineParams& params) {
 }
 
 void check_photon_memory(const TraceParams& trace, size_t extra_bytes_per_photon,
-                         const std::string& what) {
+                         const std::string& what, const std::string& depth_what) {
   const size_t record = sizeof(Photon);
-  // A path stores at most max_depth + 1 photons beyond the last needed.
-  const size_t most = trace.photons + size_t(trace.max_depth) + 1;
-  check_memory(
-      saturating_bytes(most < trace.photons ? SIZE_MAX : most, record + extra_bytes_per_photon),
-      what,
-      std::to_string(record) + " B per photon" +
-          (extra_bytes_per_photon
-               ? " + " + std::to_string(extra_bytes_per_photon) + " B for the command"
-               : ""));
+  const size_t per_photon = saturating_add(record, extra_bytes_per_photon);
+  // A path stores at most max_depth + 1 photons beyond the last needed (a
+  // scene of albedo 1 reaches that), so the depth may drive the estimate.
+  const size_t path = size_t(trace.max_depth) + 1;
+  const size_t most = saturating_add(trace.photons, path);
+  const bool by_depth = path > trace.photons;
+  std::string detail = std::to_string(record) + " B per photon" +
+                       (extra_bytes_per_photon
+                            ? " + " + std::to_string(extra_bytes_per_photon) + " B for the command"
+                            : "");
+  if (saturating_bytes(most, per_photon) == SIZE_MAX)
+    detail =
+        std::to_string(most) + " photons x " + std::to_string(per_photon) + " B overflows 64 bits";
+  else if (by_depth)
+    detail = "a path may store up to " + std::to_string(path) + " photons beyond the " +
+             std::to_string(trace.photons) + " asked for, at " + detail;
+  check_memory(saturating_bytes(most, per_photon),
+               by_depth ? (depth_what.empty() ? "--max-depth " + std::to_string(trace.max_depth)
+                                              : depth_what)
+                        : what,
+               detail);
+  // Then the tracer's batches in flight (a few per thread that runs), which --batch drives.
+  const size_t photons = saturating_bytes(most, per_photon), buffers = trace_buffer_bytes(trace);
+  check_memory(saturating_add(photons, buffers), "--batch " + std::to_string(trace.batch),
+               std::to_string(trace_batches_in_flight()) + " batches in flight at " +
+                   format_bytes(double(buffers / trace_batches_in_flight())) + ", besides " +
+                   format_bytes(double(photons)) + " of photons");
 }
 
 void validate(const PipelineParams& params) {
@@ -70,10 +88,11 @@ std::unique_ptr<Pipeline> load_stage(PipelineParams& params) {
 }
 
 TraceResult trace_checked(const Scene& scene, const EmbreeScene& embree, const TraceParams& trace,
-                          size_t extra_bytes_per_photon, const std::string& what) {
+                          size_t extra_bytes_per_photon, const std::string& what,
+                          const std::string& depth_what) {
   validate(trace);
   check_traceable(scene);
-  check_photon_memory(trace, extra_bytes_per_photon, what);
+  check_photon_memory(trace, extra_bytes_per_photon, what, depth_what);
   return trace_photons(scene.mesh, embree, trace);
 }
 

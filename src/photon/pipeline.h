@@ -50,10 +50,12 @@ size_t maps_bytes_per_photon(const PipelineParams& params);
 
 // Refuses (InputError, with the estimate) when tracing `trace.photons` (a
 // path may store max_depth + 1 beyond them) at sizeof(Photon) +
-// extra_bytes_per_photon each exceeds the available memory. `what` names
-// the request the way the front end's user wrote it ("--photons 2e9").
+// extra_bytes_per_photon each exceeds the memory budget. `what` names the
+// request the way the front end's user wrote it ("--photons 2e9"); when the
+// depth drives the estimate (max_depth + 1 > photons) the message names
+// depth_what instead ("max_depth = 1e9"; "" for "--max-depth N").
 void check_photon_memory(const TraceParams& trace, size_t extra_bytes_per_photon,
-                         const std::string& what);
+                         const std::string& what, const std::string& depth_what = "");
 
 // Checks every parameter that needs no scene (ParamError naming it), the
 // index spec included, before any work. max_dist 0 passes (the default).
@@ -93,7 +95,8 @@ std::unique_ptr<Pipeline> load_stage(PipelineParams& params);
 // Validates the parameters (ParamError), checks the scene is traceable
 // (InputError), refuses what cannot fit (check_photon_memory) and traces.
 TraceResult trace_checked(const Scene& scene, const EmbreeScene& embree, const TraceParams& trace,
-                          size_t extra_bytes_per_photon, const std::string& what);
+                          size_t extra_bytes_per_photon, const std::string& what,
+                          const std::string& depth_what = "");
 
 // trace_checked with params.trace into p.traced and p.trace_params.
 void trace_stage(Pipeline& p, const PipelineParams& params, const std::string& what);

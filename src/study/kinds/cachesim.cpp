@@ -16,6 +16,7 @@
 #include <optional>
 
 #include "base/error.h"
+#include "base/memory_budget.h"
 #include "indexes/registry.h"
 #include "study/cachegrind.h"
 #include "study/sweep.h"
@@ -232,6 +233,8 @@ class CachesimSweep : public CachesimKind {
   void check(const CachesimPoint& p) const override {
     if (p.repetitions < 1) throw ParamError("repetitions", " must be at least 1");
     if (p.threads < 1) throw ParamError("threads", " must be at least 1");
+    if (p.threads > kMaxThreads)
+      throw ParamError("threads", " must be at most " + std::to_string(kMaxThreads));
     const std::pair<const char*, size_t> positive[] = {
         {"points", p.points}, {"maps", p.maps}, {"queries", p.queries},
         {"k", p.k},           {"llc", p.llc},   {"llc_ways", p.llc_ways},

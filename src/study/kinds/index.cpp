@@ -16,6 +16,7 @@
 #include <limits>
 
 #include "base/error.h"
+#include "base/memory_budget.h"
 #include "base/points_csv.h"
 #include "base/rng.h"
 #include "base/stopwatch.h"
@@ -23,6 +24,7 @@
 #include "indexes/photon_records.h"
 #include "indexes/recall.h"
 #include "indexes/registry.h"
+#include "photon/pipeline.h"
 #include "study/point_maps.h"
 #include "study/sweep.h"
 
@@ -317,6 +319,25 @@ class IndexSweepBuild : public IndexKind::Build {
   size_t memory_ = 0, payload_bytes_ = 0, total_points_ = 0;
 };
 
+// Refuses (InputError naming the point's `points`) a point that cannot fit:
+// per point its position, payload record and index (and with locality tree
+// its row and the reordered copy); per query its point and, for an
+// approximate back end, its answer.
+void check_index_point_memory(const IndexPoint& p) {
+  const size_t payload = p.payload == "none" ? 0 : size_t(std::stoi(p.payload));
+  const size_t index = size_t(std::ceil(index_bytes_per_point(p.index)));
+  const size_t per_point =
+      sizeof(Vec3f) + payload + index + (p.locality == "tree" ? sizeof(Vec3f) + 4 : 0);
+  const size_t per_query =
+      saturating_add(sizeof(Vec3f) + sizeof(std::vector<Neighbor>),
+                     make_index(p.index)->exact() ? 0 : saturating_bytes(p.k, sizeof(Neighbor)));
+  check_memory(
+      saturating_add(saturating_bytes(p.points, per_point), saturating_bytes(p.queries, per_query)),
+      "points = " + std::to_string(p.points),
+      std::to_string(per_point) + " B per point with its index and payload, " +
+          std::to_string(p.queries) + " queries at " + std::to_string(per_query) + " B");
+}
+
 class IndexSweep : public IndexKind {
  public:
   IndexSweep() : IndexKind(index_params(), index_timings(), index_figures()) {}
@@ -329,6 +350,8 @@ class IndexSweep : public IndexKind {
     positive("points", p.points);
     positive("maps", p.maps);
     if (p.threads < 1) throw ParamError("threads", " must be at least 1");
+    if (p.threads > kMaxThreads)
+      throw ParamError("threads", " must be at most " + std::to_string(kMaxThreads));
     positive("queries", p.queries);
     positive("k", p.k);
     if (p.points > 1000000000) throw ParamError("points", " must be at most 1e9");
@@ -350,6 +373,7 @@ class IndexSweep : public IndexKind {
   }
 
   std::unique_ptr<IndexKind::Build> make_build(const IndexPoint& p) override {
+    check_index_point_memory(p);
     return std::make_unique<IndexSweepBuild>(p);
   }
 

@@ -24,6 +24,7 @@
 #include "accuracy/error_metrics.h"
 #include "accuracy/reference_file.h"
 #include "base/error.h"
+#include "base/memory_budget.h"
 #include "base/rng.h"
 #include "base/sampling.h"
 #include "base/stopwatch.h"
@@ -389,6 +390,8 @@ class SceneSweep : public SceneKind {
   void check(const ScenePoint& p) const override {
     if (p.repetitions < 1) throw ParamError("repetitions", " must be at least 1");
     if (p.threads < 1) throw ParamError("threads", " must be at least 1");
+    if (p.threads > kMaxThreads)
+      throw ParamError("threads", " must be at most " + std::to_string(kMaxThreads));
     if (p.queries < 1) throw ParamError("queries", " must be at least 1");
     if (p.precomputation.stride < 1) throw ParamError("stride", " must be at least 1");
     // The library's checks: ParamErrors naming the parameters as the table does.
@@ -411,16 +414,17 @@ class SceneSweep : public SceneKind {
     const auto key = std::make_tuple(p.scene, p.trace.photons, p.trace.seed, p.threads);
     if (!traced_ || key != traced_key_) {
       traced_.reset();
+      const TraceParams tp = p.trace;
+      // The CLI's memory refusal, with the maps of this point's index, before the scene loads.
+      PipelineParams pp;
+      pp.maps.index = p.maps.index;
+      const size_t extra = maps_bytes_per_photon(pp);
       tbb::global_control threads(tbb::global_control::max_allowed_parallelism, size_t(p.threads));
+      check_photon_memory(tp, extra, "photons = " + std::to_string(tp.photons));
       auto t = std::make_unique<Traced>();
       t->scene = load_scene(p.scene);
       check_traceable(t->scene);
       t->embree = std::make_unique<EmbreeScene>(t->scene.mesh);
-      const TraceParams tp = p.trace;
-      // The CLI's memory refusal, with the maps of this point's index.
-      PipelineParams pp;
-      pp.maps.index = p.maps.index;
-      const size_t extra = maps_bytes_per_photon(pp);
       Stopwatch watch;
       t->photons =
           trace_checked(t->scene, *t->embree, tp, extra, "photons = " + std::to_string(tp.photons));
