@@ -49,10 +49,12 @@ TEST(MemoryCli, KnnPointsFileIsCheckedOnceRead) {
   for (int i = 0; i < 1000; ++i) csv += "0.5,0.25,0.125\n";
   const std::string points = test::write_file("memory/knn/p.csv", csv);
   // 1000 points and 1000 random queries with --k 1000 kept for --out: 8 MB.
+  const std::string out = existing_output("knn/file_out.csv");
   RunResult r = run_pmlab({"knn", "--index", "brute", "--points", points, "--queries",
-                           "random:1000", "--k", "1000", "--max-memory", "1M"});
+                           "random:1000", "--k", "1000", "--out", out, "--max-memory", "1M"});
   expect_failure(r, 1, "--queries random:1000 needs about");
   EXPECT_NE(r.err.find("1000 points at 12 B"), std::string::npos) << r.err;
+  EXPECT_EQ(test::read_file(out), "keep me\n");
   EXPECT_EQ(run_pmlab({"knn", "--index", "brute", "--points", points, "--queries", "random:10",
                        "--k", "1", "--max-memory", "64G"})
                 .exit_code,
@@ -103,25 +105,26 @@ TEST(MemoryCli, SamplesN) {
 }
 
 TEST(MemoryCli, RenderAndReferenceImageSize) {
+  // 8192 x 8192, the most pixels --width and --height allow: 1.61 GB.
   const std::string out = existing_output("render/r.png");
-  RunResult r = run_pmlab({"render", "--scene", "cornell", "--photons", "1000", "--width", "100000",
-                           "--height", "100000", "--out", out, "--max-memory", "1G"});
-  expect_failure(r, 1, "pmlab: --width 100000 --height 100000 needs about 240 GB (24 B per pixel)");
+  RunResult r = run_pmlab({"render", "--scene", "cornell", "--photons", "1000", "--width", "8192",
+                           "--height", "8192", "--out", out, "--max-memory", "1G"});
+  expect_failure(r, 1, "pmlab: --width 8192 --height 8192 needs about 1.61 GB (24 B per pixel)");
   expect_untouched(out);
   const std::string image = existing_output("reference/r.pfm");
-  r = run_pmlab({"reference", "--scene", "cornell", "--image", image, "--width", "100000",
-                 "--height", "100000", "--max-memory", "1G"});
-  expect_failure(r, 1, "pmlab: --width 100000 --height 100000 needs about 480 GB (48 B per pixel)");
+  r = run_pmlab({"reference", "--scene", "cornell", "--image", image, "--paths", "4", "--width",
+                 "8192", "--height", "8192", "--max-memory", "1G"});
+  expect_failure(r, 1, "pmlab: --width 8192 --height 8192 needs about 3.22 GB (48 B per pixel)");
   expect_untouched(image);
 }
 
 TEST(MemoryCli, ReferenceQueriesFile) {
   std::string csv = "x,y,z,nx,ny,nz,face\n";
   for (int i = 0; i < 200; ++i) csv += "0.5,0.5,0,0,0,1,-1\n";
-  const std::string queries = test::write_file("memory/reference/q.csv", csv);
-  const std::string out = existing_output("reference/q_out.csv");
+  const std::string queries = test::write_file("memory/reference_q/q.csv", csv);
+  const std::string out = existing_output("reference_out/q_out.csv");
   RunResult r = run_pmlab({"reference", "--scene", "cornell", "--queries", queries, "--out", out,
-                           "--max-memory", "1K"});
+                           "--paths", "4", "--max-memory", "1K"});
   expect_failure(r, 1, "pmlab: --queries " + queries + " (");
   EXPECT_NE(r.err.find("8 B per byte of the file"), std::string::npos) << r.err;
   expect_untouched(out);
@@ -214,21 +217,58 @@ TEST(MemoryCli, RealBadAllocIsOutOfMemoryNotTerminate) {
   EXPECT_NE(r.err.find("pmlab: out of memory"), std::string::npos) << r.err;
   EXPECT_EQ(r.err.find("std::bad_alloc"), std::string::npos) << r.err;
   EXPECT_EQ(r.err.find("terminate"), std::string::npos) << r.err;
-  // In the tracer's TBB pipeline too.
-  r = run_pmlab_limited(600000, "trace --scene cornell --photons 1e8 --threads 2 --max-memory 1E");
+  // Inside a TBB task: the answers kept for --out (2000 queries x 40000
+  // neighbours, 640 MB) are copied in knn's parallel loop.
+  const std::string out = existing_output("oom/n.csv");
+  r = run_pmlab_limited(600000,
+                        "knn --index brute --points random:40000 --queries random:2000 --k 40000 "
+                        "--out '" +
+                            out + "' --max-memory 1E");
+  EXPECT_EQ(r.signal, 0) << r.err;
+  EXPECT_EQ(r.exit_code, 1) << r.err;
+  EXPECT_NE(r.err.find("pmlab: out of memory"), std::string::npos) << r.err;
+  expect_untouched(out);
+  // The tracer's reservation.
+  r = run_pmlab_limited(600000, "trace --scene cornell --photons 1e8 --max-memory 1E");
   EXPECT_EQ(r.signal, 0) << r.err;
   EXPECT_EQ(r.exit_code, 1) << r.err;
   EXPECT_NE(r.err.find("pmlab: out of memory"), std::string::npos) << r.err;
 }
 
-TEST(MemoryCli, ManyThreadsNeitherAbortNorGrowTheTracersMemory) {
+TEST(MemoryCli, TracerBatchesInFlightAreInTheEstimate) {
   if (kSanitized) GTEST_SKIP() << "AddressSanitizer cannot run under ulimit -v";
-  // 1024 threads asked for on a machine with a few cores: the batches in
-  // flight follow the threads that run, so a small trace fits in 1 GB.
+  // --batch 4e9: each batch in flight would hold 4e9 path ends (64 GB) and
+  // their photons. Under ulimit, so that a build without the check fails
+  // fast instead of allocating.
   RunResult r = run_pmlab_limited(
-      1000000, "trace --scene cornell --photons 20000 --threads 1024 --batch 100000");
+      1000000, "trace --scene cornell --photons 1000 --batch 4000000000 --max-memory 1G");
+  EXPECT_EQ(r.signal, 0) << r.err;
+  EXPECT_EQ(r.exit_code, 1) << r.err;
+  EXPECT_NE(r.err.find("pmlab: --batch 4000000000 needs about 2.82 TB ("), std::string::npos)
+      << r.err;
+  EXPECT_NE(r.err.find(" batches in flight at "), std::string::npos) << r.err;
+  // 1024 threads asked for on a machine of a few cores: TBB runs as many
+  // threads as there are cores, and the batches in flight follow those.
+  r = run_pmlab_limited(1000000, "trace --scene cornell --photons 20000 --threads 1024");
   EXPECT_EQ(r.signal, 0) << r.err;
   EXPECT_EQ(r.exit_code, 0) << r.err;
+}
+
+TEST(MemoryCli, SweepThreadsAreBounded) {
+  // TBB sizes structures by the threads asked for, and terminates when it
+  // cannot allocate them: a point may ask for at most 1024.
+  const std::string cfg = test::write_file("memory/sweep/t.toml", R"(name = "t"
+kind = "index"
+repetitions = 1
+[fixed]
+points = 1000
+queries = 10
+[build]
+threads = [1, 2000000000]
+)");
+  RunResult r = run_pmlab({"sweep", cfg, "--dry-run"});
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_NE(r.err.find("threads = 2000000000: must be at most 1024"), std::string::npos) << r.err;
 }
 
 }  // namespace
