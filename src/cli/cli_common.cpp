@@ -44,12 +44,13 @@ void add_max_memory_arg(CLI::App& cmd) {
                    ? std::string()
                    : "'" + text + "' is not a size: expected " + kMemorySizeSyntax;
       },
-      "SIZE");
+      "");
   cmd.add_option_function<std::string>(
          "--max-memory", [](const std::string& text) { set_max_memory(text); },
          std::string("Refuse work whose memory estimate exceeds SIZE (") + kMemorySizeSyntax +
              "); default PMLAB_MAX_MEMORY, else the available memory less max(10 %, 512 MiB)")
-      ->check(size);
+      ->check(size)
+      ->type_name("SIZE");
   // A bad PMLAB_MAX_MEMORY is refused before any work, as a bad flag is.
   cmd.parse_complete_callback([] { check_max_memory_env(); });
 }
