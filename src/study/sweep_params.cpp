@@ -4,6 +4,8 @@
 #include <cstdlib>
 #include <sstream>
 
+#include "base/memory_budget.h"
+
 namespace pmlab {
 
 const char* param_type_name(ParamType type) {
@@ -123,8 +125,8 @@ std::string Params::describe() const {
 void check_common_params(const SweepCommon& p) {
   if (p.repetitions < 1) throw ParamError("repetitions", " must be at least 1");
   if (p.threads < 1) throw ParamError("threads", " must be at least 1");
-  if (p.threads > kMaxSweepThreads)
-    throw ParamError("threads", " must be at most " + std::to_string(kMaxSweepThreads));
+  if (p.threads > kMaxThreads)
+    throw ParamError("threads", " must be at most " + std::to_string(kMaxThreads));
 }
 
 const std::vector<ParamDef>& sweep_common_params() {

@@ -419,10 +419,8 @@ class ParamTable {
 // The parameters every kind takes (repetitions, threads), for --describe.
 const std::vector<ParamDef>& sweep_common_params();
 
-// The most worker threads a point takes (as pmlab's --threads).
-constexpr int kMaxSweepThreads = 1024;
 // ParamError for a bad common parameter: repetitions below 1, threads
-// outside [1, kMaxSweepThreads] (after 0 became the core count). Every
+// outside [1, kMaxThreads] (base/memory_budget.h) (after 0 became the core count). Every
 // kind's check calls it.
 void check_common_params(const SweepCommon& p);
 
