@@ -16,7 +16,6 @@
 #include <optional>
 
 #include "base/error.h"
-#include "base/memory_budget.h"
 #include "indexes/registry.h"
 #include "study/cachegrind.h"
 #include "study/sweep.h"
