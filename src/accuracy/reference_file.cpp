@@ -19,6 +19,11 @@ std::string scene_id(const Mesh& mesh) {
   return buf;
 }
 
+const std::vector<std::string>& reference_value_columns() {
+  static const std::vector<std::string> columns = {"e_r", "e_g", "e_b", "se_r", "se_g", "se_b"};
+  return columns;
+}
+
 void write_reference_csv(std::ostream& os, const SurfaceQueryFile& queries,
                          const std::vector<Rgb>& value, const std::vector<Rgb>& se,
                          const std::string& scene_id) {
@@ -27,7 +32,8 @@ void write_reference_csv(std::ostream& os, const SurfaceQueryFile& queries,
     keep.push_back(c != "scene_id");
     if (keep.back()) os << csv_field(c) << ",";
   }
-  os << "e_r,e_g,e_b,se_r,se_g,se_b,scene_id\n";
+  for (const std::string& c : reference_value_columns()) os << c << ",";
+  os << "scene_id\n";
   for (size_t i = 0; i < value.size(); ++i) {
     for (size_t c = 0; c < queries.rows[i].size(); ++c)
       if (keep[c]) os << csv_field(queries.rows[i][c]) << ",";

@@ -27,6 +27,12 @@ namespace pmlab {
 // where it sits in the world, as 16 hex digits.
 std::string scene_id(const Mesh& mesh);
 
+// The value columns a reference CSV adds after the query columns: e_r, e_g,
+// e_b, se_r, se_g, se_b (a query file must not have them:
+// read_surface_queries). scene_id follows them; a query file's scene_id is
+// replaced, not repeated.
+const std::vector<std::string>& reference_value_columns();
+
 // Row i: the query file's fields but its scene_id column, if any (csv_field),
 // value[i] and se[i] (csv_number: %.9g, every float reads back exactly) and
 // scene_id. value and se have one entry per query.

@@ -2,25 +2,16 @@
 
 #include <tbb/parallel_for.h>
 
-#include <charconv>
 #include <cmath>
 #include <limits>
-#include <optional>
 
 #include "base/csv.h"
 #include "base/error.h"
+#include "base/parse_integer.h"
 
 namespace pmlab {
 
 namespace {
-
-// A decimal integer without sign, or nothing (overflow included).
-std::optional<uint64_t> parse_unsigned(const std::string& s) {
-  uint64_t v = 0;
-  auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
-  if (s.empty() || ec != std::errc() || end != s.data() + s.size()) return std::nullopt;
-  return v;
-}
 
 uint64_t splitmix64_at(uint64_t seed, uint64_t i) {
   uint64_t z = seed + (i + 1) * 0x9e3779b97f4a7c15ull;
@@ -70,16 +61,14 @@ std::vector<Vec3f> load_points(const std::string& source, uint64_t default_seed)
   if (source.compare(0, prefix.size(), prefix) != 0) return read_points_csv(source);
   std::string rest = source.substr(prefix.size());
   size_t colon = rest.find(':');
-  std::optional<uint64_t> n = parse_unsigned(rest.substr(0, colon));
-  if (!n || *n < 1 || *n > 1000000000)
+  uint64_t n = 0;
+  if (!parse_unsigned(rest.substr(0, colon), 1, 1000000000, &n).empty())
     throw UsageError("'" + source + "': random:N[:seed] needs an integer N in 1..1000000000");
   uint64_t seed = default_seed;
-  if (colon != std::string::npos) {
-    std::optional<uint64_t> s = parse_unsigned(rest.substr(colon + 1));
-    if (!s) throw UsageError("'" + source + "': random:N[:seed] needs a seed in 0..2^64-1");
-    seed = *s;
-  }
-  return random_points(size_t(*n), seed);
+  if (colon != std::string::npos &&
+      !parse_unsigned(rest.substr(colon + 1), 0, UINT64_MAX, &seed).empty())
+    throw UsageError("'" + source + "': random:N[:seed] needs a seed in 0..2^64-1");
+  return random_points(size_t(n), seed);
 }
 
 }  // namespace pmlab

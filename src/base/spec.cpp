@@ -2,10 +2,12 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <climits>
 #include <cmath>
 #include <cstdlib>
 
 #include "base/error.h"
+#include "base/parse_integer.h"
 
 namespace pmlab {
 
@@ -56,11 +58,18 @@ double SpecReader::number(const std::string& key, double fallback) {
 long SpecReader::integer(const std::string& key, long fallback) {
   const std::string* v = find(key);
   if (!v) return fallback;
-  errno = 0;
-  char* end = nullptr;
-  long i = std::strtol(v->c_str(), &end, 10);
-  if (v->empty() || *end != '\0' || errno == ERANGE)
-    throw UsageError("'" + spec_.text + "': " + key + " = '" + *v + "' is not an integer");
+  long i = 0;
+  const std::string why = parse_integer<long>(*v, LONG_MIN, LONG_MAX, &i);
+  if (!why.empty()) throw UsageError("'" + spec_.text + "': " + key + " = '" + *v + "': " + why);
+  return i;
+}
+
+uint64_t SpecReader::unsigned_integer(const std::string& key, uint64_t fallback) {
+  const std::string* v = find(key);
+  if (!v) return fallback;
+  uint64_t i = 0;
+  const std::string why = parse_unsigned(*v, 0, UINT64_MAX, &i);
+  if (!why.empty()) throw UsageError("'" + spec_.text + "': " + key + " = '" + *v + "': " + why);
   return i;
 }
 

@@ -2,6 +2,7 @@
 // "nanoflann:leaf=20". Built-in scenes and index back ends use the same form.
 #pragma once
 
+#include <cstdint>
 #include <string>
 #include <utility>
 #include <vector>
@@ -25,7 +26,10 @@ class SpecReader {
 
   const std::string& name() const { return spec_.name; }
   double number(const std::string& key, double fallback);
+  // Integers as base/parse_integer.h reads them ("20", "2e5"); UsageError
+  // naming the spec, the key and why for anything else.
   long integer(const std::string& key, long fallback);
+  uint64_t unsigned_integer(const std::string& key, uint64_t fallback);  // 0..2^64-1
   std::string string(const std::string& key, const std::string& fallback);
   void finish() const;
 

@@ -6,6 +6,7 @@
 #include <tbb/info.h>
 
 #include "base/error.h"
+#include "cli/integer_option.h"
 
 namespace pmlab::cli {
 
@@ -31,8 +32,8 @@ void add_scene_args(CLI::App& cmd, SceneArgs& args) {
 
 void add_output_args(CLI::App& cmd, OutputArgs& args) {
   cmd.add_flag("--json", args.json, "Print one JSON object on stdout; text goes to stderr");
-  cmd.add_option("--threads", args.threads, "Worker threads (0: all cores)")
-      ->check(CLI::NonNegativeNumber);
+  add_integer_option(cmd, "--threads", args.threads, "Worker threads (0: all cores)", 0,
+                     kMaxThreads);
 }
 
 ThreadLimit::ThreadLimit(int threads) {

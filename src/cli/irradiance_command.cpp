@@ -35,7 +35,8 @@ void run(IrradianceArgs& a, const OutputArgs& out) {
   std::unique_ptr<Pipeline> p = load_stage(a.pipeline);
   AtomicFile file(a.out);  // an unwritable path fails before the work
   Stopwatch read;
-  SurfaceQueryFile queries = read_surface_queries(a.queries, p->scene.mesh, *p->embree);
+  SurfaceQueryFile queries =
+      read_surface_queries(a.queries, p->scene.mesh, *p->embree, estimate_columns());
   p->seconds["load"] += read.seconds();
   run_photon_stages(*p, a.pipeline);
 

@@ -33,6 +33,7 @@
 #include "base/statistics.h"
 #include "base/stopwatch.h"
 #include "cli/cli_common.h"
+#include "cli/integer_option.h"
 #include "indexes/neighbours_csv.h"
 #include "indexes/recall.h"
 #include "indexes/registry.h"
@@ -273,7 +274,7 @@ void add_knn_command(CLI::App& app) {
   cmd->add_option("--queries", args->queries,
                   "Query points: as --points (random seed 2 by default)")
       ->required();
-  cmd->add_option("--k", args->k, "Neighbours per query (at least 1)")->required();
+  add_integer_option(*cmd, "--k", args->k, "Neighbours per query (at least 1)")->required();
   cmd->add_option("--max-dist", args->max_dist, "Search radius in scene units (inf: none)");
   cmd->add_option("--out", args->out,
                   "Write the neighbours CSV (query,rank,id,dist2) here; one --index only");

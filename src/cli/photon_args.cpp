@@ -7,6 +7,7 @@
 
 #include "base/error.h"
 #include "base/memory_budget.h"
+#include "cli/integer_option.h"
 #include "photon/photon_file.h"
 #include "photon/pipeline.h"
 
@@ -59,44 +60,15 @@ TraceResult read_photons(const Scene& scene, const PhotonArgs& args, size_t byte
   return result;
 }
 
-// A count written as an integer or in scientific notation ("2e5"), which
-// must then be a whole number.
-size_t parse_count(const std::string& text) {
-  size_t used = 0;
-  unsigned long long n = 0;
-  bool ok = false;
-  try {
-    if (text.empty() || text[0] == '-' || text[0] == '+') {
-      ok = false;
-    } else if (text.find_first_of(".eE") == std::string::npos) {
-      n = std::stoull(text, &used);
-      ok = true;
-    } else {
-      const long double v = std::stold(text, &used);
-      ok = v >= 0 && v <= 1.8e19L && v == std::floor(v);
-      if (ok) n = static_cast<unsigned long long>(v);
-    }
-  } catch (const std::exception&) {
-    ok = false;
-  }
-  if (!ok || used != text.size())
-    throw CLI::ValidationError("--photons", "'" + text + "' is not a whole number >= 0");
-  return size_t(n);
-}
-
 }  // namespace
 
 void add_photon_args(CLI::App& cmd, PhotonArgs& args) {
   TraceParams& p = args.params;
-  args.photons_flag =
-      cmd.add_option_function<std::string>(
-             "--photons", [&p](const std::string& text) { p.photons = parse_count(text); },
-             "Photons to store, e.g. 200000 or 2e5 (the tracer emits whole paths until at least "
-             "this many are stored)")
-          ->type_name("UINT")
-          ->default_str(std::to_string(p.photons));
-  args.seed_flag = cmd.add_option("--seed", p.seed, "Random seed of the photon paths")
-                       ->check(CLI::NonNegativeNumber);
+  args.photons_flag = add_integer_option(
+      cmd, "--photons", p.photons,
+      "Photons to store, e.g. 200000 or 2e5 (the tracer emits whole paths until at least this "
+      "many are stored)");
+  args.seed_flag = add_integer_option(cmd, "--seed", p.seed, "Random seed of the photon paths");
   args.map_flag = cmd.add_option_function<std::string>(
                          "--map", [&p](const std::string& name) { p.map = parse_map_kind(name); },
                          "indirect: photons after at least one diffuse bounce; global: direct "
@@ -104,10 +76,10 @@ void add_photon_args(CLI::App& cmd, PhotonArgs& args) {
                       ->check(CLI::IsMember({"indirect", "global"}))
                       ->default_str(map_kind_name(p.map));
   args.max_depth_flag =
-      cmd.add_option("--max-depth", p.max_depth, "Diffuse bounces before a path is cut");
-  cmd.add_option("--batch", p.batch,
-                 "Paths per batch of the parallel tracer (speed only: the photons do not change)")
-      ->check(CLI::NonNegativeNumber);
+      add_integer_option(cmd, "--max-depth", p.max_depth, "Diffuse bounces before a path is cut");
+  add_integer_option(
+      cmd, "--batch", p.batch,
+      "Paths per batch of the parallel tracer (speed only: the photons do not change)");
   cmd.add_option("--photons-in", args.photons_in,
                  "Reuse the photons of this file (pmlab trace --out) instead of tracing");
 }

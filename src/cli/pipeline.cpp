@@ -5,21 +5,9 @@
 
 #include "base/error.h"
 #include "base/stopwatch.h"
+#include "cli/integer_option.h"
 
 namespace pmlab::cli {
-
-namespace {
-
-// CLI11 2.1 reads "-1" into an unsigned option as 2^64 - 1 (--k -1 would
-// search every photon, --stride -1 precompute almost none): refuse a sign.
-const CLI::Validator kUnsigned(
-    [](std::string& text) {
-      return !text.empty() && text[0] == '-' ? "must be a whole number >= 0, got " + text
-                                             : std::string();
-    },
-    "");
-
-}  // namespace
 
 void add_partition_args(CLI::App& cmd, PartitionParams& p) {
   cmd.add_option("--alpha", p.alpha_deg,
@@ -43,11 +31,10 @@ void add_pipeline_args(CLI::App& cmd, PipelineArgs& a) {
                  "single (one map), topology (one per partition, the paper) or auto (own maps "
                  "only for partitions of at least --min-photons)");
   add_partition_args(cmd, p.partition);
-  cmd.add_option("--min-photons", p.maps.min_photons,
-                 "auto: a partition with fewer photons goes to the shared map")
-      ->check(kUnsigned);
+  add_integer_option(cmd, "--min-photons", p.maps.min_photons,
+                     "auto: a partition with fewer photons goes to the shared map");
   cmd.add_option("--index", p.maps.index, "Index back end of every map (see pmlab knn --help)");
-  cmd.add_option("--k", p.estimate.k, "Photons per estimate")->check(kUnsigned);
+  add_integer_option(cmd, "--k", p.estimate.k, "Photons per estimate");
   a.max_dist_flag =
       cmd.add_option("--max-dist", p.estimate.max_dist,
                      "Search radius in scene units (default: " +
@@ -60,12 +47,10 @@ void add_pipeline_args(CLI::App& cmd, PipelineArgs& a) {
   cmd.add_option(
       "--disc", p.estimate.disc,
       "Shared maps: drop photons farther than this fraction of r from the tangent plane");
-  cmd.add_option("--min-count", p.estimate.min_count,
-                 "Estimates from fewer contributing photons are zero")
-      ->check(kUnsigned);
-  cmd.add_option("--stride", p.precomputation.stride,
-                 "Precompute the irradiance at every stride-th photon (tracer order)")
-      ->check(kUnsigned);
+  add_integer_option(cmd, "--min-count", p.estimate.min_count,
+                     "Estimates from fewer contributing photons are zero");
+  add_integer_option(cmd, "--stride", p.precomputation.stride,
+                     "Precompute the irradiance at every stride-th photon (tracer order)");
   cmd.add_option("--normal-cos", p.precomputation.normal_cos,
                  "Shared maps: a precomputed photon answers a lookup when n . n_query >= this");
 }

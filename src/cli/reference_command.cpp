@@ -15,6 +15,7 @@
 #include "base/image.h"
 #include "base/stopwatch.h"
 #include "cli/cli_common.h"
+#include "cli/integer_option.h"
 #include "photon/render.h"
 #include "photon/surface_queries.h"
 #include "scene/embree_scene.h"
@@ -99,7 +100,7 @@ void run(ReferenceArgs& a, const OutputArgs& out) {
     AtomicFile probe(a.image);
   }
   std::optional<SurfaceQueryFile> queries;
-  if (points) queries = read_surface_queries(a.queries, mesh, embree);
+  if (points) queries = read_surface_queries(a.queries, mesh, embree, reference_value_columns());
   time_s["load"] = load.seconds();
 
   const ReferenceCache cache(cache_dir(a));
@@ -165,14 +166,11 @@ void add_reference_command(CLI::App& app) {
       "Path-traced reference: indirect irradiance at surface points, or a full image (cached)");
   add_scene_args(*cmd, args->scene);
   ReferenceParams& p = args->params;
-  cmd->add_option("--paths", p.paths, "Paths per point (--image: per pixel), at least 1")
-      ->required()
-      ->check([](const std::string& text) {  // else "-1" wraps to 2^64 - 1
-        return text.find('-') == std::string::npos ? "" : "must be at least 1, got " + text;
-      });
-  cmd->add_option("--seed", p.seed, "Random seed");
-  cmd->add_option("--max-depth", p.max_depth,
-                  "Path vertices after the point (bounces of the light) before a path is cut");
+  add_integer_option(*cmd, "--paths", p.paths, "Paths per point (--image: per pixel), at least 1")
+      ->required();
+  add_integer_option(*cmd, "--seed", p.seed, "Random seed");
+  add_integer_option(*cmd, "--max-depth", p.max_depth,
+                     "Path vertices after the point (bounces of the light) before a path is cut");
   cmd->add_option("--strategy", args->strategy,
                   "Direct light at path vertices: mis (light and cosine sampling, power "
                   "heuristic), light or cosine (one alone: for checking)");
@@ -184,8 +182,8 @@ void add_reference_command(CLI::App& app) {
   cmd->add_option("--image", args->image,
                   "Render a path-traced image instead: .png (sRGB) or .pfm (linear)");
   RenderParams& r = args->render;
-  cmd->add_option("--width", r.width, "--image: width in pixels");
-  cmd->add_option("--height", r.height, "--image: height in pixels");
+  add_integer_option(*cmd, "--width", r.width, "--image: width in pixels");
+  add_integer_option(*cmd, "--height", r.height, "--image: height in pixels");
   cmd->add_option("--exposure", r.exposure, "--image PNG: scale the radiance by this before sRGB");
   cmd->add_option("--camera", args->camera,
                   "--image: eye=x,y,z;look=x,y,z;up=x,y,z;fov=deg (any subset; the rest from the "

@@ -10,6 +10,7 @@
 #include "base/image.h"
 #include "base/stopwatch.h"
 #include "cli/cli_common.h"
+#include "cli/integer_option.h"
 #include "cli/pipeline.h"
 #include "photon/render.h"
 #include "scene/camera.h"
@@ -87,12 +88,12 @@ void add_render_command(CLI::App& app) {
       "render", "An image: direct light by shadow rays, indirect from the photon maps");
   add_pipeline_args(*cmd, args->pipeline);
   RenderParams& r = args->render;
-  cmd->add_option("--width", r.width, "Image width in pixels");
-  cmd->add_option("--height", r.height, "Image height in pixels");
-  cmd->add_option("--samples", r.samples, "Jittered camera rays per pixel");
-  cmd->add_option("--light-samples", r.light_samples, "Shadow rays per camera hit");
-  cmd->add_option("--final-gather", r.final_gather,
-                  "Gather rays per camera hit (0: the irradiance lookup at the hit)");
+  add_integer_option(*cmd, "--width", r.width, "Image width in pixels");
+  add_integer_option(*cmd, "--height", r.height, "Image height in pixels");
+  add_integer_option(*cmd, "--samples", r.samples, "Jittered camera rays per pixel");
+  add_integer_option(*cmd, "--light-samples", r.light_samples, "Shadow rays per camera hit");
+  add_integer_option(*cmd, "--final-gather", r.final_gather,
+                     "Gather rays per camera hit (0: the irradiance lookup at the hit)");
   cmd->add_option("--exposure", r.exposure, "PNG: scale the radiance by this before sRGB");
   cmd->add_option("--show", args->show,
                   "shaded, partitions (every polygon in its photon map's colour) or wireframe "

@@ -4,12 +4,13 @@
 // --queries` and `pmlab reference --queries`, scored by `pmlab compare`.
 #include <iostream>
 
-#include "base/atomic_file.h"
-#include "cli/cli_common.h"
-#include "base/error.h"
-#include "cli/pipeline.h"
 #include "accuracy/sample_set.h"
+#include "base/atomic_file.h"
+#include "base/error.h"
 #include "base/stopwatch.h"
+#include "cli/cli_common.h"
+#include "cli/integer_option.h"
+#include "cli/pipeline.h"
 
 namespace pmlab::cli {
 
@@ -87,7 +88,7 @@ void add_samples_command(CLI::App& app) {
       "Surface query points stratified by area plus a share near creases and boundaries, each "
       "tagged interior, crease or boundary");
   add_scene_args(*cmd, *scene_args);
-  cmd->add_option("--n", args->n, "Points in the set (>= 1)")->required();
+  add_integer_option(*cmd, "--n", args->n, "Points in the set (>= 1)")->required();
   add_partition_args(*cmd, args->params.partition);
   // The regions depend on alpha: it must be the one the estimates use.
   cmd->get_option("--alpha")->required();
@@ -97,8 +98,7 @@ void add_samples_command(CLI::App& app) {
       ->required();
   cmd->add_option("--edge-fraction", args->params.edge_fraction,
                   "Share of the points drawn near crease and boundary edges, [0, 1]");
-  cmd->add_option("--seed", args->params.seed, "Random seed of the points")
-      ->check(CLI::NonNegativeNumber);
+  add_integer_option(*cmd, "--seed", args->params.seed, "Random seed of the points");
   cmd->add_option("--out", args->out, "Surface query CSV: x,y,z,nx,ny,nz,face,region")->required();
   add_output_args(*cmd, *out);
   cmd->callback([scene_args, args, out] { run(*scene_args, *args, *out); });

@@ -6,10 +6,17 @@
 
 namespace pmlab {
 
+const std::vector<std::string>& estimate_columns() {
+  static const std::vector<std::string> columns = {"e_r", "e_g", "e_b", "n_found", "r2"};
+  return columns;
+}
+
 void write_estimate_csv(std::ostream& os, const SurfaceQueryFile& queries,
                         const std::vector<Estimate>& estimates) {
   for (const std::string& c : queries.columns) os << csv_field(c) << ",";
-  os << "e_r,e_g,e_b,n_found,r2\n";
+  for (size_t i = 0; i < estimate_columns().size(); ++i)
+    os << (i ? "," : "") << estimate_columns()[i];
+  os << "\n";
   for (size_t i = 0; i < estimates.size(); ++i) {
     for (const std::string& f : queries.rows[i]) os << csv_field(f) << ",";
     const Estimate& e = estimates[i];

@@ -19,6 +19,10 @@
 
 namespace pmlab {
 
+// The columns an estimate CSV adds after the query columns: e_r, e_g, e_b,
+// n_found, r2 (a query file must not have them: read_surface_queries).
+const std::vector<std::string>& estimate_columns();
+
 // Row i: the query file's fields (csv_field) and estimates[i], numbers as
 // csv_number writes them (%.9g: every float reads back exactly). estimates
 // has one value per query.

@@ -49,10 +49,19 @@ double distance_to_polygon(const Mesh& mesh, uint32_t polygon, const Vec3d& p) {
 }
 
 SurfaceQueryFile read_surface_queries(const std::string& path, const Mesh& mesh,
-                                      const EmbreeScene& scene) {
+                                      const EmbreeScene& scene,
+                                      const std::vector<std::string>& output_columns) {
   CsvReader csv(path);
   SurfaceQueryFile f;
   f.columns = csv.columns();
+  for (const std::string& c : f.columns)
+    if (std::find(output_columns.begin(), output_columns.end(), c) != output_columns.end()) {
+      std::string list;
+      for (const std::string& o : output_columns) list += (list.empty() ? "" : ",") + o;
+      throw InputError(located(path, csv.line(),
+                               "column '" + c + "' has the name of an output column (" + list +
+                                   "): the output would hold two; rename or drop it"));
+    }
   const size_t x = csv.column("x"), y = csv.column("y"), z = csv.column("z");
   const size_t nx = csv.column("nx"), ny = csv.column("ny"), nz = csv.column("nz");
   f.face_column = csv.column("face");

@@ -25,9 +25,12 @@ constexpr double kQueryTolerance = 1e-4;
 
 // InputError naming file and line for: a missing column, a bad number, a zero
 // or non-finite normal, a face out of range or degenerate, a point farther
-// than the tolerance from its polygon, a face of -1 with no polygon found.
+// than the tolerance from its polygon, a face of -1 with no polygon found, a
+// column named like one of output_columns (the columns the caller's output
+// adds after the query columns: the output's header would hold it twice).
 SurfaceQueryFile read_surface_queries(const std::string& path, const Mesh& mesh,
-                                      const EmbreeScene& scene);
+                                      const EmbreeScene& scene,
+                                      const std::vector<std::string>& output_columns = {});
 
 // Distance from p to the polygon (its triangles), in the mesh's frame.
 double distance_to_polygon(const Mesh& mesh, uint32_t polygon, const Vec3d& p);

@@ -352,7 +352,7 @@ std::vector<double> terrain_heights(long n, double rough, uint64_t seed) {
 BuiltinScene make_terrain(SpecReader& reader, const std::string& text) {
   const long n = reader.integer("n", 64);
   const double rough = reader.number("rough", 0.6);
-  const long seed = reader.integer("seed", 1);
+  const uint64_t seed = reader.unsigned_integer("seed", 1);  // as every seed: 0..2^64-1
   double le = scale_parameter(reader, text);
   reader.finish();
   if (n < 1 || n > 1024 || (n & (n - 1)) != 0)
@@ -360,7 +360,6 @@ BuiltinScene make_terrain(SpecReader& reader, const std::string& text) {
   if (!(rough > 0 && rough <= 1))
     throw UsageError("'" + text +
                      "': rough must be in (0, 1] (the displacement's factor per step)");
-  if (seed < 0) throw UsageError("'" + text + "': seed must be >= 0");
 
   BuiltinScene scene;
   PolygonSoup& soup = scene.soup;
@@ -369,7 +368,7 @@ BuiltinScene make_terrain(SpecReader& reader, const std::string& text) {
   uint32_t light = add_material(soup, make_material("light", Rgb(0.78f), Rgb(float(10 * le))));
 
   const double half_size = 5;
-  std::vector<double> h = terrain_heights(n, rough, uint64_t(seed));
+  std::vector<double> h = terrain_heights(n, rough, seed);
   const double lo = *std::min_element(h.begin(), h.end()) - 1;
   const double hi = *std::max_element(h.begin(), h.end()) + 4;
   std::vector<uint32_t> v;

@@ -329,7 +329,7 @@ TEST(IrradianceCli, UsageErrorsExitTwoBeforeAnyWork) {
                  "--maps: unknown mode 'many' (known: single, topology, auto)");
   expect_failure(run({"--index", "octree"}), 2, "unknown back end 'octree' (known: brute");
   expect_failure(run({"--k", "0"}), 2, "--k must be at least 1");
-  expect_failure(run({"--k", "-1"}), 2, "--k: must be a whole number >= 0, got -1");
+  expect_failure(run({"--k", "-1"}), 2, "--k -1: must not be negative");
   expect_failure(run({"--k", "1.5"}), 2, "--k");
   expect_failure(run({"--alpha", "-1"}), 2, "--alpha must be an angle in [0, 180] degrees, got -1");
   expect_failure(run({"--alpha", "181"}), 2,
@@ -343,11 +343,11 @@ TEST(IrradianceCli, UsageErrorsExitTwoBeforeAnyWork) {
   expect_failure(run({"--area", "square"}), 2,
                  "--area: unknown method 'square' (known: disc, hull)");
   expect_failure(run({"--stride", "0"}), 2, "--stride must be at least 1");
-  expect_failure(run({"--stride", "-4"}), 2, "--stride: must be a whole number >= 0");
+  expect_failure(run({"--stride", "-4"}), 2, "--stride -4: must not be negative");
   expect_failure(run({"--normal-cos", "2"}), 2, "--normal-cos must be in [-1, 1]");
   expect_failure(run({"--disc", "-1"}), 2, "--disc must be a fraction >= 0");
-  expect_failure(run({"--min-count", "-1"}), 2, "--min-count: must be a whole number >= 0");
-  expect_failure(run({"--min-photons", "-1"}), 2, "--min-photons: must be a whole number >= 0");
+  expect_failure(run({"--min-count", "-1"}), 2, "--min-count -1: must not be negative");
+  expect_failure(run({"--min-photons", "-1"}), 2, "--min-photons -1: must not be negative");
   expect_failure(run({"--photons", "0"}), 2, "--photons must be at least 1");
   expect_failure(run({"--photons", "-5"}), 2, "--photons");
   expect_failure(run({"--seam-tolerance", "0"}), 2, "--seam-tolerance");

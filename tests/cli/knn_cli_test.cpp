@@ -253,7 +253,7 @@ TEST(KnnCli, UsageErrorsExit2) {
                  "unknown back end 'kdtree' (known: brute, jensen, nanoflann");
   expect_failure(knn_args("brute:x=1", p, q, "3"), 2, "unknown parameter 'x'");
   expect_failure(knn_args("brute", p, q, "0"), 2, "--k must be at least 1, got 0");
-  expect_failure(knn_args("brute", p, q, "-1"), 2, "--k must be at least 1, got -1");
+  expect_failure(knn_args("brute", p, q, "-1"), 2, "--k -1: must not be negative");
   expect_failure(knn_args("brute", p, q, "two"), 2, "--k");
   expect_failure(knn_args("brute", p, q, "3") + std::vector<std::string>{"--max-dist", "-1"}, 2,
                  "--max-dist must be a non-negative distance, got -1");

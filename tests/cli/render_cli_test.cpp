@@ -177,7 +177,7 @@ TEST(RenderCli, UsageErrorsExitTwo) {
   const std::string dir = test::fresh_dir("render-usage");
   const std::string png = dir + "/image.png";
   expect_failure(render(png, {"--width", "0"}), 2, "--width 0: must be in [1, 16384]");
-  expect_failure(render(png, {"--height", "-1"}), 2, "--height -1: must be in [1, 16384]");
+  expect_failure(render(png, {"--height", "-1"}), 2, "--height -1: must not be negative");
   expect_failure(render(png, {"--samples", "0"}), 2, "--samples");
   expect_failure(render(png, {"--light-samples", "-1"}), 2, "--light-samples");
   expect_failure(render(png, {"--exposure", "nan"}), 2, "--exposure");
