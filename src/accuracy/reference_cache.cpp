@@ -14,6 +14,7 @@
 #include "accuracy/reference_file.h"
 #include "base/atomic_file.h"
 #include "base/enum_names.h"
+#include "base/error.h"
 #include "base/fnv1a.h"
 #include "photon/photon_file.h"
 #include "scene/embree_scene.h"
@@ -240,13 +241,26 @@ std::optional<ReferenceResult> ReferenceCache::load(const ReferenceKey& key,
   status = CacheStatus::off;
   if (!enabled()) return std::nullopt;
   const std::string file = path(key);
+  // A directory opens as a stream, and reading it throws libstdc++'s
+  // "basic_filebuf::underflow" message: say what is at the path instead.
+  std::error_code ec;
+  const std::filesystem::file_status st = std::filesystem::status(file, ec);
+  if (std::filesystem::exists(st) && !std::filesystem::is_regular_file(st))
+    throw InputError(file + ": the reference cache entry is " +
+                     (std::filesystem::is_directory(st) ? "a directory" : "not a regular file") +
+                     ", not a file (remove it, or run with --no-cache or another --cache-dir)");
   std::ifstream in(file, std::ios::binary);
   if (!in) {
     status = CacheStatus::miss;
     return std::nullopt;
   }
-  const std::string data((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::string data;
   std::string why = "read error";
+  try {
+    data.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  } catch (const std::exception&) {
+    in.setstate(std::ios::badbit);  // as a failed read
+  }
   std::optional<ReferenceResult> r;
   if (!in.bad()) r = parse(data, key, why);
   if (r) {

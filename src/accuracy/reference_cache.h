@@ -62,6 +62,8 @@ class ReferenceCache {
 
   // The entry for key, if there is a valid one. `status` becomes hit, miss
   // (no file) or stale (an invalid file, reported on stderr), or off.
+  // InputError naming the path when a directory (or another non-regular
+  // file) sits there: it cannot be read, nor replaced.
   std::optional<ReferenceResult> load(const ReferenceKey& key, CacheStatus& status) const;
 
   // Writes the entry (creating the directory). A failure is a warning on
