@@ -86,6 +86,11 @@ bool CsvReader::read_record() {
   while (std::getline(in_, buffer_)) {
     ++line_;
     if (!buffer_.empty() && buffer_.back() == '\r') buffer_.pop_back();
+    // The numbers are read with strtod, which would stop at a NUL: "1\0junk" would read as 1.
+    if (const size_t nul = buffer_.find('\0'); nul != std::string::npos)
+      throw InputError(located(path_, line_,
+                               "NUL byte at character " + std::to_string(nul + 1) +
+                                   " (a binary file, or a text file in UTF-16?)"));
     if (line_ == 1 && buffer_.compare(0, 3, "\xEF\xBB\xBF") == 0) buffer_.erase(0, 3);
     if (std::all_of(buffer_.begin(), buffer_.end(), is_blank)) continue;
     std::string error = split_csv(buffer_, fields_);

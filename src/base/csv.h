@@ -29,7 +29,8 @@ class CsvReader {
   size_t column(const std::string& name) const;
 
   // Moves to the next row; false at the end. InputError when the row's field
-  // count differs from the header's or a quote is malformed.
+  // count differs from the header's, a quote is malformed or the line holds a
+  // NUL byte (the header's too, in the constructor).
   bool next();
   long line() const { return line_; }  // of the current row, 1-based
 
