@@ -1,9 +1,11 @@
 #include "photon/photon_file.h"
 
+#include <cmath>
 #include <cstddef>
 #include <cstring>
 #include <fstream>
 #include <limits>
+#include <sstream>
 
 #include "base/atomic_file.h"
 #include "base/error.h"
@@ -58,6 +60,25 @@ enum Offset : size_t {
   kRecordSize = 112,
   kLayout = 116,
 };
+
+bool finite(const Vec3f& v) {
+  return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
+}
+
+bool finite_non_negative(const Rgb& c) {
+  for (float v : {c.r, c.g, c.b})
+    if (!(std::isfinite(v) && v >= 0)) return false;
+  return true;
+}
+
+// A record's numbers, for messages.
+std::string fields(const Photon& p) {
+  std::ostringstream s;
+  s << "position " << p.position.x << "," << p.position.y << "," << p.position.z << ", power "
+    << p.power.r << "," << p.power.g << "," << p.power.b << ", direction " << p.direction.x << ","
+    << p.direction.y << "," << p.direction.z;
+  return s.str();
+}
 
 }  // namespace
 
@@ -171,6 +192,12 @@ TraceResult read_photon_file(const std::string& path, const Mesh& mesh, TracePar
                " photons, the file holds " + std::to_string(body / sizeof(Photon)) + " (" +
                std::to_string(size) + " bytes)");
   if (s.stored > 0 && s.emitted == 0) throw fail("corrupt photon file header (emitted 0)");
+  if (!finite_non_negative(s.emitted_power) || !(std::isfinite(s.seconds) && s.seconds >= 0)) {
+    std::ostringstream m;
+    m << "corrupt photon file header (emitted power " << s.emitted_power.r << ","
+      << s.emitted_power.g << "," << s.emitted_power.b << ", tracing time " << s.seconds << " s)";
+    throw fail(m.str());
+  }
 
   result.photons.resize(size_t(s.stored));
   if (!in.read(reinterpret_cast<char*>(result.photons.data()), std::streamsize(body)))
@@ -182,6 +209,14 @@ TraceResult read_photon_file(const std::string& path, const Mesh& mesh, TracePar
       throw fail("photon " + std::to_string(i) + ": polygon id " + std::to_string(p.polygon) +
                  " out of range (the scene has " + std::to_string(mesh.polygon_count()) +
                  " polygons)");
+    // A NaN would poison every estimate near it, silently: the tracer writes none.
+    const char* bad = !finite(p.position)             ? "position is not finite"
+                      : !finite(p.direction)          ? "direction is not finite"
+                      : !finite_non_negative(p.power) ? "power is not a finite value >= 0"
+                                                      : nullptr;
+    if (bad)
+      throw fail("photon " + std::to_string(i) + ": " + bad + " (" + fields(p) +
+                 "): a corrupt photon file");
     sum[0] += p.power.r, sum[1] += p.power.g, sum[2] += p.power.b;
   }
   s.stored_power = Rgb(float(sum[0]), float(sum[1]), float(sum[2]));

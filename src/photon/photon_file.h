@@ -65,9 +65,10 @@ void write_photon_file(std::ostream& out, const Mesh& mesh, const TraceParams& p
 
 // InputError naming the file when it is not a photon file, is of another
 // version, another scene, is truncated or oversized, has an unknown record
-// layout or a polygon id out of range. params_out (may be null) receives the
-// tracer parameters it was made with. stats.stored_power is recomputed from
-// the records.
+// layout, a polygon id out of range, a position or direction that is not
+// finite, or a power that is not finite and >= 0 (the record's index named),
+// or an emitted power or tracing time in the header that is not. params_out (may be null) receives
+// the tracer parameters it was made with. stats.stored_power is recomputed from the records.
 TraceResult read_photon_file(const std::string& path, const Mesh& mesh, TraceParams* params_out);
 
 }  // namespace pmlab
