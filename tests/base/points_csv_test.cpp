@@ -119,6 +119,12 @@ TEST(PointsCsv, BadInputNamesFileAndLine) {
   expect_points_error("float.csv", "x,y,z\n1,1e39,3\n", 2, "column 'y': 1e39 is outside float");
   expect_points_error("quote.csv", "x,y,z\n1,\"2,3\n", 2, "unterminated quote");
   expect_points_error("after-quote.csv", "x,y,z\n1,\"2\"x,3\n", 2, "text after a closing quote");
+  // strtod stops at a NUL: "3\0junk" read as 3 before.
+  using namespace std::string_literals;
+  expect_points_error("nul.csv", "x,y,z\n1,2,3\0junk\n"s, 2, "NUL byte at character 6");
+  expect_points_error("nul-quoted.csv", "x,y,z\n1,2,\"3\0\"\n"s, 2, "NUL byte");
+  expect_points_error("nul-header.csv", "x,y,z\0\n1,2,3\n"s, 1, "NUL byte at character 6");
+  expect_points_error("nul-blank.csv", "x,y,z\n1,2,3\n\0\n"s, 3, "NUL byte");
   std::string missing = test::temp_dir() + "/points/never-written.csv";
   std::string message = input_error([&] { read_points_csv(missing); });
   EXPECT_TRUE(starts_with(message, missing + ": cannot open")) << message;
@@ -152,9 +158,14 @@ TEST(PointsCsv, LoadPointsTakesRandomSpecsAndFiles) {
   EXPECT_EQ(load_points("random:5:9", 2), random_points(5, 9));
   std::string path = write_file("points/two.csv", "x,y,z\n1,2,3\n4,5,6\n");
   EXPECT_EQ(load_points(path, 1).size(), 2u);
+  // N and seed read as every integer of pmlab (base/parse_integer.h).
+  EXPECT_EQ(load_points("random:1e3", 1), random_points(1000, 1));
+  EXPECT_EQ(load_points("random:+5:1.8e1", 1), random_points(5, 18));
+  EXPECT_EQ(load_points("random:5:18446744073709551615", 1), random_points(5, UINT64_MAX));
   for (const char* bad : {"random:", "random:-1", "random:0", "random:1.5", "random:abc",
-                          "random:1e3", "random:+5", "random:1000000001", "random:5:", "random:5:x",
-                          "random:5:-1", "random:5:1:2", "random:5:99999999999999999999"})
+                          "random:0x10", "random:1e10", "random:1000000001",
+                          "random:5:", "random:5:x", "random:5:-1", "random:5:1:2", "random:5:0x1",
+                          "random:5:18446744073709551616", "random:5:1e20", "random:5:2.5"})
     EXPECT_THROW(load_points(bad, 1), UsageError) << bad;
 }
 

@@ -5,6 +5,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 
 #include "base/error.h"
 #include "base/memory_budget.h"
@@ -151,6 +152,38 @@ TEST(PhotonFile, BadFilesAreInputErrorsNamingTheFile) {
   path = written("map.pmph");
   patch<uint32_t>(path, 24, 5);
   expect_bad(path, "corrupt");
+}
+
+TEST(PhotonFile, NonFiniteOrNegativeRecordsAreRefusedByIndexAndField) {
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  const float inf = std::numeric_limits<float>::infinity();
+  const size_t record = kPhotonFileHeaderBytes + 40 * 23;
+  struct Case {
+    size_t offset;
+    float value;
+    const char* what;
+  };
+  for (const Case& c : {Case{0, nan, "photon 23: position is not finite"},
+                        Case{4, inf, "photon 23: position is not finite"},
+                        Case{32, -inf, "photon 23: direction is not finite"},
+                        Case{12, nan, "photon 23: power is not a finite value >= 0"},
+                        Case{16, inf, "photon 23: power is not a finite value >= 0"},
+                        Case{20, -0.5f, "photon 23: power is not a finite value >= 0"}}) {
+    const std::string path = written("record.pmph");
+    patch<float>(path, record + c.offset, c.value);
+    expect_bad(path, c.what);
+  }
+  // A power of exactly 0 is a photon like any other.
+  const std::string zero = written("zero-power.pmph");
+  patch<float>(zero, record + 12, 0.0f);
+  EXPECT_NO_THROW(read_photon_file(zero, cornell().scene.mesh, nullptr));
+
+  const std::string header = written("header-power.pmph");
+  patch<float>(header, 88, -1.0f);
+  expect_bad(header, "corrupt photon file header (emitted power -1,");
+  const std::string seconds = written("header-seconds.pmph");
+  patch<double>(seconds, 104, nan);
+  expect_bad(seconds, "tracing time nan s");
 }
 
 TEST(PhotonFile, UnwritablePathIsAnInputErrorAndLeavesNothing) {
