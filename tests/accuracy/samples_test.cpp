@@ -291,7 +291,7 @@ TEST(Samples, BadFlagsExitTwoAndWriteNothing) {
     return samples(args);
   };
   expect_failure(run({"--n", "0"}), 2, "--n must be in [1, 1e9], got 0");
-  expect_failure(run({"--n", "-5"}), 2, "--n must be in [1, 1e9], got -5");
+  expect_failure(run({"--n", "-5"}), 2, "--n -5: must not be negative");
   expect_failure(run({"--n", "2000000000"}), 2, "--n must be in [1, 1e9], got 2000000000");
   expect_failure(run({"--n", "many"}), 2, "--n");
   expect_failure(run({"--edge-dist", "0"}), 2, "--edge-dist must be a positive distance");

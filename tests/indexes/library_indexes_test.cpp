@@ -193,7 +193,7 @@ TEST(LibraryIndexes, BadParametersNameTheKey) {
       {"flann-kdtree:trees=1.5", "trees"},
       {"flann-kdtree:checks=0", "checks"},
       {"flann-kdtree:checks=-1", "checks"},
-      {"flann-kdtree:checks=1e3", "checks"},
+      {"flann-kdtree:checks=2.5e0", "checks"},  // 1e3 reads as 1000, as every integer
       {"flann-kdtree:checks=99999999999", "checks"},
       {"flann-kdtree:leaf=4", "leaf"},
   };
