@@ -7,6 +7,7 @@
 
 #include "base/error.h"
 #include "base/memory_budget.h"
+#include "cli/integer_option.h"
 
 namespace pmlab::cli {
 
@@ -32,8 +33,8 @@ void add_scene_args(CLI::App& cmd, SceneArgs& args) {
 
 void add_output_args(CLI::App& cmd, OutputArgs& args) {
   cmd.add_flag("--json", args.json, "Print one JSON object on stdout; text goes to stderr");
-  cmd.add_option("--threads", args.threads, "Worker threads (0: all cores)")
-      ->check(CLI::NonNegativeNumber);
+  add_integer_option(cmd, "--threads", args.threads, "Worker threads (0: all cores)", 0,
+                     kMaxThreads);
   add_max_memory_arg(cmd);
 }
 
