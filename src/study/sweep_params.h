@@ -420,8 +420,8 @@ class ParamTable {
 const std::vector<ParamDef>& sweep_common_params();
 
 // ParamError for a bad common parameter: repetitions below 1, threads
-// outside [1, kMaxThreads] (base/memory_budget.h) (after 0 became the core count). Every
-// kind's check calls it.
+// (after 0 became the core count) outside [1, kMaxThreads] of
+// base/memory_budget.h. Every kind's check calls it.
 void check_common_params(const SweepCommon& p);
 
 // ---- Timings and figures: named fields of the kind's result structs.
