@@ -8,6 +8,7 @@ endif()
 option(PMLAB_WERROR "Treat warnings as errors" OFF)
 option(PMLAB_SANITIZE "Build everything with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(PMLAB_TESTS "Build the test suite" ON)
+option(PMLAB_FUZZ "Build the libFuzzer harnesses in fuzz/ (clang only; tests/run --fuzz)" OFF)
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -20,6 +21,20 @@ if(PMLAB_WERROR)
 endif()
 if(PMLAB_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+if(PMLAB_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "PMLAB_FUZZ needs clang (libFuzzer): configure with CXX=clang++")
+  endif()
+  if(PMLAB_SANITIZE)
+    message(FATAL_ERROR "PMLAB_FUZZ brings its own sanitizers: leave PMLAB_SANITIZE off")
+  endif()
+  # Every layer instrumented for the fuzzer's coverage and sanitized; the
+  # harnesses (fuzz/CMakeLists.txt) link libFuzzer's main. -DNDEBUG: toml++
+  # 3.3.0 asserts on some invalid UTF-8 that its release build rejects cleanly.
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
+                      -fno-omit-frame-pointer -O1 -g -DNDEBUG)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
@@ -151,6 +166,10 @@ if(PMLAB_SANITIZE)
     target_compile_options(${t} PRIVATE -fno-sanitize=all)
   endforeach()
   target_link_options(pmlab-cache-kernel PRIVATE -fno-sanitize=all)
+endif()
+
+if(PMLAB_FUZZ)
+  add_subdirectory(fuzz)
 endif()
 
 if(PMLAB_TESTS)

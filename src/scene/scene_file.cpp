@@ -350,8 +350,9 @@ MeshEntry load_mesh(const Ctx& c, const toml::table& t, std::optional<Camera>& b
   }
 
   transform_soup(c, line, tf, m.soup);
-  for (const auto& [from, to] : renames) {
-    (void)to;
+  for (const auto& rename : renames) {
+    const std::string& from =
+        rename.first;  // not a structured binding: clang 14 cannot capture one
     bool found = std::any_of(m.soup.materials.begin(), m.soup.materials.end(),
                              [&](const Material& x) { return x.name == from; });
     if (!found) {
