@@ -3,7 +3,9 @@
 #include <tbb/global_control.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <cmath>
+#include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -28,7 +30,17 @@ std::string make_scratch_dir() {
     const char* tmp = std::getenv("TMPDIR");
     base = tmp && *tmp ? tmp : "/tmp";
   }
-  std::string dir = base + "/pmlab-fuzz-" + std::to_string(getpid());
+  // A crashed harness exits without its exit handlers: remove the
+  // directories of processes that are gone.
+  const std::string prefix = "pmlab-fuzz-";
+  std::error_code ec;
+  for (const fs::directory_entry& e : fs::directory_iterator(base, ec)) {
+    const std::string name = e.path().filename().string();
+    if (name.rfind(prefix, 0) != 0) continue;
+    const long pid = std::atol(name.c_str() + prefix.size());
+    if (pid > 0 && kill(pid_t(pid), 0) != 0 && errno == ESRCH) fs::remove_all(e.path(), ec);
+  }
+  std::string dir = base + "/" + prefix + std::to_string(getpid());
   fs::remove_all(dir);
   fs::create_directories(dir);
   return dir;
@@ -53,12 +65,14 @@ void check_material(const Material& m, size_t i) {
 }  // namespace
 
 const std::string& scratch_dir() {
-  static const std::string dir = [] {
-    std::string d = make_scratch_dir();
+  // Never destroyed: the exit handler that removes the directory runs after
+  // static destructors would have.
+  static const std::string* dir = [] {
+    const std::string* d = new std::string(make_scratch_dir());
     std::atexit(remove_scratch_dir);
     return d;
   }();
-  return dir;
+  return *dir;
 }
 
 std::string write_input(const std::string& name, const void* data, size_t size) {

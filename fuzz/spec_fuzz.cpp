@@ -77,10 +77,11 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   if (fuzz::refused_or_ran([&] { spec = parse_spec(text); })) {
     if (spec.name.empty()) fuzz::fail("parse_spec accepted an empty name");
     SpecReader reader(spec);
-    for (const auto& [k, v] : spec.params) {
+    for (const auto& param : spec.params) {
+      const std::string& k = param.first;
       fuzz::refused_or_ran([&] { reader.number(k, 0); });
       fuzz::refused_or_ran([&] { reader.integer(k, 0); });
-      if (reader.string(k, "") != v) fuzz::fail("SpecReader::string changed a value");
+      if (reader.string(k, "") != param.second) fuzz::fail("SpecReader::string changed a value");
     }
     fuzz::refused_or_ran([&] { reader.finish(); });
     try_index(text, spec);
