@@ -31,10 +31,15 @@ if(PMLAB_FUZZ)
     message(FATAL_ERROR "PMLAB_FUZZ brings its own sanitizers: leave PMLAB_SANITIZE off")
   endif()
   # Every layer instrumented for the fuzzer's coverage and sanitized; the
-  # harnesses (fuzz/CMakeLists.txt) link libFuzzer's main. -DNDEBUG: toml++
-  # 3.3.0 asserts on some invalid UTF-8 that its release build rejects cleanly.
+  # harnesses (fuzz/CMakeLists.txt) link libFuzzer's main. -DNDEBUG, and
+  # -fno-sanitize=unreachable where toml++ is parsed: toml++ 3.3.0's
+  # is_non_ascii_horizontal_whitespace reaches its TOML_UNREACHABLE (an
+  # assertion in debug builds) on some characters (U+FE7F) that its release
+  # build, as pmlab is built, rejects cleanly as a parse error.
   add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
                       -fno-omit-frame-pointer -O1 -g -DNDEBUG)
+  set(PMLAB_TOML_SOURCES src/scene/scene_file.cpp src/study/sweep_config.cpp)
+  set_source_files_properties(${PMLAB_TOML_SOURCES} PROPERTIES COMPILE_OPTIONS -fno-sanitize=unreachable)
   add_link_options(-fsanitize=address,undefined)
 endif()
 

@@ -15,4 +15,6 @@ foreach(h ${PMLAB_FUZZ_HARNESSES})
   target_link_options(${h} PRIVATE -fsanitize=fuzzer,address,undefined)
   target_link_libraries(${h} PRIVATE pmlab_fuzz_support)
 endforeach()
+# It parses TOML too (see PMLAB_FUZZ in the root CMakeLists.txt).
+set_source_files_properties(scene_toml_fuzz.cpp PROPERTIES COMPILE_OPTIONS -fno-sanitize=unreachable)
 add_custom_target(fuzz_harnesses DEPENDS ${PMLAB_FUZZ_HARNESSES})

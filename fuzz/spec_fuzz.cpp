@@ -60,11 +60,14 @@ void try_index(const std::string& text, const Spec& spec) {
 }
 
 void try_params(const std::string& text) {
-  for (const std::string& kind : sweep_kinds()) {
-    const std::unique_ptr<SweepKind> k = sweep_kind_info(kind).make();
+  static const std::vector<std::unique_ptr<SweepKind>> kinds = [] {
+    std::vector<std::unique_ptr<SweepKind>> k;
+    for (const std::string& kind : sweep_kinds()) k.push_back(sweep_kind_info(kind).make());
+    return k;
+  }();
+  for (const std::unique_ptr<SweepKind>& k : kinds)
     for (const ParamDef& def : k->params())
       fuzz::refused_or_ran([&] { parse_param_value(def, text); });
-  }
 }
 
 }  // namespace

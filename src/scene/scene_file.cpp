@@ -57,6 +57,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <sstream>
 
@@ -196,11 +197,20 @@ struct Transform {
   bool mirrors() const { return scale.x * scale.y * scale.z < 0; }
 };
 
+// The mesh stores positions as floats: a finite double beyond float range
+// would become infinite there and collapse the geometry without a word.
+bool in_float_range(const Vec3d& p) {
+  const double m = std::numeric_limits<float>::max();
+  return std::fabs(p.x) <= m && std::fabs(p.y) <= m && std::fabs(p.z) <= m;  // false for NaN
+}
+
 void transform_soup(const Ctx& c, long line, const Transform& t, PolygonSoup& soup) {
   for (Vec3d& p : soup.positions) {
     p = t.point(p);
-    if (!isfinite(p))
-      fail(c, line, "mesh: the transform (mesh.scale, mesh.translate) makes a position non-finite");
+    if (!in_float_range(p))
+      fail(c, line,
+           "mesh: the transform (mesh.scale, mesh.translate) makes a position non-finite or "
+           "outside float range");
   }
   if (t.mirrors())
     for (size_t i = 0; i < soup.polygon_count(); ++i)
@@ -387,7 +397,7 @@ void add_light(const Ctx& c, const toml::table& t, size_t index, PolygonSoup& so
     fail(c, line, "light: zero area (light.u and light.v are zero or parallel)");
   const Vec3d ps[4] = {corner, corner + u, corner + u + v, corner + v};
   for (const Vec3d& p : ps)
-    if (!isfinite(p)) fail(c, line, "light: a vertex is not finite");
+    if (!in_float_range(p)) fail(c, line, "light: a vertex is not finite or outside float range");
 
   const std::string name = "light" + std::to_string(index);
   if (std::any_of(soup.materials.begin(), soup.materials.end(),

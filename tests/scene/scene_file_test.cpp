@@ -434,6 +434,17 @@ TEST(SceneFileErrors, NonFinite) {
                "materials.Red.albedo");
 }
 
+// Found writing fuzz/scene_toml_fuzz's invariants: finite doubles beyond float range became
+// infinite float positions in the mesh (every polygon degenerate, exit 0).
+TEST(SceneFileErrors, BeyondFloatRange) {
+  expect_error("scale.toml", "[[mesh]]\npath = \"tri.obj\"\nscale = 1e300\n", 1, "float range");
+  expect_error("translate.toml", "\n[[mesh]]\npath = \"tri.obj\"\ntranslate = [0, -4e38, 0]\n", 2,
+               "mesh.translate");
+  expect_error("light.toml",
+               "[[light]]\ncorner = [3e38, 0, 0]\nu = [3e38, 0, 0]\nv = [0, 1, 0]\nradiance = 1\n",
+               1, "light: a vertex is not finite or outside float range");
+}
+
 TEST(SceneFileErrors, PathAndBuiltin) {
   expect_error("both.toml", "[[mesh]]\npath = \"tri.obj\"\nbuiltin = \"furnace\"\n", 3,
                "mesh.builtin");
