@@ -86,6 +86,10 @@ TEST(SampleSetFile, MalformedInputNamesFileAndLine) {
       {"fields.csv", h + good + "278,0,279,0,1,0,0\n", "fields.csv:3: 7 fields, expected 8"},
       {"x.csv", h + "ex,0,279,0,1,0,0,interior\n", "x.csv:2: column 'x': not a number: 'ex'"},
       {"y-inf.csv", h + "278,inf,279,0,1,0,0,interior\n", "y-inf.csv:2: column 'y': infinite"},
+      // Found by fuzz/queries_csv_fuzz: a finite double beyond float range
+      // was read as an infinite position.
+      {"z-range.csv", h + "278,0,5.6e159,0,1,0,0,interior\n",
+       "z-range.csv:2: the position (x, y, z) is outside float range (in the scene's frame)"},
       {"normal.csv", h + good + "278,0,279,0,0,0,0,interior\n",
        "normal.csv:3: the normal (nx, ny, nz) is zero or not finite"},
       {"normal-range.csv", h + "278,0,279,0,1e39,0,0,interior\n",
