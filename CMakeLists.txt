@@ -32,10 +32,11 @@ if(PMLAB_FUZZ)
   endif()
   # Every layer instrumented for the fuzzer's coverage and sanitized; the
   # harnesses (fuzz/CMakeLists.txt) link libFuzzer's main. -DNDEBUG, and
-  # -fno-sanitize=unreachable where toml++ is parsed: toml++ 3.3.0's
-  # is_non_ascii_horizontal_whitespace reaches its TOML_UNREACHABLE (an
-  # assertion in debug builds) on some characters (U+FE7F) that its release
-  # build, as pmlab is built, rejects cleanly as a parse error.
+  # -fno-sanitize=unreachable where toml++'s headers are compiled: toml++
+  # 3.3.0's is_non_ascii_horizontal_whitespace reaches its TOML_UNREACHABLE
+  # (an assertion in debug builds) on some characters (U+FE7F), which
+  # Debian's shared build, the one pmlab's TOML readers call (its CMake
+  # config sets TOML_HEADER_ONLY=0), rejects cleanly as a parse error.
   add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
                       -fno-omit-frame-pointer -O1 -g -DNDEBUG)
   set(PMLAB_TOML_SOURCES src/scene/scene_file.cpp src/study/sweep_config.cpp)

@@ -15,6 +15,8 @@ foreach(h ${PMLAB_FUZZ_HARNESSES})
   target_link_options(${h} PRIVATE -fsanitize=fuzzer,address,undefined)
   target_link_libraries(${h} PRIVATE pmlab_fuzz_support)
 endforeach()
-# It parses TOML too (see PMLAB_FUZZ in the root CMakeLists.txt).
+# Its pre-parse compiles toml++'s parser header-only, so the fuzzer sees and
+# sanitizes it (pmlab's own readers call Debian's uninstrumented shared
+# build); see PMLAB_FUZZ in the root CMakeLists.txt for the flag.
 set_source_files_properties(scene_toml_fuzz.cpp PROPERTIES COMPILE_OPTIONS -fno-sanitize=unreachable)
 add_custom_target(fuzz_harnesses DEPENDS ${PMLAB_FUZZ_HARNESSES})
