@@ -59,15 +59,20 @@ void try_index(const std::string& text, const Spec& spec) {
   });
 }
 
+// One parameter of each kind of value (type, whether "none" is one): the
+// parser depends on nothing else, and each refusal costs a thrown exception.
 void try_params(const std::string& text) {
-  static const std::vector<std::unique_ptr<SweepKind>> kinds = [] {
-    std::vector<std::unique_ptr<SweepKind>> k;
-    for (const std::string& kind : sweep_kinds()) k.push_back(sweep_kind_info(kind).make());
-    return k;
+  static const std::vector<ParamDef> defs = [] {
+    std::vector<ParamDef> d;
+    for (const std::string& kind : sweep_kinds())
+      for (const ParamDef& def : sweep_kind_info(kind).make()->params())
+        if (std::none_of(d.begin(), d.end(), [&](const ParamDef& o) {
+              return o.type == def.type && o.takes_none == def.takes_none;
+            }))
+          d.push_back(def);
+    return d;
   }();
-  for (const std::unique_ptr<SweepKind>& k : kinds)
-    for (const ParamDef& def : k->params())
-      fuzz::refused_or_ran([&] { parse_param_value(def, text); });
+  for (const ParamDef& def : defs) fuzz::refused_or_ran([&] { parse_param_value(def, text); });
 }
 
 }  // namespace
