@@ -56,29 +56,40 @@ std::vector<Vec3f> random_points(size_t n, uint64_t seed) {
   return points;
 }
 
-std::vector<Vec3f> load_points(const std::string& source, uint64_t default_seed) {
-  const std::string prefix = "random:";
-  if (source.compare(0, prefix.size(), prefix) != 0) return read_points_csv(source);
-  std::string rest = source.substr(prefix.size());
-  size_t colon = rest.find(':');
+namespace {
+
+const char kRandomPrefix[] = "random:";
+
+bool is_random_source(const std::string& source) {
+  return source.compare(0, sizeof kRandomPrefix - 1, kRandomPrefix) == 0;
+}
+
+// N (and the seed, when given) of "random:N[:seed]"; UsageError otherwise.
+uint64_t parse_random_source(const std::string& source, uint64_t* seed) {
+  const std::string rest = source.substr(sizeof kRandomPrefix - 1);
+  const size_t colon = rest.find(':');
   uint64_t n = 0;
   if (!parse_unsigned(rest.substr(0, colon), 1, 1000000000, &n).empty())
     throw UsageError("'" + source + "': random:N[:seed] needs an integer N in 1..1000000000");
-  uint64_t seed = default_seed;
   if (colon != std::string::npos &&
-      !parse_unsigned(rest.substr(colon + 1), 0, UINT64_MAX, &seed).empty())
+      !parse_unsigned(rest.substr(colon + 1), 0, UINT64_MAX, seed).empty())
     throw UsageError("'" + source + "': random:N[:seed] needs a seed in 0..2^64-1");
+  return n;
+}
+
+}  // namespace
+
+std::vector<Vec3f> load_points(const std::string& source, uint64_t default_seed) {
+  if (!is_random_source(source)) return read_points_csv(source);
+  uint64_t seed = default_seed;
+  const uint64_t n = parse_random_source(source, &seed);
   return random_points(size_t(n), seed);
 }
 
 size_t random_points_count(const std::string& source) {
-  const std::string prefix = "random:";
-  if (source.compare(0, prefix.size(), prefix) != 0) return 0;
-  const std::string rest = source.substr(prefix.size());
-  std::optional<uint64_t> n = parse_unsigned(rest.substr(0, rest.find(':')));
-  if (!n || *n < 1 || *n > 1000000000)
-    throw UsageError("'" + source + "': random:N[:seed] needs an integer N in 1..1000000000");
-  return size_t(*n);
+  if (!is_random_source(source)) return 0;
+  uint64_t seed = 0;
+  return size_t(parse_random_source(source, &seed));
 }
 
 }  // namespace pmlab
