@@ -74,7 +74,9 @@ namespace {
 std::map<int, std::string> g_outputs;
 }  // namespace
 
-int spawn_pmlab(const std::vector<std::string>& args, const std::vector<std::string>& env) {
+namespace {
+int spawn(const std::vector<std::string>& args, const std::vector<std::string>& env,
+          const std::string& stdout_path) {
   static int counter = 0;
   const std::string base = (fs::path(temp_dir()) / ("run" + std::to_string(counter++))).string();
   std::vector<std::string> argv_s{PMLAB_BINARY};
@@ -98,8 +100,11 @@ int spawn_pmlab(const std::vector<std::string>& args, const std::vector<std::str
   posix_spawn_file_actions_t actions;
   posix_spawn_file_actions_init(&actions);
   posix_spawn_file_actions_addopen(&actions, 0, "/dev/null", O_RDONLY, 0);
-  posix_spawn_file_actions_addopen(&actions, 1, (base + ".out").c_str(),
-                                   O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  if (stdout_path.empty())
+    posix_spawn_file_actions_addopen(&actions, 1, (base + ".out").c_str(),
+                                     O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  else
+    posix_spawn_file_actions_addopen(&actions, 1, stdout_path.c_str(), O_WRONLY, 0);
   posix_spawn_file_actions_addopen(&actions, 2, (base + ".err").c_str(),
                                    O_WRONLY | O_CREAT | O_TRUNC, 0644);
   pid_t pid = 0;
@@ -108,6 +113,16 @@ int spawn_pmlab(const std::vector<std::string>& args, const std::vector<std::str
   if (rc != 0) throw std::runtime_error("cannot start " + argv_s[0]);
   g_outputs[int(pid)] = base;
   return int(pid);
+}
+}  // namespace
+
+int spawn_pmlab(const std::vector<std::string>& args, const std::vector<std::string>& env) {
+  return spawn(args, env, "");
+}
+
+RunResult run_pmlab_stdout_to(const std::string& stdout_path,
+                              const std::vector<std::string>& args) {
+  return wait_pmlab(spawn(args, {}, stdout_path));
 }
 
 RunResult wait_pmlab(int pid) {

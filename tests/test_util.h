@@ -45,4 +45,8 @@ std::string stray_files(const std::string& dir);
 int spawn_pmlab(const std::vector<std::string>& args, const std::vector<std::string>& env = {});
 RunResult wait_pmlab(int pid);
 
+// run_pmlab with stdout opened on `stdout_path` (/dev/full, a FIFO...) instead
+// of a capture file (RunResult::out is then "").
+RunResult run_pmlab_stdout_to(const std::string& stdout_path, const std::vector<std::string>& args);
+
 }  // namespace pmlab::test

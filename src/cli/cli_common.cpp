@@ -1,6 +1,13 @@
 #include "cli/cli_common.h"
 
+#include <toml++/toml.h>
+
 #include <algorithm>
+#include <cctype>
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
 #include <iostream>
 
 #include <tbb/info.h>
@@ -29,6 +36,39 @@ void add_scene_args(CLI::App& cmd, SceneArgs& args) {
   cmd.add_option("--albedo-scale", args.albedo_scale, "Scale every albedo by this factor");
 }
 
+namespace {
+
+bool has_extension(const std::string& path, const std::string& ext) {
+  if (path.size() < ext.size()) return false;
+  return std::equal(ext.rbegin(), ext.rend(), path.rbegin(),
+                    [](char a, char b) { return std::tolower(a) == std::tolower(b); });
+}
+
+}  // namespace
+
+std::vector<NamedPath> scene_inputs(const SceneArgs& args) {
+  std::vector<NamedPath> inputs;
+  const std::string& scene = args.scene;
+  if (!has_extension(scene, ".obj") && !has_extension(scene, ".toml")) return inputs;  // built-in
+  inputs.push_back({"--scene", scene});
+  if (!has_extension(scene, ".toml")) return inputs;
+  // The mesh files, as scene_file.cpp finds them (relative to the scene file).
+  // A file that does not parse names none: loading it reports why, later.
+  try {
+    const toml::table root = toml::parse_file(scene);
+    if (const toml::array* meshes = root["mesh"].as_array())
+      for (const toml::node& m : *meshes)
+        if (const auto* t = m.as_table())
+          if (std::optional<std::string> path = (*t)["path"].value<std::string>()) {
+            std::filesystem::path p = *path;
+            if (p.is_relative()) p = std::filesystem::path(scene).parent_path() / p;
+            inputs.push_back({"mesh.path of --scene " + scene, p.string()});
+          }
+  } catch (const std::exception&) {
+  }
+  return inputs;
+}
+
 void add_output_args(CLI::App& cmd, OutputArgs& args) {
   cmd.add_flag("--json", args.json, "Print one JSON object on stdout; text goes to stderr");
   cmd.add_option("--threads", args.threads, "Worker threads (0: all cores)")
@@ -50,7 +90,24 @@ void print_warnings(const std::vector<std::string>& warnings) {
 }
 
 void print_json(const Json& j) {
-  std::cout << j.dump(2) << std::endl;
+  errno = 0;
+  std::cout << j.dump(2) << "\n";
+  check_stdout(errno);
+}
+
+void check_stdout(int earlier_errno) {
+  // A failed write sets errno once; flushing again may then succeed (stdio
+  // drops what it could not write), so each step's errno is kept.
+  errno = 0;
+  std::cout.flush();
+  int err = errno;
+  const bool flushed = std::fflush(stdout) == 0;
+  if (err == 0) err = errno;
+  if (flushed && !std::ferror(stdout) && std::cout) return;
+  if (err == 0) err = earlier_errno != 0 ? earlier_errno : EIO;
+  std::clearerr(stdout);
+  std::cout.clear();
+  throw InputError(std::string("error writing to standard output: ") + std::strerror(err));
 }
 
 std::string flag_name(const std::string& param) {

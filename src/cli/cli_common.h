@@ -11,6 +11,7 @@
 
 #include <tbb/global_control.h>
 
+#include "base/output_path.h"
 #include "scene/scene.h"
 
 namespace pmlab::cli {
@@ -24,6 +25,12 @@ struct SceneArgs {
   SceneOptions options() const;
 };
 void add_scene_args(CLI::App& cmd, SceneArgs& args);
+
+// The files a --scene value reads, for check_outputs_are_not_inputs
+// (base/output_path.h): the .obj or .toml it names and the mesh.path files of
+// a TOML scene. Not yet the .mtl files an OBJ names (they would have to be
+// read out of the OBJ first; the OBJ loader could list them).
+std::vector<NamedPath> scene_inputs(const SceneArgs& args);
 
 struct OutputArgs {
   bool json = false;
@@ -48,9 +55,16 @@ std::string flag_name(const std::string& param);
 
 void print_warnings(const std::vector<std::string>& warnings);
 
-// One JSON object on stdout.
+// One JSON object on stdout, flushed and checked (check_stdout).
 using Json = nlohmann::ordered_json;  // keys in the order written
 void print_json(const Json& j);
+
+// Flushes stdout; InputError "error writing to standard output: <reason>"
+// when any write to it failed (a full disk, /dev/full, a closed descriptor),
+// so that a cut output never ends with exit 0. main() calls it last.
+// earlier_errno: the errno of the writes just made, when the caller has it
+// (the reason given when the failure left none).
+void check_stdout(int earlier_errno = 0);
 
 // Subcommands.
 void add_scene_command(CLI::App& app);

@@ -32,6 +32,10 @@ void run(IrradianceArgs& a, const OutputArgs& out) {
   Stopwatch total;
   ThreadLimit limit(out.threads);
   a.pipeline.params.precompute = a.precompute;
+  std::vector<NamedPath> inputs = scene_inputs(a.pipeline.scene);
+  inputs.push_back({"--photons-in", a.pipeline.photons.photons_in});
+  inputs.push_back({"--queries", a.queries});
+  check_outputs_are_not_inputs({{"--out", a.out}}, inputs);
   std::unique_ptr<Pipeline> p = load_stage(a.pipeline);
   AtomicFile file(a.out);  // an unwritable path fails before the work
   Stopwatch read;

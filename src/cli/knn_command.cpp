@@ -207,6 +207,8 @@ void run(const KnnArgs& a, const OutputArgs& out) {
   Stopwatch total;
   ThreadLimit limit(out.threads);
   validate(a);
+  check_outputs_are_not_inputs({{"--out", a.out}},
+                               {{"--points", a.points}, {"--queries", a.queries}});
   std::vector<std::unique_ptr<PointIndex>> indexes;
   for (const std::string& spec : a.indexes) indexes.push_back(make_index(spec));
   // Opened before the work so that an unwritable path fails at once.

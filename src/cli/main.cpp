@@ -23,10 +23,13 @@ int main(int argc, char** argv) {
   pmlab::cli::add_samples_command(app);
   pmlab::cli::add_compare_command(app);
   try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    int code = app.exit(e);
-    return code == 0 ? 0 : 2;
+    try {
+      app.parse(argc, argv);
+    } catch (const CLI::ParseError& e) {
+      int code = app.exit(e);  // --help: printed on stdout
+      if (code != 0) return 2;
+    }
+    pmlab::cli::check_stdout();  // a cut stdout is a failure, never exit 0
   } catch (const pmlab::ParamError& e) {
     std::cerr << "pmlab: " << pmlab::cli::flag_name(e.param()) << e.detail() << "\n";
     return 2;

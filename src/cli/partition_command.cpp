@@ -8,12 +8,12 @@
 #include <optional>
 
 #include "base/atomic_file.h"
+#include "base/stopwatch.h"
 #include "cli/cli_common.h"
-#include "scene/embree_scene.h"
-#include "photon/partition.h"
 #include "cli/photon_args.h"
 #include "cli/pipeline.h"
-#include "base/stopwatch.h"
+#include "photon/partition.h"
+#include "scene/embree_scene.h"
 
 namespace pmlab::cli {
 
@@ -72,6 +72,9 @@ void run(const SceneArgs& scene_args, const PartitionArgs& a, const OutputArgs& 
   Stopwatch total;
   ThreadLimit limit(out.threads);
   check_partition_params(a.params);  // before any work or file
+  std::vector<NamedPath> inputs = scene_inputs(scene_args);
+  inputs.push_back({"--photons-in", a.photons.photons_in});
+  check_outputs_are_not_inputs({{"--out", a.out}}, inputs);
   // Opened before the work so that an unwritable path fails at once.
   std::optional<AtomicFile> file;
   if (!a.out.empty()) file.emplace(a.out);

@@ -80,6 +80,9 @@ void run(ReferenceArgs& a, const OutputArgs& out) {
   Stopwatch total;
   ThreadLimit limit(out.threads);
   check_usage(a);
+  std::vector<NamedPath> inputs = scene_inputs(a.scene);
+  inputs.push_back({"--queries", a.queries});
+  check_outputs_are_not_inputs({{"--out", a.out}, {"--image", a.image}}, inputs);
   const bool points = a.image.empty();
   Json time_s = Json::object();
 
@@ -95,9 +98,8 @@ void run(ReferenceArgs& a, const OutputArgs& out) {
   std::optional<AtomicFile> file;
   if (points)
     file.emplace(a.out);
-  else {
-    AtomicFile probe(a.image);
-  }
+  else
+    check_writable(a.image);
   std::optional<SurfaceQueryFile> queries;
   if (points) queries = read_surface_queries(a.queries, mesh, embree);
   time_s["load"] = load.seconds();

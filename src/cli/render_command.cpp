@@ -32,13 +32,16 @@ void run(RenderArgs& a, const OutputArgs& out) {
   a.render.seed = a.pipeline.photons.params.seed;  // one --seed for the photons and the pixels
   check_render_params(a.render);
   check_image_extension(a.out, "--out");
+  std::vector<NamedPath> inputs = scene_inputs(a.pipeline.scene);
+  inputs.push_back({"--photons-in", a.pipeline.photons.photons_in});
+  check_outputs_are_not_inputs({{"--out", a.out}}, inputs);
   const bool shaded = a.render.show != Show::partitions;
   a.pipeline.params.precompute = shaded && a.precompute;
   std::unique_ptr<Pipeline> p = load_stage(a.pipeline);
   Camera camera = default_camera(p->scene);
   if (!a.camera.empty()) camera = parse_camera(a.camera, camera);
   // After every usage check (exit 2 first), before the work.
-  { AtomicFile probe(a.out); }  // an unwritable path fails here
+  check_writable(a.out);  // an unwritable path fails here
   run_photon_stages(*p, a.pipeline);
 
   tbb::enumerable_thread_specific<EstimateScratch> scratch;

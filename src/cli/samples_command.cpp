@@ -4,12 +4,12 @@
 // --queries` and `pmlab reference --queries`, scored by `pmlab compare`.
 #include <iostream>
 
-#include "base/atomic_file.h"
-#include "cli/cli_common.h"
-#include "base/error.h"
-#include "cli/pipeline.h"
 #include "accuracy/sample_set.h"
+#include "base/atomic_file.h"
+#include "base/error.h"
 #include "base/stopwatch.h"
+#include "cli/cli_common.h"
+#include "cli/pipeline.h"
 
 namespace pmlab::cli {
 
@@ -49,7 +49,8 @@ void run(const SceneArgs& scene_args, SamplesArgs& a, const OutputArgs& out) {
   if (a.n < 1) throw UsageError("--n must be in [1, 1e9], got " + std::to_string(a.n));
   a.params.n = size_t(a.n);
   check_sample_set_params(a.params);  // before any work or file
-  AtomicFile file(a.out);             // an unwritable path fails before the work
+  check_outputs_are_not_inputs({{"--out", a.out}}, scene_inputs(scene_args));
+  AtomicFile file(a.out);  // an unwritable path fails before the work
 
   Scene scene = load_scene(scene_args.scene, scene_args.options());
   const double load_s = total.seconds();

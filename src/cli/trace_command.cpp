@@ -5,10 +5,10 @@
 #include <optional>
 
 #include "base/atomic_file.h"
+#include "base/stopwatch.h"
 #include "cli/cli_common.h"
 #include "cli/photon_args.h"
 #include "photon/photon_file.h"
-#include "base/stopwatch.h"
 
 namespace pmlab::cli {
 
@@ -23,6 +23,9 @@ void run(const SceneArgs& scene_args, const PhotonArgs& photon_args, const Trace
   Stopwatch total;
   ThreadLimit limit(out.threads);
   if (photon_args.photons_in.empty()) validate(photon_args.params);
+  std::vector<NamedPath> inputs = scene_inputs(scene_args);
+  inputs.push_back({"--photons-in", photon_args.photons_in});
+  check_outputs_are_not_inputs({{"--out", args.out}}, inputs);
   // Opened before the work so that an unwritable path fails at once.
   std::optional<AtomicFile> file;
   if (!args.out.empty()) file.emplace(args.out);
