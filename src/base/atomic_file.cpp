@@ -37,14 +37,16 @@ int create_temporary(const OutputTarget& t, std::string& temp, int& slot) {
   throw InputError(t.path + ": cannot create a temporary file beside it");
 }
 
-// The device or FIFO itself; no O_CREAT, so that a path replaced since it was
-// looked at is not created as a regular file, and checked again once open.
+// The device or FIFO itself, or a duplicate of the descriptor the path names;
+// no O_CREAT, so that a path replaced since it was looked at is not created
+// as a regular file, and checked again once open.
 int open_direct(const OutputTarget& t) {
-  int fd = ::open(t.path.c_str(), O_WRONLY | O_CLOEXEC | (t.truncate ? O_TRUNC : 0));
+  int fd = t.fd >= 0 ? ::fcntl(t.fd, F_DUPFD_CLOEXEC, 0)
+                     : ::open(t.path.c_str(), O_WRONLY | O_CLOEXEC | (t.truncate ? O_TRUNC : 0));
   if (fd < 0) throw cannot_write(t.path, errno);
   struct stat st {};
-  if (::fstat(fd, &st) != 0 ||
-      !(S_ISCHR(st.st_mode) || S_ISFIFO(st.st_mode) || (t.truncate && S_ISREG(st.st_mode)))) {
+  if (::fstat(fd, &st) != 0 || !(S_ISCHR(st.st_mode) || S_ISFIFO(st.st_mode) ||
+                                 ((t.fd >= 0 || t.truncate) && S_ISREG(st.st_mode)))) {
     ::close(fd);
     throw InputError(t.path + ": changed while being opened");
   }

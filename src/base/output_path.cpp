@@ -35,22 +35,52 @@ std::string parent_of(const std::string& name) {
   return parent.empty() ? "." : parent.string();
 }
 
-// A name in /proc/<pid>/fd (reached as /dev/stdout, /dev/fd/1, ...) names an
-// open descriptor; its "link" may not even be a path ("pipe:[123]").
-bool in_proc(const std::string& name) {
+// The real directory `name` is in ("" when there is none).
+std::string real_parent(const std::string& name) {
   char real[PATH_MAX];
-  if (!::realpath(parent_of(name).c_str(), real)) return false;
-  return std::strncmp(real, "/proc/", 6) == 0;
+  return ::realpath(parent_of(name).c_str(), real) ? real : "";
+}
+
+// A name in /proc (reached as /dev/stdout, /dev/fd/1, ...): /proc/<pid>/fd
+// names open descriptors, whose "links" may not even be paths ("pipe:[123]").
+bool in_proc(const std::string& name) {
+  return real_parent(name).rfind("/proc/", 0) == 0;
+}
+
+// What the link `name` points to, relative to its directory; "" on failure.
+std::string link_text(const std::string& name) {
+  std::string text(PATH_MAX, '\0');
+  const ssize_t n = ::readlink(name.c_str(), text.data(), text.size());
+  if (n <= 0) return "";
+  text.resize(size_t(n));
+  if (text[0] == '/') return text;
+  const fs::path parent = fs::path(name).parent_path();
+  return parent.empty() ? text : (parent / text).string();
 }
 
 std::string read_link(const std::string& path, const std::string& name) {
-  std::string text(PATH_MAX, '\0');
-  const ssize_t n = ::readlink(name.c_str(), text.data(), text.size());
-  if (n < 0) throw cannot_write(path, errno);
-  text.resize(size_t(n));
-  if (!text.empty() && text[0] == '/') return text;
-  const fs::path parent = fs::path(name).parent_path();
-  return parent.empty() ? text : (parent / text).string();
+  std::string text = link_text(name);
+  if (text.empty()) throw cannot_write(path, errno);
+  return text;
+}
+
+// The descriptor of this process that `path` names through its links
+// (/dev/stdout -> /proc/self/fd/1: 1), or -1.
+int own_descriptor(const std::string& path) {
+  const std::string fd_dir = "/proc/" + std::to_string(::getpid()) + "/fd";
+  std::string name = path;
+  for (int hop = 0; hop <= kMaxLinks && !name.empty(); ++hop) {
+    if (real_parent(name) == fd_dir) {
+      const std::string digits = fs::path(name).filename().string();
+      char* end = nullptr;
+      const long fd = std::strtol(digits.c_str(), &end, 10);
+      return !digits.empty() && *end == '\0' && fd >= 0 && fd <= INT_MAX ? int(fd) : -1;
+    }
+    struct stat l {};
+    if (::lstat(name.c_str(), &l) != 0 || !S_ISLNK(l.st_mode)) return -1;
+    name = link_text(name);
+  }
+  return -1;
 }
 
 std::optional<struct stat> stat_of(const std::string& path) {
@@ -72,13 +102,14 @@ OutputTarget resolve_output(const std::string& path) {
   if (!exists && errno != ENOENT) throw cannot_write(path, errno);
   if (exists) {
     if (S_ISDIR(st.st_mode)) throw InputError(path + ": is a directory");
-    if (S_ISCHR(st.st_mode) || S_ISFIFO(st.st_mode)) {
+    if (!S_ISREG(st.st_mode) && !S_ISCHR(st.st_mode) && !S_ISFIFO(st.st_mode))
+      throw UsageError(path + ": is " + kind_name(st.st_mode) +
+                       ": pmlab writes to a regular file, a character device or a FIFO");
+    t.fd = own_descriptor(path);
+    if (t.fd >= 0 || !S_ISREG(st.st_mode)) {
       t.mode = OutputMode::direct;
       return t;
     }
-    if (!S_ISREG(st.st_mode))
-      throw UsageError(path + ": is " + kind_name(st.st_mode) +
-                       ": pmlab writes to a regular file, a character device or a FIFO");
   }
   // A regular file or nothing yet: follow the links to the name to replace.
   std::string name = path;

@@ -11,10 +11,13 @@
 //                                  creating its target is rarely what was meant
 //   a character device or a FIFO   written directly, no temporary, no rename
 //                                  (--out /dev/null; a FIFO blocks until read)
-//   /dev/stdout, /dev/fd/N, ...    a name under /proc/<pid>/fd names an open
-//                                  descriptor, not a file to replace: written
-//                                  directly, whatever it is open on (a regular
-//                                  file is then truncated, as a shell's `>` does)
+//   /dev/stdout, /dev/fd/N, ...    a name in /proc/<pid>/fd names an open
+//                                  descriptor, not a file to replace: this
+//                                  process's own is written through a duplicate
+//                                  (sharing its offset: `--out /dev/stdout >
+//                                  f` then `>> f` work as for any Unix tool);
+//                                  another's is opened (a regular file is then
+//                                  truncated, as a shell's `>` does)
 //   a directory                    InputError "is a directory" (exit 1)
 //   a socket, a block device, ...  refused (UsageError, exit 2)
 #pragma once
@@ -30,7 +33,8 @@ struct OutputTarget {
   std::string path;    // as given: what messages name
   std::string target;  // replace: the name the temporary is renamed over; direct: = path
   OutputMode mode = OutputMode::replace;
-  bool truncate = false;  // direct to a regular file (through a descriptor name)
+  int fd = -1;            // direct: this process's descriptor the path names (/dev/stdout: 1)
+  bool truncate = false;  // direct: a regular file named through another's descriptor
 };
 
 // Applies the policy above. UsageError or InputError naming `path`.

@@ -51,7 +51,9 @@ std::vector<NamedPath> scene_inputs(const SceneArgs& args) {
   const std::string& scene = args.scene;
   if (!has_extension(scene, ".obj") && !has_extension(scene, ".toml")) return inputs;  // built-in
   inputs.push_back({"--scene", scene});
-  if (!has_extension(scene, ".toml")) return inputs;
+  std::error_code ec;
+  if (!has_extension(scene, ".toml") || !std::filesystem::is_regular_file(scene, ec))
+    return inputs;  // (a FIFO is read once, by the loader)
   // The mesh files, as scene_file.cpp finds them (relative to the scene file).
   // A file that does not parse names none: loading it reports why, later.
   try {

@@ -198,7 +198,10 @@ TEST(OutputPath, DescriptorNamesAreWrittenDirectly) {
   if (::stat("/dev/stdout", &st) != 0 ||
       !(S_ISREG(st.st_mode) || S_ISCHR(st.st_mode) || S_ISFIFO(st.st_mode)))
     GTEST_SKIP() << "stdout is not a file, device or FIFO here";
-  EXPECT_EQ(resolve_output("/dev/stdout").mode, OutputMode::direct);
+  const OutputTarget t = resolve_output("/dev/stdout");
+  EXPECT_EQ(t.mode, OutputMode::direct);
+  EXPECT_EQ(t.fd, 1);
+  EXPECT_EQ(resolve_output("/proc/self/fd/2").fd, 2);
 }
 
 TEST(OutputPath, SocketIsRefused) {

@@ -6,6 +6,7 @@
 // to stdout is exit 1; an interrupt leaves no temporary behind.
 #include <gtest/gtest.h>
 
+#include <fcntl.h>
 #include <signal.h>
 #include <sys/socket.h>
 #include <sys/stat.h>
@@ -113,9 +114,15 @@ TEST(OutputsCli, FifoIsWrittenDirectly) {
   put(dir + "/p.csv", kPoints);
   const std::string fifo = dir + "/pipe";
   ASSERT_EQ(::mkfifo(fifo.c_str(), 0666), 0);
+  // A second name of the FIFO, elsewhere: should pmlab replace `pipe`
+  // instead of writing into it, opening this releases the reader.
+  const std::string spare = test::fresh_dir("outputs-fifo-spare") + "/pipe";
+  ASSERT_EQ(::link(fifo.c_str(), spare.c_str()), 0);
   std::string got;
   std::thread reader([&] { got = read_file(fifo); });  // blocks until pmlab opens it
   RunResult r = run_pmlab(knn(dir + "/p.csv", fifo));
+  const int release = ::open(spare.c_str(), O_WRONLY | O_NONBLOCK);
+  if (release >= 0) ::close(release);
   reader.join();
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_EQ(got, expected_knn_csv());
@@ -297,7 +304,7 @@ TEST(OutputsCli, InterruptLeavesNoTemporary) {
       {"irradiance", "--scene", "cornell", "--queries", q, "--photons", "3e6", "--out", "OUT"},
       SIGTERM);
   interrupt_leaves_no_temporary("samples",
-                                {"samples", "--scene", "cornell", "--n", "2e7", "--alpha", "30",
+                                {"samples", "--scene", "cornell", "--n", "5000000", "--alpha", "30",
                                  "--edge-dist", "0.01", "--out", "OUT"},
                                 SIGINT);
 }
