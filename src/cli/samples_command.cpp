@@ -55,6 +55,7 @@ void run(const SceneArgs& scene_args, SamplesArgs& a, const OutputArgs& out) {
   const size_t per_point = sizeof(SamplePoint) + sizeof(Vec3f) + sizeof(Region);
   check_memory(saturating_bytes(a.params.n, per_point), "--n " + std::to_string(a.n),
                std::to_string(per_point) + " B per point");
+  check_outputs_are_not_inputs({{"--out", a.out}}, scene_inputs(scene_args));
   AtomicFile file(a.out);  // an unwritable path fails before the work
 
   Scene scene = load_scene(scene_args.scene, scene_args.options());
