@@ -25,8 +25,8 @@ class AtomicFile {
   // Creates the temporary "<target>.tmp.<pid>.<n>" (or opens the device or
   // FIFO, which blocks until a FIFO has a reader). InputError naming `path`
   // when it cannot be written (its directory does not exist or is not
-  // writable, it is a directory); UsageError for a kind of file pmlab does
-  // not write to (resolve_output).
+  // writable); UsageError for a kind of file pmlab does not write to (a
+  // directory, a socket: resolve_output).
   explicit AtomicFile(std::string path);
   ~AtomicFile();  // removes the temporary unless committed
   AtomicFile(const AtomicFile&) = delete;

@@ -96,12 +96,12 @@ bool same_file(const struct stat& a, const struct stat& b) {
 }  // namespace
 
 OutputTarget resolve_output(const std::string& path) {
-  OutputTarget t{path, path, OutputMode::replace, false};
+  OutputTarget t{path, path};
   struct stat st {};
   const bool exists = ::stat(path.c_str(), &st) == 0;
   if (!exists && errno != ENOENT) throw cannot_write(path, errno);
   if (exists) {
-    if (S_ISDIR(st.st_mode)) throw InputError(path + ": is a directory");
+    if (S_ISDIR(st.st_mode)) throw UsageError(path + ": is a directory");
     if (!S_ISREG(st.st_mode) && !S_ISCHR(st.st_mode) && !S_ISFIFO(st.st_mode))
       throw UsageError(path + ": is " + kind_name(st.st_mode) +
                        ": pmlab writes to a regular file, a character device or a FIFO");

@@ -18,8 +18,8 @@
 //                                  f` then `>> f` work as for any Unix tool);
 //                                  another's is opened (a regular file is then
 //                                  truncated, as a shell's `>` does)
-//   a directory                    InputError "is a directory" (exit 1)
-//   a socket, a block device, ...  refused (UsageError, exit 2)
+//   a directory, a socket,         refused (UsageError, exit 2): issue 14's
+//   a block device, ...            "any other kind of file"
 #pragma once
 
 #include <string>

@@ -293,6 +293,13 @@ SweepSummary run_sweep(const SweepConfig& config, SweepKind& kind, const SweepOp
                      (ec ? " (" + ec.message() + ")" : std::string()));
   const std::string csv = (fs::path(options.out_dir) / (config.name + ".csv")).string();
   summary.csv = csv;
+  // The CSV is appended and resumed in place, so it must be a regular file
+  // (a link to one is followed); other outputs go through AtomicFile's policy.
+  const fs::file_status link = fs::symlink_status(csv, ec), target = fs::status(csv, ec);
+  if (fs::is_symlink(link) && !fs::exists(target))
+    throw UsageError(csv + ": is a dangling symbolic link: not writing through it");
+  if (fs::exists(target) && !fs::is_regular_file(target))
+    throw UsageError(csv + ": is not a regular file: a sweep appends its rows to one");
 
   // One writer per CSV, for the whole run, before the file is read or cut.
   std::optional<FileLock> lock;

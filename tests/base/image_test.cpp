@@ -154,9 +154,11 @@ TEST(ImageFiles, UnknownExtensionIsAUsageErrorAndWritesNothing) {
 TEST(ImageFiles, UnwritablePathFailsWithoutAFile) {
   std::string dir = test::fresh_dir("unwritable");
   fs::create_directory(dir + "/d.png");
-  for (std::string path : {dir + "/missing/a.png", dir + "/missing/a.pfm", dir + "/d.png"}) {
+  for (std::string path : {dir + "/missing/a.png", dir + "/missing/a.pfm"}) {
     EXPECT_THROW(write_image(path, test_image(), 1), InputError) << path;
   }
+  // A directory is not a file pmlab writes to (base/output_path.h).
+  EXPECT_THROW(write_image(dir + "/d.png", test_image(), 1), UsageError);
   EXPECT_EQ(entries(dir), 1u);  // d.png only
   EXPECT_EQ(entries(dir + "/d.png"), 0u);
   // A failed write leaves an existing file as it was.

@@ -148,10 +148,10 @@ TEST(OutputPath, DirectoryIsAnInputError) {
   try {
     resolve_output(dir);
     ADD_FAILURE() << "a directory was accepted";
-  } catch (const UsageError&) {
-    ADD_FAILURE() << "a directory is an InputError (exit 1), as before";
-  } catch (const InputError& e) {
+  } catch (const UsageError& e) {
     EXPECT_EQ(std::string(e.what()), dir + ": is a directory");
+  } catch (const InputError&) {
+    ADD_FAILURE() << "a directory is a kind of file pmlab does not write to: exit 2";
   }
 }
 

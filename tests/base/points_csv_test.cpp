@@ -213,9 +213,9 @@ TEST(AtomicFile, UnwritablePathIsAnInputErrorNamingIt) {
   const std::string missing_dir = test::temp_dir() + "/no/such/dir/out.csv";
   std::string message = input_error([&] { AtomicFile f(missing_dir); });
   EXPECT_TRUE(starts_with(message, missing_dir + ": cannot write")) << message;
+  // A directory is a kind of file pmlab does not write to (output_path.h).
   fs::path dir = fs::path(test::fresh_dir("atomic-dir"));
-  message = input_error([&] { AtomicFile f(dir.string()); });
-  EXPECT_TRUE(starts_with(message, dir.string() + ": is a directory")) << message;
+  EXPECT_THROW(AtomicFile f(dir.string()), UsageError);
   EXPECT_TRUE(entries(dir).empty());
 }
 

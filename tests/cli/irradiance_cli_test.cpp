@@ -445,7 +445,7 @@ TEST(IrradianceCli, InputErrorsExitOneAndLeaveNoFile) {
                              dir + "/no/such/dir/E.csv"}),
                  1, dir + "/no/such/dir/E.csv: cannot write");
   expect_failure(
-      irradiance({"--scene", "furnace", "--photons", "2e4", "--queries", good, "--out", dir}), 1,
+      irradiance({"--scene", "furnace", "--photons", "2e4", "--queries", good, "--out", dir}), 2,
       dir + ": is a directory");
   EXPECT_EQ(stray_files(dir), "");
 

@@ -292,7 +292,7 @@ TEST(KnnCli, InputErrorsExit1NamingFileAndLine) {
   EXPECT_FALSE(fs::exists(fs::path(nowhere).parent_path()));
   fs::path dir = fs::path(test::fresh_dir("knn-fail"));
   expect_failure(
-      knn_args("brute", files.points, q, "1") + std::vector<std::string>{"--out", dir.string()}, 1,
+      knn_args("brute", files.points, q, "1") + std::vector<std::string>{"--out", dir.string()}, 2,
       dir.string() + ": is a directory");
 }
 

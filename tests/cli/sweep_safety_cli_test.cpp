@@ -5,6 +5,7 @@
 #include <fcntl.h>
 #include <gtest/gtest.h>
 #include <sys/file.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cstdlib>
@@ -216,6 +217,30 @@ TEST(SweepSafetyCli, AStaleLockFileIsNotALock) {
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_EQ(line_count(test::read_file(out + "/s.csv")), 5u);
   EXPECT_EQ(test::stray_files(out), "s.csv s.json ");
+}
+
+// The CSV is appended in place: a FIFO there (which the old code blocked on)
+// or a dangling link is refused before any work; a link to a file is
+// followed and stays a link.
+TEST(SweepSafetyCli, TheCsvIsARegularFileOrALinkToOne) {
+  const std::string cfg = test::write_file("safety/kinds.toml", kSmall);
+  const std::string out = test::fresh_dir("safety_kinds");
+  const std::string csv = out + "/s.csv";
+  ASSERT_EQ(::mkfifo(csv.c_str(), 0644), 0);
+  test::expect_failure(run_pmlab({"sweep", cfg, "--out", out, "--threads", "1"}), 2,
+                       csv + ": is not a regular file");
+  fs::remove(csv);
+  fs::create_symlink("nowhere.csv", csv);
+  test::expect_failure(run_pmlab({"sweep", cfg, "--out", out, "--threads", "1"}), 2,
+                       csv + ": is a dangling symbolic link");
+  EXPECT_FALSE(fs::exists(out + "/nowhere.csv"));
+  fs::remove(csv);
+  test::write_file("safety_kinds/real.csv", "");
+  fs::create_symlink("real.csv", csv);
+  test::RunResult r = run_pmlab({"sweep", cfg, "--out", out, "--threads", "1"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_TRUE(fs::is_symlink(csv));
+  EXPECT_EQ(line_count(test::read_file(out + "/real.csv")), 5u);
 }
 
 // Two sweeps at once used to leave every point twice, and --resume took the
