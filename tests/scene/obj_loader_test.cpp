@@ -37,6 +37,17 @@ const Counts kReadme[] = {
     {"polygon-edge-cases/beetle.obj", 1148, 2053},
 };
 
+// The InputError that loading `obj` ends in, or "accepted".
+std::string load_error(const std::string& obj) {
+  std::vector<std::string> warnings;
+  try {
+    load_obj(obj, warnings);
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "accepted";
+}
+
 TEST(ObjLoader, SharedScenesMatchReadmeCounts) {
   PMLAB_REQUIRE_SHARED(dir);
   for (const Counts& c : kReadme) {
@@ -208,15 +219,9 @@ TEST(ObjLoader, BadMtlValuesNameFileAndLine) {
   std::string mtl = write_file("badmtl/m.mtl", "newmtl a\nKd 0.5 -0.1 0.5\n");
   std::string obj =
       write_file("badmtl/a.obj", "mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
-  std::vector<std::string> warnings;
-  try {
-    load_obj(obj, warnings);
-    ADD_FAILURE() << "accepted";
-  } catch (const InputError& e) {
-    EXPECT_EQ(std::string(e.what()), mtl + ":2: negative Kd");
-  }
+  EXPECT_EQ(load_error(obj), mtl + ":2: negative Kd");
   write_file("badmtl/m.mtl", "newmtl a\nKd 0.5 0.5 0.5\nKe nan 0 0\n");
-  EXPECT_THROW(load_obj(obj, warnings), InputError);
+  EXPECT_EQ(load_error(obj).rfind(mtl + ":3: ", 0), 0u) << load_error(obj);
 }
 
 // A regular n-gon of radius 1 at z = 0, then a triangle at z = 1 after it in
@@ -285,13 +290,7 @@ TEST(ObjLoader, NumberFormsOutsideTheSyntaxAreRefused) {
     SCOPED_TRACE(b.word);
     std::string obj = write_file("numbers/bad.obj",
                                  "v 0 0 0\nv 1 0 0\nv 0 " + std::string(b.word) + " 0\nf 1 2 3\n");
-    std::vector<std::string> warnings;
-    try {
-      load_obj(obj, warnings);
-      ADD_FAILURE() << "accepted";
-    } catch (const InputError& e) {
-      EXPECT_EQ(std::string(e.what()).rfind(obj + ":3: " + b.message, 0), 0u) << e.what();
-    }
+    EXPECT_EQ(load_error(obj).rfind(obj + ":3: " + b.message, 0), 0u) << load_error(obj);
   }
 }
 
@@ -359,12 +358,7 @@ TEST(ObjLoader, KdAndKeTakeOneOrThreeValues) {
   for (const auto& b : bad) {
     SCOPED_TRACE(b.line);
     std::string mtl = write_file("kd/m.mtl", "newmtl grey\n" + std::string(b.line) + "\n");
-    try {
-      load_obj(obj, warnings);
-      ADD_FAILURE() << "accepted";
-    } catch (const InputError& e) {
-      EXPECT_EQ(std::string(e.what()).rfind(mtl + ":2: " + b.message, 0), 0u) << e.what();
-    }
+    EXPECT_EQ(load_error(obj).rfind(mtl + ":2: " + b.message, 0), 0u) << load_error(obj);
   }
 }
 
@@ -398,12 +392,7 @@ TEST(ObjLoader, MtllibWithSeveralFilesLoadsAndChecksEach) {
   EXPECT_EQ(soup.materials[soup.material[1]].albedo, Rgb(0, 1, 0));
   // Every file named is checked, not only the first that loads.
   write_file("libs/c.mtl", "newmtl green\nKd 0 1 0\nnewmtl bad\nKd 0 nan 0\n");
-  try {
-    load_obj(obj, warnings);
-    ADD_FAILURE() << "accepted";
-  } catch (const InputError& e) {
-    EXPECT_EQ(std::string(e.what()), b.substr(0, b.size() - 5) + "c.mtl:4: NaN Kd value");
-  }
+  EXPECT_EQ(load_error(obj), b.substr(0, b.size() - 5) + "c.mtl:4: NaN Kd value");
 }
 
 TEST(ObjLoader, MtllibAndMaterialNamesWithSpaces) {
@@ -447,13 +436,7 @@ TEST(ObjLoader, EmptyOrFacelessFilesAreRefused) {
   for (const auto& c : cases) {
     SCOPED_TRACE(c.name);
     std::string obj = write_file(std::string("faceless/") + c.name + ".obj", c.text);
-    std::vector<std::string> warnings;
-    try {
-      load_obj(obj, warnings);
-      ADD_FAILURE() << "accepted";
-    } catch (const InputError& e) {
-      EXPECT_EQ(std::string(e.what()).rfind(obj + c.message, 0), 0u) << e.what();
-    }
+    EXPECT_EQ(load_error(obj).rfind(obj + c.message, 0), 0u) << load_error(obj);
   }
 }
 
@@ -479,24 +462,12 @@ TEST(ObjLoader, BinaryFilesAreRefused) {
   for (const auto& c : cases) {
     SCOPED_TRACE(c.name);
     std::string obj = write_file(std::string("binary/") + c.name + ".obj", c.text);
-    std::vector<std::string> warnings;
-    try {
-      load_obj(obj, warnings);
-      ADD_FAILURE() << "accepted";
-    } catch (const InputError& e) {
-      EXPECT_EQ(std::string(e.what()).rfind(obj + c.message, 0), 0u) << e.what();
-    }
+    EXPECT_EQ(load_error(obj).rfind(obj + c.message, 0), 0u) << load_error(obj);
   }
   // A binary MTL file is refused too, naming it.
   std::string mtl = write_file("binary/m.mtl", std::string("newmtl a\n\0\0\0", 12));
   std::string obj = write_file("binary/m.obj", "mtllib m.mtl\n" + triangle);
-  std::vector<std::string> warnings;
-  try {
-    load_obj(obj, warnings);
-    ADD_FAILURE() << "accepted";
-  } catch (const InputError& e) {
-    EXPECT_EQ(std::string(e.what()), mtl + ":2: not a text MTL statement (NUL byte)");
-  }
+  EXPECT_EQ(load_error(obj), mtl + ":2: not a text MTL statement (NUL byte)");
 }
 
 TEST(ObjLoader, SkippedLinesWarnWithTheirLine) {
@@ -537,13 +508,7 @@ TEST(ObjLoader, TextLinesOnly) {
   for (const auto& c : cases) {
     SCOPED_TRACE(c.name);
     std::string obj = write_file(std::string("text/") + c.name + ".obj", c.text);
-    std::vector<std::string> warnings;
-    try {
-      load_obj(obj, warnings);
-      ADD_FAILURE() << "accepted";
-    } catch (const InputError& e) {
-      EXPECT_EQ(std::string(e.what()).rfind(obj + c.message, 0), 0u) << e.what();
-    }
+    EXPECT_EQ(load_error(obj).rfind(obj + c.message, 0), 0u) << load_error(obj);
   }
   // CRLF, a UTF-8 byte order mark, trailing comments after numbers, a final
   // line without a newline.
@@ -581,13 +546,7 @@ TEST(ObjLoader, VertexReferences) {
   for (const auto& b : bad) {
     SCOPED_TRACE(b.face);
     std::string obj = write_file("refs/bad.obj", triangle + b.face + "\n");
-    std::vector<std::string> warnings;
-    try {
-      load_obj(obj, warnings);
-      ADD_FAILURE() << "accepted";
-    } catch (const InputError& e) {
-      EXPECT_EQ(std::string(e.what()).rfind(obj + ":4: " + b.message, 0), 0u) << e.what();
-    }
+    EXPECT_EQ(load_error(obj).rfind(obj + ":4: " + b.message, 0), 0u) << load_error(obj);
   }
   // A forward reference is allowed; vt and vn beyond their lines are a warning.
   std::string obj = write_file(
