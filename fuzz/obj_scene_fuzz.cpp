@@ -23,6 +23,7 @@ bool face_sizes(const std::string& obj, std::vector<size_t>& sizes) {
     size_t end = obj.find('\n', start);
     if (end == std::string::npos) end = obj.size();
     std::string line = obj.substr(start, end - start);
+    if (start == 0 && line.rfind("\xEF\xBB\xBF", 0) == 0) line.erase(0, 3);  // a UTF-8 BOM
     start = end + 1;
     if (!line.empty() && line.back() == '\r') line.pop_back();
     for (char c : line)
@@ -34,7 +35,7 @@ bool face_sizes(const std::string& obj, std::vector<size_t>& sizes) {
     size_t n = 0;
     for (size_t k = i + 1; k < line.size();) {
       k = line.find_first_not_of(" \t", k);
-      if (k == std::string::npos) break;
+      if (k == std::string::npos || line[k] == '#') break;  // a comment ends the references
       ++n;
       k = line.find_first_of(" \t", k);
     }

@@ -45,8 +45,8 @@ int open_direct(const OutputTarget& t) {
                      : ::open(t.path.c_str(), O_WRONLY | O_CLOEXEC | (t.truncate ? O_TRUNC : 0));
   if (fd < 0) throw cannot_write(t.path, errno);
   struct stat st {};
-  if (::fstat(fd, &st) != 0 || !(S_ISCHR(st.st_mode) || S_ISFIFO(st.st_mode) ||
-                                 ((t.fd >= 0 || t.truncate) && S_ISREG(st.st_mode)))) {
+  if (::fstat(fd, &st) != 0 || !(t.fd >= 0 || S_ISCHR(st.st_mode) || S_ISFIFO(st.st_mode) ||
+                                 (t.truncate && S_ISREG(st.st_mode)))) {
     ::close(fd);
     throw InputError(t.path + ": changed while being opened");
   }

@@ -102,10 +102,12 @@ OutputTarget resolve_output(const std::string& path) {
   if (!exists && errno != ENOENT) throw cannot_write(path, errno);
   if (exists) {
     if (S_ISDIR(st.st_mode)) throw UsageError(path + ": is a directory");
-    if (!S_ISREG(st.st_mode) && !S_ISCHR(st.st_mode) && !S_ISFIFO(st.st_mode))
+    // This process's own descriptor is written whatever it is (stdout may be
+    // a socket under systemd or socat).
+    t.fd = own_descriptor(path);
+    if (t.fd < 0 && !S_ISREG(st.st_mode) && !S_ISCHR(st.st_mode) && !S_ISFIFO(st.st_mode))
       throw UsageError(path + ": is " + kind_name(st.st_mode) +
                        ": pmlab writes to a regular file, a character device or a FIFO");
-    t.fd = own_descriptor(path);
     if (t.fd >= 0 || !S_ISREG(st.st_mode)) {
       t.mode = OutputMode::direct;
       return t;

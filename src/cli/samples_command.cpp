@@ -19,7 +19,6 @@ namespace {
 
 struct SamplesArgs {
   SampleSetParams params;
-  long long n = 0;  // signed, so that --n -5 is refused by name
   std::string out;
 };
 
@@ -48,12 +47,10 @@ Json sample_set_json(const SampleSetParams& p, const SampleSet& s) {
 void run(const SceneArgs& scene_args, SamplesArgs& a, const OutputArgs& out) {
   Stopwatch total;
   ThreadLimit limit(out.threads);
-  if (a.n < 1) throw UsageError("--n must be in [1, 1e9], got " + std::to_string(a.n));
-  a.params.n = size_t(a.n);
   check_sample_set_params(a.params);  // before any work or file
   // A point, its position and its region while the regions are classified.
   const size_t per_point = sizeof(SamplePoint) + sizeof(Vec3f) + sizeof(Region);
-  check_memory(saturating_bytes(a.params.n, per_point), "--n " + std::to_string(a.n),
+  check_memory(saturating_bytes(a.params.n, per_point), "--n " + std::to_string(a.params.n),
                std::to_string(per_point) + " B per point");
   check_outputs_are_not_inputs({{"--out", a.out}}, scene_inputs(scene_args));
   AtomicFile file(a.out);  // an unwritable path fails before the work
@@ -94,7 +91,7 @@ void add_samples_command(CLI::App& app) {
       "Surface query points stratified by area plus a share near creases and boundaries, each "
       "tagged interior, crease or boundary");
   add_scene_args(*cmd, *scene_args);
-  add_integer_option(*cmd, "--n", args->n, "Points in the set (>= 1)")->required();
+  add_integer_option(*cmd, "--n", args->params.n, "Points in the set (>= 1)")->required();
   add_partition_args(*cmd, args->params.partition);
   // The regions depend on alpha: it must be the one the estimates use.
   cmd->get_option("--alpha")->required();

@@ -212,6 +212,20 @@ TEST(OutputPath, SocketIsRefused) {
   EXPECT_NE(error_of([&] { AtomicFile f(sock); }).find(sock + ": is a socket"), std::string::npos);
   EXPECT_TRUE(fs::is_socket(sock));
   EXPECT_EQ(stray_files(dir), "sock ");
+  // This process's own descriptor is written whatever it is: stdout may be a
+  // socket (systemd, socat), and --out /dev/stdout must still work.
+  int pair[2];
+  ASSERT_EQ(::socketpair(AF_UNIX, SOCK_STREAM, 0, pair), 0);
+  {
+    AtomicFile f("/dev/fd/" + std::to_string(pair[0]));
+    f.stream() << "through the socket\n";
+    f.commit();
+  }
+  char buf[64] = {};
+  EXPECT_EQ(::read(pair[1], buf, sizeof buf - 1), 19);
+  EXPECT_EQ(std::string(buf), "through the socket\n");
+  ::close(pair[0]);
+  ::close(pair[1]);
 }
 
 TEST(OutputPath, OutputThatIsAnInputIsRefused) {
