@@ -15,6 +15,7 @@
 #include "base/error.h"
 #include "base/memory_budget.h"
 #include "cli/integer_option.h"
+#include "scene/obj_loader.h"
 
 namespace pmlab::cli {
 
@@ -53,7 +54,13 @@ std::vector<NamedPath> scene_inputs(const SceneArgs& args) {
   const std::string& scene = args.scene;
   if (!has_extension(scene, ".obj") && !has_extension(scene, ".toml")) return inputs;  // built-in
   inputs.push_back({"--scene", scene});
+  // An OBJ's material libraries are inputs too.
+  auto add_libraries = [&](const std::string& obj, const std::string& by) {
+    for (const std::string& mtl : obj_material_libraries(obj))
+      inputs.push_back({"mtllib of " + by, mtl});
+  };
   std::error_code ec;
+  if (has_extension(scene, ".obj")) add_libraries(scene, "--scene " + scene);
   if (!has_extension(scene, ".toml") || !std::filesystem::is_regular_file(scene, ec))
     return inputs;  // (a FIFO is read once, by the loader)
   // The mesh files, as scene_file.cpp finds them (relative to the scene file).
@@ -67,6 +74,7 @@ std::vector<NamedPath> scene_inputs(const SceneArgs& args) {
             std::filesystem::path p = *path;
             if (p.is_relative()) p = std::filesystem::path(scene).parent_path() / p;
             inputs.push_back({"mesh.path of --scene " + scene, p.string()});
+            if (has_extension(p.string(), ".obj")) add_libraries(p.string(), p.string());
           }
   } catch (const std::exception&) {
   }

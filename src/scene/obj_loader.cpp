@@ -2,6 +2,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <fstream>
 #include <limits>
 #include <unordered_map>
 #include <unordered_set>
@@ -328,6 +329,24 @@ class ObjReader {
 };
 
 }  // namespace
+
+std::vector<std::string> obj_material_libraries(const std::string& path) {
+  std::vector<std::string> files;
+  std::error_code ec;
+  if (!fs::is_regular_file(path, ec)) return files;
+  const fs::path dir = fs::path(path).parent_path();
+  std::ifstream in(path, std::ios::binary);
+  for (std::string line; std::getline(in, line);) {
+    const size_t k = line.find_first_not_of(" \t");
+    if (k == std::string::npos || line.compare(k, 6, "mtllib") != 0) continue;
+    const size_t from = line.find_first_not_of(" \t", k + 6), to = line.find_last_not_of(" \t\r");
+    if (from == std::string::npos || from == k + 6 || to < from) continue;  // "mtllibx", empty
+    for (const std::string& name :
+         library_names(std::string_view(line).substr(from, to + 1 - from), dir))
+      if (fs::is_regular_file(dir / name, ec)) files.push_back((dir / name).string());
+  }
+  return files;
+}
 
 PolygonSoup load_obj(const std::string& path, std::vector<std::string>& warnings) {
   return ObjReader(path, warnings).read();

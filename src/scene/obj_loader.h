@@ -43,4 +43,10 @@ namespace pmlab {
 // the file, an OBJ with no faces.
 PolygonSoup load_obj(const std::string& path, std::vector<std::string>& warnings);
 
+// The existing MTL files the mtllib lines of `path` name, as load_obj finds
+// them, for the check that no output is an input (cli); none when `path`
+// is not a regular file (a FIFO is read once, by the loader). Reads only the
+// lines, checks nothing: load_obj reports what is wrong.
+std::vector<std::string> obj_material_libraries(const std::string& path);
+
 }  // namespace pmlab

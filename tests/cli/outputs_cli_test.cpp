@@ -222,6 +222,13 @@ TEST(OutputsCli, OutputThatIsAnInputIsRefusedBeforeAnyWork) {
       run_pmlab({"reference", "--scene", g, "--paths", "4", "--image", png, "--no-cache"}), 2,
       "--image " + png + " is also the input --scene");
   fs::remove(png);
+  // The MTL an OBJ names, directly and through a scene file's mesh.
+  const std::string mtl = dir + "/sq.mtl", mtl_text = read_file(mtl);
+  expect_failure(run_pmlab({"partition", "--scene", g, "--out", mtl}), 2,
+                 "--out " + mtl + " is also the input mtllib of --scene " + g);
+  expect_failure(run_pmlab({"partition", "--scene", dir + "/s.toml", "--out", mtl}), 2,
+                 "is also the input mtllib of " + dir + "/g.obj");
+  EXPECT_EQ(read_file(mtl), mtl_text);
 
   EXPECT_EQ(read_file(g), kObj);
   EXPECT_EQ(read_file(p), kPoints);
