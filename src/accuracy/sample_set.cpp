@@ -13,6 +13,7 @@
 #include "base/csv.h"
 #include "base/enum_names.h"
 #include "base/error.h"
+#include "base/points_csv.h"
 #include "base/rng.h"
 #include "base/sampling.h"
 #include "scene/surface_area.h"
@@ -21,8 +22,6 @@ namespace pmlab {
 
 namespace {
 
-// The most points a set holds (as random:N of the point files): tens of GB.
-constexpr size_t kMaxPoints = 1000000000;
 // Streams of the edge points start here, after any count of area points.
 constexpr uint64_t kEdgeStreams = uint64_t(1) << 48;
 // Tries to place one edge point inside its polygon before giving up.

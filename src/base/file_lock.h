@@ -20,6 +20,8 @@ class FileLockBusy : public InputError {
  public:
   FileLockBusy(const std::string& path, std::string host, long pid);
   const std::string& host() const { return host_; }
+  // "pid PID on host HOST", "" when the file did not say.
+  std::string holder() const;
   long pid() const { return pid_; }
 
  private:
@@ -30,8 +32,11 @@ class FileLockBusy : public InputError {
 class FileLock {
  public:
   // Creates `path` when absent (0644), locks it and writes "HOST PID\n"
-  // into it. FileLockBusy when another process holds it; InputError naming
-  // `path` when it cannot be created or locked.
+  // into it. FileLockBusy when another process holds it; UsageError naming
+  // `path` when something other than a regular file is there (a symbolic
+  // link is not followed: its target is left alone); InputError naming
+  // `path` when it cannot be created or locked. An error removes only a
+  // file this call created.
   explicit FileLock(std::string path);
   // Removes the file, then releases the lock.
   ~FileLock();

@@ -64,32 +64,36 @@ bool is_random_source(const std::string& source) {
   return source.compare(0, sizeof kRandomPrefix - 1, kRandomPrefix) == 0;
 }
 
-// N (and the seed, when given) of "random:N[:seed]"; UsageError otherwise.
-uint64_t parse_random_source(const std::string& source, uint64_t* seed) {
+}  // namespace
+
+std::optional<RandomSource> parse_random_source(const std::string& source) {
+  if (!is_random_source(source)) return std::nullopt;
   const std::string rest = source.substr(sizeof kRandomPrefix - 1);
   const size_t colon = rest.find(':');
   uint64_t n = 0;
-  if (!parse_unsigned(rest.substr(0, colon), 1, 1000000000, &n).empty())
-    throw UsageError("'" + source + "': random:N[:seed] needs an integer N in 1..1000000000");
-  if (colon != std::string::npos &&
-      !parse_unsigned(rest.substr(colon + 1), 0, UINT64_MAX, seed).empty())
-    throw UsageError("'" + source + "': random:N[:seed] needs a seed in 0..2^64-1");
-  return n;
+  if (!parse_unsigned(rest.substr(0, colon), 1, kMaxPoints, &n).empty())
+    throw UsageError("'" + source + "': random:N[:seed] needs an integer N in 1.." +
+                     std::to_string(kMaxPoints));
+  RandomSource r;
+  r.n = size_t(n);
+  if (colon != std::string::npos) {
+    uint64_t seed = 0;
+    if (!parse_unsigned(rest.substr(colon + 1), 0, UINT64_MAX, &seed).empty())
+      throw UsageError("'" + source + "': random:N[:seed] needs a seed in 0..2^64-1");
+    r.seed = seed;
+  }
+  return r;
 }
 
-}  // namespace
-
 std::vector<Vec3f> load_points(const std::string& source, uint64_t default_seed) {
-  if (!is_random_source(source)) return read_points_csv(source);
-  uint64_t seed = default_seed;
-  const uint64_t n = parse_random_source(source, &seed);
-  return random_points(size_t(n), seed);
+  const std::optional<RandomSource> r = parse_random_source(source);
+  if (!r) return read_points_csv(source);
+  return random_points(r->n, r->seed.value_or(default_seed));
 }
 
 size_t random_points_count(const std::string& source) {
-  if (!is_random_source(source)) return 0;
-  uint64_t seed = 0;
-  return size_t(parse_random_source(source, &seed));
+  const std::optional<RandomSource> r = parse_random_source(source);
+  return r ? r->n : 0;
 }
 
 }  // namespace pmlab

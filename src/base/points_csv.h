@@ -4,6 +4,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -20,6 +21,10 @@ std::vector<Vec3f> read_points_csv(const std::string& path);
 // seeded with `seed`, times 2^-24.
 std::vector<Vec3f> random_points(size_t n, uint64_t seed);
 
+// The most points a set may hold (random:N, pmlab samples --n, a sweep's
+// points): tens of GB of points and their index.
+constexpr size_t kMaxPoints = 1000000000;
+
 // A --points or --queries argument: "random:N[:seed]" (1 <= N <= 1e9, N and
 // seed decimal integers, seed default_seed when absent), else a CSV path
 // (./random:5 names a file). UsageError for a bad N or seed.
@@ -29,5 +34,15 @@ std::vector<Vec3f> load_points(const std::string& source, uint64_t default_seed)
 // their memory can be checked first); 0 for a CSV path, whose count is
 // known once read. UsageError for a bad N, as load_points.
 size_t random_points_count(const std::string& source);
+
+// "random:N[:seed]" read: N in 1..kMaxPoints, the seed when given.
+struct RandomSource {
+  size_t n = 0;
+  std::optional<uint64_t> seed;
+};
+// nullopt for a source that does not start with "random:" (a CSV path);
+// UsageError naming the source for a bad N or seed. The one reader of the
+// form: load_points, random_points_count and a sweep's "random:N" values.
+std::optional<RandomSource> parse_random_source(const std::string& source);
 
 }  // namespace pmlab

@@ -34,7 +34,8 @@ size_t maps_bytes_per_photon(const PipelineParams& params) {
 }
 
 void check_photon_memory(const TraceParams& trace, size_t extra_bytes_per_photon,
-                         const std::string& what, const std::string& depth_what) {
+                         const std::string& what, const std::string& depth_what,
+                         const std::string& batch_what) {
   const size_t record = sizeof(Photon);
   const size_t per_photon = saturating_add(record, extra_bytes_per_photon);
   // A path stores at most max_depth + 1 photons beyond the last needed (a
@@ -59,7 +60,8 @@ void check_photon_memory(const TraceParams& trace, size_t extra_bytes_per_photon
                detail);
   // Then the tracer's batches in flight (a few per thread that runs), which --batch drives.
   const size_t photons = saturating_bytes(most, per_photon), buffers = trace_buffer_bytes(trace);
-  check_memory(saturating_add(photons, buffers), "--batch " + std::to_string(trace.batch),
+  check_memory(saturating_add(photons, buffers),
+               batch_what.empty() ? "--batch " + std::to_string(trace.batch) : batch_what,
                std::to_string(trace_batches_in_flight()) + " batches in flight at " +
                    format_bytes(double(buffers / trace_batches_in_flight())) + ", besides " +
                    format_bytes(double(photons)) + " of photons");
@@ -89,10 +91,10 @@ std::unique_ptr<Pipeline> load_stage(PipelineParams& params) {
 
 TraceResult trace_checked(const Scene& scene, const EmbreeScene& embree, const TraceParams& trace,
                           size_t extra_bytes_per_photon, const std::string& what,
-                          const std::string& depth_what) {
+                          const std::string& depth_what, const std::string& batch_what) {
   validate(trace);
   check_traceable(scene);
-  check_photon_memory(trace, extra_bytes_per_photon, what, depth_what);
+  check_photon_memory(trace, extra_bytes_per_photon, what, depth_what, batch_what);
   return trace_photons(scene.mesh, embree, trace);
 }
 

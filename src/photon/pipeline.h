@@ -53,9 +53,12 @@ size_t maps_bytes_per_photon(const PipelineParams& params);
 // extra_bytes_per_photon each exceeds the memory budget. `what` names the
 // request the way the front end's user wrote it ("--photons 2e9"); when the
 // depth drives the estimate (max_depth + 1 > photons) the message names
-// depth_what instead ("max_depth = 1e9"; "" for "--max-depth N").
+// depth_what instead ("max_depth = 1e9"; "" for "--max-depth N"). The
+// tracer's batches in flight are checked next, named by batch_what
+// ("batch = 1e9"; "" for "--batch N").
 void check_photon_memory(const TraceParams& trace, size_t extra_bytes_per_photon,
-                         const std::string& what, const std::string& depth_what = "");
+                         const std::string& what, const std::string& depth_what = "",
+                         const std::string& batch_what = "");
 
 // Checks every parameter that needs no scene (ParamError naming it), the
 // index spec included, before any work. max_dist 0 passes (the default).
@@ -96,7 +99,7 @@ std::unique_ptr<Pipeline> load_stage(PipelineParams& params);
 // (InputError), refuses what cannot fit (check_photon_memory) and traces.
 TraceResult trace_checked(const Scene& scene, const EmbreeScene& embree, const TraceParams& trace,
                           size_t extra_bytes_per_photon, const std::string& what,
-                          const std::string& depth_what = "");
+                          const std::string& depth_what = "", const std::string& batch_what = "");
 
 // trace_checked with params.trace into p.traced and p.trace_params.
 void trace_stage(Pipeline& p, const PipelineParams& params, const std::string& what);

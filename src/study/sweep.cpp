@@ -175,28 +175,38 @@ class RowWriter {
   int fd_ = -1;
 };
 
-// Drops a last row without its newline (cut by a kill). Returns the file's
-// size afterwards.
-uintmax_t drop_cut_row(const std::string& path) {
-  std::string text;
-  {
-    std::ifstream in(path, std::ios::binary);
-    std::ostringstream s;
-    s << in.rdbuf();
-    text = s.str();
+// Where a CSV's complete lines end, and the number of its last line when
+// that lacks its newline (a row cut by a kill), else 0.
+struct CsvEnd {
+  uintmax_t complete = 0;
+  long cut_line = 0;
+};
+
+CsvEnd csv_end(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path + ": cannot read (" + std::strerror(errno) + ")");
+  CsvEnd end;
+  uintmax_t size = 0;
+  long newlines = 0;
+  std::vector<char> buf(size_t(1) << 16);
+  while (in.read(buf.data(), std::streamsize(buf.size())) || in.gcount() > 0) {
+    const size_t n = size_t(in.gcount());
+    for (size_t i = 0; i < n; ++i)
+      if (buf[i] == '\n') ++newlines, end.complete = size + i + 1;
+    size += n;
   }
-  if (text.empty() || text.back() == '\n') return text.size();
-  const size_t last = text.find_last_of('\n');
-  const size_t keep = last == std::string::npos ? 0 : last + 1;
-  fs::resize_file(path, keep);
-  return keep;
+  if (in.bad()) throw InputError(path + ": read error");
+  if (size > end.complete) end.cut_line = newlines + 1;
+  return end;
 }
 
-// The parameter keys of the rows already in the CSV. With resume, a point
-// found twice (two sweeps that wrote the file at once) is an InputError
-// naming both lines: resuming would keep both rows.
+// The parameter keys of the rows already in the CSV, their count in rows;
+// line cut_line (a row cut by a kill, 0: none) is neither read nor counted.
+// With resume, a point found twice (two sweeps that wrote the file at once)
+// is an InputError naming both lines: resuming would keep both rows.
 std::set<std::string> existing_keys(const std::string& path, const std::vector<std::string>& header,
-                                    size_t param_columns, bool resume, size_t& rows) {
+                                    size_t param_columns, bool resume, long cut_line,
+                                    size_t& rows) {
   std::map<std::string, long> keys;  // the line of each
   CsvReader csv(path);
   if (csv.columns() != header) {
@@ -208,7 +218,14 @@ std::set<std::string> existing_keys(const std::string& path, const std::vector<s
                      "has " +
                      got + ", expected " + want + ": use another --out or remove the file");
   }
-  while (csv.next()) {
+  for (;;) {
+    try {
+      if (!csv.next()) break;
+    } catch (const InputError&) {
+      if (cut_line > 0 && csv.line() == cut_line) break;  // a cut row may not parse
+      throw;
+    }
+    if (csv.line() == cut_line) break;
     std::vector<std::string> t;
     for (size_t c = 0; c < param_columns; ++c) t.push_back(csv.text(c));
     const auto [it, fresh] = keys.emplace(key_of(t), csv.line());
@@ -306,20 +323,30 @@ SweepSummary run_sweep(const SweepConfig& config, SweepKind& kind, const SweepOp
   try {
     lock.emplace(csv + ".lock");
   } catch (const FileLockBusy& e) {
+    const std::string holder = e.holder();
     throw InputError(csv + ": another sweep is writing it (" +
-                     (e.pid() > 0 ? "pid " + std::to_string(e.pid()) + " on host " + e.host()
-                                  : std::string("its lock file does not say which")) +
-                     ", lock " + csv + ".lock): wait for it to end, or use another --out");
+                     (holder.empty() ? "its lock file does not say which" : holder) + ", lock " +
+                     csv + ".lock): wait for it to end, or use another --out");
   }
 
+  // The file is read and checked (its header, without --resume its rows)
+  // before anything in it changes: a refused run leaves it as it was.
   std::set<std::string> done;
-  const bool exists = fs::exists(csv) && drop_cut_row(csv) > 0;
-  if (exists) {
+  bool exists = false;  // with a complete header line
+  if (fs::exists(csv) && fs::file_size(csv, ec) > 0) {
+    const CsvEnd end = csv_end(csv);
     size_t rows = 0;
-    std::set<std::string> keys = existing_keys(csv, header, param_columns, options.resume, rows);
-    if (!options.resume && rows > 0)
-      throw UsageError(csv + ": holds " + std::to_string(rows) +
-                       " rows already: --resume continues the sweep, or remove the file");
+    std::set<std::string> keys =
+        existing_keys(csv, header, param_columns, options.resume, end.cut_line, rows);
+    const size_t held = rows + (end.cut_line > 1 ? 1 : 0);
+    if (!options.resume && held > 0)
+      throw UsageError(csv + ": holds " + std::to_string(held) + (held == 1 ? " row" : " rows") +
+                       " already" + (end.cut_line > 1 ? " (the last one cut short)" : "") +
+                       ": --resume continues the sweep, or remove the file");
+    // A row cut by a kill is run again (a header without its newline,
+    // ours, is written again): only a line that is not a point is dropped.
+    if (end.cut_line > 0) fs::resize_file(csv, end.complete);
+    exists = end.complete > 0;
     done = std::move(keys);
   }
   // The outputs appear with the first row: a sweep whose first build fails

@@ -9,11 +9,13 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 #include <thread>
 
 #include "base/error.h"
+#include "base/points_csv.h"
 #include "study/sweep.h"
 
 namespace pmlab {
@@ -42,14 +44,22 @@ const char* type_name(ParamType t) {
   return "";
 }
 
-// "random:N" for an integer parameter: N.
-bool parse_random_count(const std::string& s, long long& n) {
-  if (s.rfind("random:", 0) != 0) return false;
-  const std::string digits = s.substr(7);
-  if (digits.empty() || digits.find_first_not_of("0123456789") != std::string::npos) return false;
-  errno = 0;
-  n = std::strtoll(digits.c_str(), nullptr, 10);
-  return errno == 0;
+// "random:N" for an integer parameter: N, read as --points random:N is
+// (parse_random_source); the error text when it is not one, "" when it is.
+// A seed is refused: the point's seed parameter is the one the sweep uses.
+bool parse_random_count(const std::string& s, long long& n, std::string& error) {
+  std::optional<RandomSource> r;
+  try {
+    r = parse_random_source(s);
+  } catch (const UsageError& e) {
+    error = e.what();
+    return true;
+  }
+  if (!r) return false;
+  if (r->seed)
+    error = "'" + s + "': a sweep's \"random:N\" takes no seed (the seed parameter sets it)";
+  n = static_cast<long long>(r->n);
+  return true;
 }
 
 // Converts one TOML value; returns an error text ("" when it fits).
@@ -69,9 +79,11 @@ std::string to_value(const ParamDef& def, const toml::node& n, ParamValue& v) {
     case ParamType::integer: {
       if (auto i = n.as_integer()) {
         v.integer = i->get();
-      } else if (auto s = n.as_string(); s && parse_random_count(s->get(), v.integer)) {
       } else {
-        return expected;
+        auto s = n.as_string();
+        std::string error;
+        if (!s || !parse_random_count(s->get(), v.integer, error)) return expected;
+        if (!error.empty()) return error;
       }
       v.number = double(v.integer);
       v.text = std::to_string(v.integer);

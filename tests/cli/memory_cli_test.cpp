@@ -13,6 +13,8 @@
 
 #include <cstdlib>
 #include <filesystem>
+#include <string>
+#include <vector>
 
 #include "test_util.h"
 
@@ -152,31 +154,79 @@ TEST(MemoryCli, SaturatedEstimatesAreNotQuotedAsFigures) {
   EXPECT_EQ(r.err.find("18.4 EB"), std::string::npos) << r.err;
 }
 
+// Every point's memory is checked with its values, before --dry-run lists
+// the points and before any runs: the huge value last, after one that would
+// run (the old check, made when a build began, wrote the first one's rows).
 TEST(MemoryCli, SweepPointsAreCheckedBeforeTheyRun) {
-  const std::string index_cfg = test::write_file("memory/sweep/i.toml", R"(name = "i"
+  struct Case {
+    const char* name;
+    std::string config, message;
+  };
+  const std::vector<Case> cases = {
+      {"i", R"(name = "i"
 kind = "index"
 repetitions = 1
 [fixed]
 queries = 10
 [build]
 points = [1000, 1000000000]
-)");
-  const std::string out = test::fresh_dir("memory/sweep/i_out");
-  RunResult r = run_pmlab({"sweep", index_cfg, "--out", out, "--max-memory", "1G"});
-  expect_failure(r, 1, "points = 1000000000 needs about");
-  EXPECT_NE(r.err.find("(--max-memory 1G)"), std::string::npos) << r.err;
-
-  const std::string scene_cfg = test::write_file("memory/sweep/s.toml", R"(name = "s"
+)",
+       "points = 1000000000 needs about"},
+      {"s", R"(name = "s"
 kind = "scene"
 repetitions = 1
 [fixed]
 queries = 10
+brute_check = false
 [build]
-photons = [1000000000]
+photons = [1000, 1000000000]
+)",
+       "photons = 1000000000 needs about"},
+  };
+  for (const Case& c : cases) {
+    const std::string cfg =
+        test::write_file(std::string("memory/sweep/") + c.name + ".toml", c.config);
+    const std::string out = test::temp_dir() + "/memory/sweep/" + c.name + "_out";
+    std::filesystem::remove_all(out);
+    for (bool dry : {true, false}) {
+      std::vector<std::string> args = {"sweep",     cfg, "--out",        out,
+                                       "--threads", "1", "--max-memory", "1G"};
+      if (dry) args.push_back("--dry-run");
+      RunResult r = run_pmlab(args);
+      expect_failure(r, 1, c.message);
+      EXPECT_NE(r.err.find("(--max-memory 1G"), std::string::npos) << r.err;
+      EXPECT_EQ(r.out.find("points of"), std::string::npos) << r.out;  // nothing listed
+      EXPECT_FALSE(std::filesystem::exists(out)) << c.name;            // no CSV, no JSON
+    }
+  }
+}
+
+// A scene sweep's refusals name its keys, not the CLI's --max-depth and
+// --batch (max_depth and batch are the tracer's defaults in a sweep): a
+// path's photons drive a tiny request, the batches in flight a small one.
+TEST(MemoryCli, SceneSweepRefusalsNameTheSweepsKeys) {
+  const std::string cfg = test::write_file("memory/sweep/keys.toml", R"(name = "k"
+kind = "scene"
+repetitions = 1
+[fixed]
+queries = 10
+brute_check = false
+index = "brute"
+[build]
+photons = [50, 20000]
 )");
-  r = run_pmlab(
-      {"sweep", scene_cfg, "--out", test::fresh_dir("memory/sweep/s_out"), "--max-memory", "1G"});
-  expect_failure(r, 1, "photons = 1000000000 needs about");
+  // 151 photons at most, a few KB: refused by the path's photons.
+  RunResult r = run_pmlab({"sweep", cfg, "--dry-run", "--threads", "1", "--max-memory", "2K"});
+  expect_failure(r, 1, "photons = 50 needs about");
+  EXPECT_NE(r.err.find("a path may store up to 101 photons beyond the 50 asked for"),
+            std::string::npos)
+      << r.err;
+  EXPECT_EQ(r.err.find("--max-depth"), std::string::npos) << r.err;
+  // The photons fit, the tracer's batches do not.
+  r = run_pmlab({"sweep", cfg, "--dry-run", "--threads", "1", "--max-memory", "500K"});
+  expect_failure(r, 1, "photons = 50 with the tracer's batches needs about");
+  EXPECT_NE(r.err.find("batches in flight"), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find("--batch"), std::string::npos) << r.err;
 }
 
 // A command line run by sh under `ulimit -v kib` (address space), stderr kept.

@@ -243,6 +243,48 @@ TEST(SweepSafetyCli, TheCsvIsARegularFileOrALinkToOne) {
   EXPECT_EQ(line_count(test::read_file(out + "/real.csv")), 5u);
 }
 
+// A refused run leaves the CSV as it was: the old code cut a last row
+// without its newline before it checked --resume and the header, so a
+// refused run lost that line. With --resume the cut row is dropped and run
+// again.
+TEST(SweepSafetyCli, ARefusedRunLeavesACutCsvAsItWas) {
+  const std::string cfg = test::write_file("safety/cut.toml", kSmall);
+  const std::string out = test::fresh_dir("safety_cut");
+  const std::string csv = out + "/s.csv";
+  test::RunResult r = run_pmlab({"sweep", cfg, "--out", out, "--threads", "1"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::string full = test::read_file(csv);
+  const size_t second = full.find('\n', full.find('\n') + 1) + 1;
+  const std::string cut = full.substr(0, second) + "1,500,2,";  // a header, a row, a cut row
+  auto write = [&](const std::string& text) {
+    std::ofstream o(csv, std::ios::binary | std::ios::trunc);
+    o << text;
+  };
+  write(cut);
+  r = run_pmlab({"sweep", cfg, "--out", out, "--threads", "1"});
+  test::expect_failure(r, 2, csv + ": holds 2 rows already (the last one cut short): --resume");
+  EXPECT_EQ(test::read_file(csv), cut);
+  // Another sweep's CSV, cut: refused with or without --resume, untouched.
+  const std::string other = "a,b\n1,2\n3,";
+  write(other);
+  for (bool resume : {false, true}) {
+    std::vector<std::string> args = {"sweep", cfg, "--out", out, "--threads", "1"};
+    if (resume) args.push_back("--resume");
+    test::expect_failure(run_pmlab(args), 2, csv + ":1: the header differs from this sweep's");
+    EXPECT_EQ(test::read_file(csv), other);
+  }
+  // Resumed: the cut row dropped, the three other points run.
+  write(cut);
+  r = run_pmlab({"sweep", cfg, "--out", out, "--threads", "1", "--resume"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::string after = test::read_file(csv);
+  EXPECT_EQ(after.rfind(full.substr(0, second), 0), 0u);
+  EXPECT_EQ(line_count(after), 5u);
+  EXPECT_EQ(after.find("1,500,2,\n"), std::string::npos) << after;
+  EXPECT_EQ(after.back(), '\n');
+  EXPECT_EQ(test::stray_files(out), "s.csv s.json ");
+}
+
 // Two sweeps at once used to leave every point twice, and --resume took the
 // file: now it names the file and the line of the first repeated point.
 TEST(SweepSafetyCli, ResumeRefusesACsvWithAPointTwice) {

@@ -48,6 +48,29 @@ TEST(SweepConfig, ParsesAValidConfig) {
   EXPECT_NE(c.json.find("\"maps\""), std::string::npos);
 }
 
+// "random:N" is read as --points random:N is (base/points_csv.h): N in
+// 1..1e9, exponent forms too; the old reader took digits only, with no
+// bound, and random:0.
+TEST(SweepConfig, RandomNIsReadAsThePointsFlagReadsIt) {
+  auto with = [](const std::string& value) {
+    return "name = \"t\"\nkind = \"index\"\n[fixed]\npoints = \"" + value + "\"\n";
+  };
+  EXPECT_EQ(parse_sweep_config(with("random:2e5"), "c.toml").fixed[0].values[0].integer, 200000);
+  EXPECT_EQ(parse_sweep_config(with("random:1000000000"), "c.toml").fixed[0].values[0].integer,
+            1000000000);
+  for (const char* bad : {"random:0", "random:1000000001", "random:99999999999999999999"})
+    EXPECT_EQ(error_of(with(bad)), std::string("c.toml:4: [fixed] points: '") + bad +
+                                       "': random:N[:seed] needs an integer N in 1..1000000000")
+        << bad;
+  EXPECT_EQ(
+      error_of(with("random:10:3")),
+      "c.toml:4: [fixed] points: 'random:10:3': a sweep's \"random:N\" takes no seed (the seed "
+      "parameter sets it)");
+  EXPECT_EQ(error_of(with("random:")),
+            "c.toml:4: [fixed] points: '" + std::string("random:") +
+                "': random:N[:seed] needs an integer N in 1..1000000000");
+}
+
 TEST(SweepConfig, ExpandsBuildPointsOuterLastAxisFastest) {
   SweepConfig c = parse_sweep_config(kValid, "c.toml");
   EXPECT_EQ(grid_size(c), 2u * 3 * 2 * 2);

@@ -16,6 +16,7 @@
 #include <optional>
 
 #include "base/error.h"
+#include "base/points_csv.h"
 #include "indexes/registry.h"
 #include "study/cachegrind.h"
 #include "study/sweep.h"
@@ -237,7 +238,7 @@ class CachesimSweep : public CachesimKind {
         {"line", p.line},     {"d1", p.d1},     {"d1_ways", p.d1_ways}};
     for (const auto& [name, v] : positive)
       if (v < 1) throw ParamError(name, " must be at least 1");
-    if (p.points > 1000000000) throw ParamError("points", " must be at most 1e9");
+    if (p.points > kMaxPoints) throw ParamError("points", " must be at most 1e9");
     if (p.maps > p.points)
       throw ParamError("maps", " must not exceed points (" + std::to_string(p.points) + ")");
     if (p.kernel != "balance" && p.kernel != "lookup")

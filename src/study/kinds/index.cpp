@@ -14,6 +14,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <map>
 
 #include "base/error.h"
 #include "base/memory_budget.h"
@@ -322,10 +323,11 @@ class IndexSweepBuild : public IndexKind::Build {
 // Refuses (InputError naming the point's `points`) a point that cannot fit:
 // per point its position, payload record and index (and with locality tree
 // its row and the reordered copy); per query its point and, for an
-// approximate back end, its answer.
-void check_index_point_memory(const IndexPoint& p) {
+// approximate back end, its answer. index_bytes: index_bytes_per_point of
+// its back end.
+void check_index_point_memory(const IndexPoint& p, double index_bytes) {
   const size_t payload = p.payload == "none" ? 0 : size_t(std::stoi(p.payload));
-  const size_t index = size_t(std::ceil(index_bytes_per_point(p.index)));
+  const size_t index = size_t(std::ceil(index_bytes));
   const size_t per_point =
       sizeof(Vec3f) + payload + index + (p.locality == "tree" ? sizeof(Vec3f) + 4 : 0);
   const size_t per_query =
@@ -351,7 +353,7 @@ class IndexSweep : public IndexKind {
     positive("maps", p.maps);
     positive("queries", p.queries);
     positive("k", p.k);
-    if (p.points > 1000000000) throw ParamError("points", " must be at most 1e9");
+    if (p.points > kMaxPoints) throw ParamError("points", " must be at most 1e9");
     if (p.maps > p.points)
       throw ParamError("maps", " must not exceed points (" + std::to_string(p.points) + ")");
     if (p.spread != "all" && p.spread != "one") throw ParamError("spread", " must be all or one");
@@ -362,6 +364,19 @@ class IndexSweep : public IndexKind {
     if (p.max_dist && !(*p.max_dist >= 0))
       throw ParamError("max_dist", " must be >= 0 or \"none\"");
     check_specs(p);
+    // At validation, so that a point that cannot fit fails --dry-run, and a
+    // run before any point; once per distinct value of what drives it.
+    checked_("memory\x1f" + p.index + "\x1f" + p.payload + "\x1f" + p.locality + "\x1f" +
+                 std::to_string(p.points) + "\x1f" + std::to_string(p.queries) + "\x1f" +
+                 std::to_string(p.k),
+             [&] { check_index_point_memory(p, index_bytes(p.index)); });
+  }
+
+  // index_bytes_per_point (an index built on a sample): once per spec.
+  double index_bytes(const std::string& spec) const {
+    auto it = index_bytes_.find(spec);
+    if (it != index_bytes_.end()) return it->second;
+    return index_bytes_[spec] = index_bytes_per_point(spec);
   }
 
   // The back end's spec and its query spec, parsed (an index made, not
@@ -380,7 +395,6 @@ class IndexSweep : public IndexKind {
   }
 
   std::unique_ptr<IndexKind::Build> make_build(const IndexPoint& p) override {
-    check_index_point_memory(p);
     return std::make_unique<IndexSweepBuild>(p);
   }
 
@@ -398,6 +412,7 @@ class IndexSweep : public IndexKind {
 
  private:
   CheckOnce checked_;
+  mutable std::map<std::string, double> index_bytes_;  // by index spec
 };
 
 }  // namespace

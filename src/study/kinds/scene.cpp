@@ -400,6 +400,33 @@ class SceneSweep : public SceneKind {
     pmlab::validate(static_cast<const PipelineParams&>(p));
     if (!(p.estimate.disc > 0)) throw ParamError("disc", " must be > 0");
     check_values(p);
+    check_memory_once(p);
+  }
+
+  // The CLI's memory refusal, with the maps of this point's index, once per
+  // photons, index and threads (under which the trace runs): at validation,
+  // so that a point that cannot fit fails --dry-run, and a run before any
+  // point. max_depth and batch are the tracer's defaults here, not keys: the
+  // messages name photons, the key a user can change.
+  void check_memory_once(const ScenePoint& p) const {
+    const std::string photons = "photons = " + std::to_string(p.trace.photons);
+    const std::string key = "memory\x1f" + std::to_string(p.trace.photons) + "\x1f" + p.maps.index +
+                            "\x1f" + std::to_string(p.threads);
+    checked_(key, [&] {
+      tbb::global_control threads(tbb::global_control::max_allowed_parallelism, size_t(p.threads));
+      check_photon_memory(p.trace, extra_bytes(p), photons, photons,
+                          photons + " with the tracer's batches");
+    });
+  }
+
+  // What the maps of this point's index add to each photon (an index built
+  // on a sample: once per index).
+  size_t extra_bytes(const ScenePoint& p) const {
+    auto it = extra_bytes_.find(p.maps.index);
+    if (it != extra_bytes_.end()) return it->second;
+    PipelineParams pp;
+    pp.maps.index = p.maps.index;
+    return extra_bytes_[p.maps.index] = maps_bytes_per_photon(pp);
   }
 
   // The checks that cost, once per distinct value (CheckOnce): the scene (a
@@ -458,19 +485,14 @@ class SceneSweep : public SceneKind {
     if (!traced_ || key != traced_key_) {
       traced_.reset();
       const TraceParams tp = p.trace;
-      // The CLI's memory refusal, with the maps of this point's index, before the scene loads.
-      PipelineParams pp;
-      pp.maps.index = p.maps.index;
-      const size_t extra = maps_bytes_per_photon(pp);
+      // The memory was checked with the point (check_memory_once).
       tbb::global_control threads(tbb::global_control::max_allowed_parallelism, size_t(p.threads));
-      check_photon_memory(tp, extra, "photons = " + std::to_string(tp.photons));
       auto t = std::make_unique<Traced>();
       t->scene = load_scene(p.scene);
       check_traceable(t->scene);
       t->embree = std::make_unique<EmbreeScene>(t->scene.mesh);
       Stopwatch watch;
-      t->photons =
-          trace_checked(t->scene, *t->embree, tp, extra, "photons = " + std::to_string(tp.photons));
+      t->photons = trace_photons(t->scene.mesh, *t->embree, tp);
       t->trace_s = watch.seconds();
       traced_ = std::move(t);
       traced_key_ = key;
@@ -496,6 +518,7 @@ class SceneSweep : public SceneKind {
   std::unique_ptr<Traced> traced_;
   std::tuple<std::string, size_t, uint64_t, int> traced_key_;
   CheckOnce checked_;
+  mutable std::map<std::string, size_t> extra_bytes_;  // by index spec
 };
 
 }  // namespace
