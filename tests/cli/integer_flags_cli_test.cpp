@@ -8,7 +8,6 @@
 
 #include <nlohmann/json.hpp>
 
-#include <regex>
 #include <set>
 #include <sstream>
 #include <string>
@@ -82,8 +81,13 @@ std::vector<std::string> subcommands() {
       in_list = true;
       continue;
     }
-    std::smatch m;
-    if (in_list && std::regex_search(line, m, std::regex("^  ([a-z]+) "))) names.push_back(m[1]);
+    // "  knn    Nearest neighbours ..." (no std::regex: gcc 12 under ASan
+    // warns about its internals with -Werror).
+    std::istringstream words(line);
+    std::string name;
+    if (in_list && line.rfind("  ", 0) == 0 && line.size() > 2 && line[2] != ' ' && words >> name &&
+        name.find_first_not_of("abcdefghijklmnopqrstuvwxyz") == std::string::npos)
+      names.push_back(name);
   }
   return names;
 }
@@ -97,10 +101,12 @@ TEST(IntegerFlagsCli, TheTableHoldsEveryIntegerOptionOfEverySubcommand) {
     ASSERT_EQ(r.exit_code, 0) << c;
     std::istringstream lines(r.out);
     // CLI11 names integer types INT and UINT ("--k UINT=200", "--threads UINT:0..1024=0").
-    const std::regex option("^\\s+(--[a-z-]+)\\s+U?INT\\b");
     for (std::string line; std::getline(lines, line);) {
-      std::smatch m;
-      if (std::regex_search(line, m, option)) shown.insert(c + " " + m[1].str());
+      std::istringstream words(line);
+      std::string flag, type;
+      if (!(words >> flag >> type) || flag.rfind("--", 0) != 0) continue;
+      const std::string base = type.substr(0, type.find_first_of(":="));
+      if (base == "INT" || base == "UINT") shown.insert(c + " " + flag);
     }
   }
   for (const IntegerFlag& f : integer_flags()) listed.insert(f.command + " " + f.flag);
