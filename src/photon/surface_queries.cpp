@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "base/csv.h"
 #include "base/error.h"
@@ -72,6 +73,11 @@ SurfaceQueryFile read_surface_queries(const std::string& path, const Mesh& mesh,
   while (csv.next()) {
     // World to the mesh's frame in double, then to float.
     Vec3d p = Vec3d(csv.number(x), csv.number(y), csv.number(z)) - mesh.offset;
+    // Stored and traced as float: beyond its range the point is infinite,
+    // and Embree aborts on such a ray (found by fuzz/reference_csv_fuzz).
+    for (int c = 0; c < 3; ++c)
+      if (!(std::fabs(p[c]) <= std::numeric_limits<float>::max()))
+        fail("the position (x, y, z) is beyond float range");
     Vec3d n(csv.number(nx), csv.number(ny), csv.number(nz));
     double len = length(n);
     if (!(len > 0) || !std::isfinite(len)) fail("the normal (nx, ny, nz) is zero or not finite");

@@ -55,7 +55,7 @@ std::vector<IntegerFlag> integer_flags() {
                       {"--width", kI32},
                       {"--height", kI32}});
   add({"knn"}, {{"--k", kI64}});
-  add({"samples"}, {{"--n", kI64}, {"--seed", kU64}});
+  add({"samples"}, {{"--n", kU64}, {"--seed", kU64}});
   return flags;
 }
 

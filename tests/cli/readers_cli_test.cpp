@@ -151,6 +151,18 @@ TEST(ReadersCli, AQueriesColumnNamedLikeAnOutputColumnIsRefused) {
                  1, twice + ":1: column 'x' given twice");
 }
 
+// A query point beyond float range became an infinite ray, on which Embree
+// aborts (exit 134): found by fuzz/reference_csv_fuzz.
+TEST(ReadersCli, AQueryPointBeyondFloatRangeIsRefusedWithItsLine) {
+  const std::string out = test::fresh_dir("readers-far") + "/out.csv";
+  std::ofstream(out) << "kept";
+  const std::string q = write_file("readers-far/q.csv", "x,y,z,nx,ny,nz,face\n1e80,1,1,0,1,0,-1\n");
+  expect_failure(run_pmlab({"irradiance", "--scene", "furnace", "--photons", "1e3", "--queries", q,
+                            "--out", out}),
+                 1, q + ":2: the position (x, y, z) is beyond float range");
+  EXPECT_EQ(read_file(out), "kept");
+}
+
 TEST(ReadersCli, AReferenceCacheEntryThatIsADirectoryIsNamed) {
   const std::string dir = test::fresh_dir("readers-cache");
   const std::string cache = dir + "/cache", out = dir + "/ref.csv";
