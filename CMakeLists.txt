@@ -8,7 +8,7 @@ endif()
 option(PMLAB_WERROR "Treat warnings as errors" OFF)
 option(PMLAB_SANITIZE "Build everything with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(PMLAB_TESTS "Build the test suite" ON)
-option(PMLAB_FUZZ "Build the libFuzzer harnesses in fuzz/ (clang only; tests/run --fuzz)" OFF)
+option(PMLAB_FUZZ "Build the libFuzzer harnesses in tests/fuzz/ (clang only; tests/run --fuzz)" OFF)
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -31,7 +31,7 @@ if(PMLAB_FUZZ)
     message(FATAL_ERROR "PMLAB_FUZZ brings its own sanitizers: leave PMLAB_SANITIZE off")
   endif()
   # Every layer instrumented for the fuzzer's coverage and sanitized; the
-  # harnesses (fuzz/CMakeLists.txt) link libFuzzer's main. -DNDEBUG, and
+  # harnesses (tests/fuzz/CMakeLists.txt) link libFuzzer's main. -DNDEBUG, and
   # -fno-sanitize=unreachable where toml++'s headers are compiled: toml++
   # 3.3.0's is_non_ascii_horizontal_whitespace reaches its TOML_UNREACHABLE
   # (an assertion in debug builds) on some characters (U+FE7F), which
@@ -174,7 +174,7 @@ if(PMLAB_SANITIZE)
 endif()
 
 if(PMLAB_FUZZ)
-  add_subdirectory(fuzz)
+  add_subdirectory(tests/fuzz)
 endif()
 
 if(PMLAB_TESTS)

@@ -1,6 +1,6 @@
 # libFuzzer harnesses, one per input kind (PMLAB_FUZZ=ON, clang; the root
-# CMakeLists.txt instruments every layer). tests/fuzz builds and runs them:
-# `tests/run --fuzz [SECONDS]`. Each harness is fuzz/<name>.cpp, target <name>.
+# CMakeLists.txt instruments every layer). tests/fuzz/run builds and runs them:
+# `tests/run --fuzz [SECONDS]`. Each harness is tests/fuzz/<name>.cpp, target <name>.
 set(PMLAB_FUZZ_HARNESSES
   obj_scene_fuzz scene_toml_fuzz sweep_config_fuzz
   points_csv_fuzz queries_csv_fuzz reference_csv_fuzz compare_csv_fuzz
