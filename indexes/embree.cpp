@@ -298,6 +298,7 @@ class EmbreeIndex final : public PointIndex {
   }
   bool counts_nodes() const override { return false; }  // Embree does not report them
   std::string name() const override { return "embree"; }
+  std::string library() const override { return "Embree " RTC_VERSION_STRING; }
   std::string spec() const override {
     return std::string("embree:quality=") + quality_name(quality_);
   }
@@ -339,7 +340,7 @@ class EmbreeIndex final : public PointIndex {
 }  // namespace
 
 std::unique_ptr<PointIndex> make_embree_points(SpecReader& params) {
-  std::string q = params.string("quality", "medium");
+  std::string q = params.string("quality", "medium", "BVH build quality: low, medium or high");
   RTCBuildQuality quality;
   if (q == "low") {
     quality = RTC_BUILD_QUALITY_LOW;

@@ -3,6 +3,7 @@
 // and one k-NN and one radius search call.
 #pragma once
 
+#include <flann/config.h>
 #include <flann/util/matrix.h>
 #include <flann/util/params.h>
 
@@ -65,8 +66,8 @@ inline flann::Matrix<float> points_matrix(const Vec3f* points, size_t n, const c
 
 // An int parameter in [1, INT_MAX] (FLANN takes int).
 inline int positive_int(SpecReader& params, const char* backend, const std::string& key,
-                        long fallback) {
-  const long v = params.integer(key, fallback);
+                        long fallback, const std::string& doc) {
+  const long v = params.integer(key, fallback, doc);
   if (v < 1 || v > INT_MAX)
     throw UsageError(std::string(backend) + ": " + key + " = " + std::to_string(v) +
                      ": must be between 1 and " + std::to_string(INT_MAX));

@@ -81,7 +81,8 @@ class FlannKdtreeIndex final : public PointIndex {
   // Read on every call, with its default when absent, so the setting is what
   // the last spec says, not what an earlier one left behind.
   void set_query_params(SpecReader& params) override {
-    checks_ = positive_int(params, "flann-kdtree", "checks", 32);
+    checks_ = positive_int(params, "flann-kdtree", "checks", 32,
+                           "points examined before the search may stop (recall against speed)");
   }
 
   // knnSearch, then drop those beyond r2max. FLANN's radius-bounded k-nearest
@@ -115,6 +116,7 @@ class FlannKdtreeIndex final : public PointIndex {
   // Nodes are entered inside FLANN's searchLevel, with no hook to count them.
   bool counts_nodes() const override { return false; }
   std::string name() const override { return "flann-kdtree"; }
+  std::string library() const override { return "FLANN " FLANN_VERSION_; }
   std::string spec() const override {
     return "flann-kdtree:trees=" + std::to_string(trees_) + ",checks=" + std::to_string(checks_);
   }
@@ -130,7 +132,8 @@ class FlannKdtreeIndex final : public PointIndex {
 }  // namespace
 
 std::unique_ptr<PointIndex> make_flann_kdtree(SpecReader& params) {
-  return std::make_unique<FlannKdtreeIndex>(positive_int(params, "flann-kdtree", "trees", 4));
+  return std::make_unique<FlannKdtreeIndex>(
+      positive_int(params, "flann-kdtree", "trees", 4, "randomized trees searched together"));
 }
 
 }  // namespace pmlab

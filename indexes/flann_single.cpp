@@ -65,6 +65,7 @@ class FlannSingleIndex final : public PointIndex {
   // Nodes are entered inside FLANN's searchLevel, with no hook to count them.
   bool counts_nodes() const override { return false; }
   std::string name() const override { return "flann-single"; }
+  std::string library() const override { return "FLANN " FLANN_VERSION_; }
   std::string spec() const override { return "flann-single:leaf=" + std::to_string(leaf_); }
 
  private:
@@ -77,7 +78,7 @@ class FlannSingleIndex final : public PointIndex {
 }  // namespace
 
 std::unique_ptr<PointIndex> make_flann_single(SpecReader& params) {
-  const int leaf = positive_int(params, "flann-single", "leaf", 10);
+  const int leaf = positive_int(params, "flann-single", "leaf", 10, "points per leaf at most");
   return std::make_unique<FlannSingleIndex>(leaf);
 }
 

@@ -65,6 +65,13 @@ class PointIndex {
   virtual size_t memory_bytes() const = 0;
 
   virtual bool exact() const { return true; }
+  // False when the library keeps its search state in process globals (ANN):
+  // its searches then run one at a time under a mutex, and a measurement on
+  // more than one thread is marked serialized.
+  virtual bool concurrent() const { return true; }
+  // The library measured, with its version ("nanoflann 1.4.3"), for the
+  // sweep's environment columns; "pmlab" for a back end of our own.
+  virtual std::string library() const { return "pmlab"; }
   virtual bool counts_nodes() const { return true; }
   virtual bool counts_distances() const { return true; }
 

@@ -54,7 +54,9 @@ class JensenIndex final : public PointIndex {
 // the quickest to build. "soa" keeps the positions as three float arrays
 // (16.5 bytes a point with the permutation and the axes).
 std::unique_ptr<PointIndex> make_jensen(SpecReader& params) {
-  const std::string record = params.string("record", "16");
+  const std::string record =
+      params.string("record", "16",
+                    "the node record: 16, 28 or 40 bytes (photon_records.h), or soa (three axes)");
   if (record == "16") return std::make_unique<JensenIndex<Photon16>>();
   if (record == "28") return std::make_unique<JensenIndex<Photon28>>();
   if (record == "40") return std::make_unique<JensenIndex<Photon40>>();

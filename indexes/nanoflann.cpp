@@ -142,6 +142,13 @@ class NanoflannIndex final : public PointIndex {
   // Nodes are entered inside nanoflann's searchLevel, with no hook to count them.
   bool counts_nodes() const override { return false; }
   std::string name() const override { return "nanoflann"; }
+  // Debian's 1.4.3 package still says 0x142 in NANOFLANN_VERSION (upstream
+  // bumped it after the release): the header's own figure is reported.
+  std::string library() const override {
+    return "nanoflann " + std::to_string(NANOFLANN_VERSION >> 8) + "." +
+           std::to_string((NANOFLANN_VERSION >> 4) & 0xf) + "." +
+           std::to_string(NANOFLANN_VERSION & 0xf);
+  }
   std::string spec() const override { return "nanoflann:leaf=" + std::to_string(leaf_); }
 
  private:
@@ -154,7 +161,7 @@ class NanoflannIndex final : public PointIndex {
 }  // namespace
 
 std::unique_ptr<PointIndex> make_nanoflann(SpecReader& params) {
-  const long leaf = params.integer("leaf", 10);
+  const long leaf = params.integer("leaf", 10, "points per leaf at most");
   if (leaf < 1)
     throw UsageError("nanoflann: leaf = " + std::to_string(leaf) + ": must be at least 1");
   return std::make_unique<NanoflannIndex>(leaf);

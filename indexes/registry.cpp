@@ -1,5 +1,7 @@
 #include "indexes/registry.h"
 
+#include <algorithm>
+
 #include "base/error.h"
 
 namespace pmlab {
@@ -49,6 +51,30 @@ std::unique_ptr<PointIndex> make_index(const std::string& text) {
   index->set_query_params(reader);
   reader.finish();
   return index;
+}
+
+BackendDescription describe_backend(const std::string& text) {
+  Spec spec = parse_spec(text);
+  const IndexBackend& backend = find_backend(spec.name, text);
+  SpecReader build(spec);
+  std::unique_ptr<PointIndex> index = backend.make(build);
+  SpecReader query(parse_spec(spec.name));
+  index->set_query_params(query);
+  BackendDescription d{backend.name,        backend.summary, index->library(), index->exact(),
+                       index->concurrent(), build.asked(),   query.asked()};
+  return d;
+}
+
+std::string index_libraries() {
+  std::vector<std::string> seen;
+  for (const IndexBackend& b : index_backends()) {
+    const std::string library = make_index(b.name)->library();
+    if (library != "pmlab" && std::find(seen.begin(), seen.end(), library) == seen.end())
+      seen.push_back(library);
+  }
+  std::string all;
+  for (const std::string& l : seen) all += (all.empty() ? "" : "; ") + l;
+  return all;
 }
 
 void set_query_params(PointIndex& index, const std::string& text) {

@@ -5,6 +5,7 @@
 #include <climits>
 #include <cmath>
 #include <cstdlib>
+#include <sstream>
 
 #include "base/error.h"
 #include "base/parse_integer.h"
@@ -37,15 +38,28 @@ Spec parse_spec(const std::string& text) {
   return spec;
 }
 
-const std::string* SpecReader::find(const std::string& key) {
-  if (std::find(known_.begin(), known_.end(), key) == known_.end()) known_.push_back(key);
+namespace {
+
+std::string number_text(double d) {
+  std::ostringstream s;
+  s << d;
+  return s.str();
+}
+
+}  // namespace
+
+const std::string* SpecReader::find(const std::string& key, const char* type,
+                                    const std::string& fallback, const std::string& doc) {
+  auto same = [&](const SpecParam& p) { return p.key == key; };
+  if (std::none_of(asked_.begin(), asked_.end(), same))
+    asked_.push_back({key, type, fallback, doc});
   for (auto& [k, v] : spec_.params)
     if (k == key) return &v;
   return nullptr;
 }
 
-double SpecReader::number(const std::string& key, double fallback) {
-  const std::string* v = find(key);
+double SpecReader::number(const std::string& key, double fallback, const std::string& doc) {
+  const std::string* v = find(key, "number", number_text(fallback), doc);
   if (!v) return fallback;
   errno = 0;
   char* end = nullptr;
@@ -55,8 +69,8 @@ double SpecReader::number(const std::string& key, double fallback) {
   return d;
 }
 
-long SpecReader::integer(const std::string& key, long fallback) {
-  const std::string* v = find(key);
+long SpecReader::integer(const std::string& key, long fallback, const std::string& doc) {
+  const std::string* v = find(key, "integer", std::to_string(fallback), doc);
   if (!v) return fallback;
   long i = 0;
   const std::string why = parse_integer<long>(*v, LONG_MIN, LONG_MAX, &i);
@@ -64,8 +78,9 @@ long SpecReader::integer(const std::string& key, long fallback) {
   return i;
 }
 
-uint64_t SpecReader::unsigned_integer(const std::string& key, uint64_t fallback) {
-  const std::string* v = find(key);
+uint64_t SpecReader::unsigned_integer(const std::string& key, uint64_t fallback,
+                                      const std::string& doc) {
+  const std::string* v = find(key, "unsigned", std::to_string(fallback), doc);
   if (!v) return fallback;
   uint64_t i = 0;
   const std::string why = parse_unsigned(*v, 0, UINT64_MAX, &i);
@@ -73,19 +88,27 @@ uint64_t SpecReader::unsigned_integer(const std::string& key, uint64_t fallback)
   return i;
 }
 
-std::string SpecReader::string(const std::string& key, const std::string& fallback) {
-  const std::string* v = find(key);
+std::string SpecReader::string(const std::string& key, const std::string& fallback,
+                               const std::string& doc) {
+  const std::string* v = find(key, "string", fallback, doc);
   return v ? *v : fallback;
 }
 
+std::vector<std::pair<std::string, std::string>> SpecReader::unasked() const {
+  std::vector<std::pair<std::string, std::string>> rest;
+  for (auto& [k, v] : spec_.params)
+    if (std::none_of(asked_.begin(), asked_.end(), [&](const SpecParam& p) { return p.key == k; }))
+      rest.emplace_back(k, v);
+  return rest;
+}
+
 void SpecReader::finish() const {
-  for (auto& [k, v] : spec_.params) {
-    if (std::find(known_.begin(), known_.end(), k) != known_.end()) continue;
-    std::string list;
-    for (auto& n : known_) list += (list.empty() ? "" : ", ") + n;
-    throw UsageError("'" + spec_.text + "': unknown parameter '" + k + "' for " + spec_.name +
-                     (known_.empty() ? " (it takes none)" : " (known: " + list + ")"));
-  }
+  const auto rest = unasked();
+  if (rest.empty()) return;
+  std::string list;
+  for (auto& p : asked_) list += (list.empty() ? "" : ", ") + p.key;
+  throw UsageError("'" + spec_.text + "': unknown parameter '" + rest.front().first + "' for " +
+                   spec_.name + (asked_.empty() ? " (it takes none)" : " (known: " + list + ")"));
 }
 
 }  // namespace pmlab

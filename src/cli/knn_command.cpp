@@ -54,6 +54,8 @@ struct KnnArgs {
   std::string points, queries, out;
   long k = 0;
   double max_dist = std::numeric_limits<double>::infinity();
+  bool list = false;
+  std::vector<std::string> missing;  // of the flags a run needs
 };
 
 // What one back end measured.
@@ -237,7 +239,54 @@ void print_table(const Json& j) {
   }
 }
 
+Json params_json(const std::vector<SpecParam>& params) {
+  Json list = Json::array();
+  for (const SpecParam& p : params)
+    list.push_back({{"key", p.key}, {"type", p.type}, {"default", p.fallback}, {"doc", p.doc}});
+  return list;
+}
+
+// --list: every registered back end, then each --index given (a plugin's
+// path, say) that is not one of them by name.
+void list_backends(const KnnArgs& a, const OutputArgs& out) {
+  std::vector<std::string> specs;
+  for (const IndexBackend& b : index_backends())
+    if (!b.needs_params) specs.push_back(b.name);
+  for (const std::string& spec : a.indexes)
+    if (std::find(specs.begin(), specs.end(), spec) == specs.end()) specs.push_back(spec);
+  Json list = Json::array();
+  for (const std::string& spec : specs) {
+    const BackendDescription d = describe_backend(spec);
+    list.push_back({{"name", d.name},
+                    {"spec", spec},
+                    {"summary", d.summary},
+                    {"library", d.library},
+                    {"exact", d.exact},
+                    {"concurrent", d.concurrent},
+                    {"build", params_json(d.build)},
+                    {"query", params_json(d.query)}});
+  }
+  if (out.json) return print_json({{"command", "knn --list"}, {"backends", list}});
+  std::ostream& os = std::cout;
+  for (const Json& b : list) {
+    os << b["spec"].get<std::string>() << "  ("
+       << (b["exact"].get<bool>() ? "exact" : "approximate")
+       << (b["concurrent"].get<bool>() ? "" : ", searches serialized") << "; "
+       << b["library"].get<std::string>() << ")\n  " << b["summary"].get<std::string>() << "\n";
+    for (const char* role : {"build", "query"})
+      for (const Json& p : b[role]) {
+        os << "    " << std::left << std::setw(6) << role << std::setw(12)
+           << p["key"].get<std::string>() + "=" + p["default"].get<std::string>() << "  "
+           << p["type"].get<std::string>();
+        if (!p["doc"].get<std::string>().empty()) os << ": " << p["doc"].get<std::string>();
+        os << "\n";
+      }
+  }
+}
+
 void run(const KnnArgs& a, const OutputArgs& out) {
+  if (a.list) return list_backends(a, out);
+  for (const std::string& flag : a.missing) throw UsageError(flag + " is required (unless --list)");
   Stopwatch total;
   ThreadLimit limit(out.threads);
   validate(a);
@@ -302,24 +351,29 @@ void add_knn_command(CLI::App& app) {
   auto out = std::make_shared<OutputArgs>();
   CLI::App* cmd = app.add_subcommand(
       "knn", "k nearest neighbours with one or more index back ends: time, memory, recall");
-  cmd->add_option("--index", args->indexes,
-                  "Back end spec, e.g. brute, nanoflann:leaf=20 (repeatable: all answer the same "
-                  "queries; approximate ones get a recall against the first exact one, else brute)")
-      ->required();
+  cmd->add_option(
+      "--index", args->indexes,
+      "Back end spec, e.g. brute, nanoflann:leaf=20 (repeatable: all answer the same "
+      "queries; approximate ones get a recall against the first exact one, else brute)");
   cmd->add_option("--points", args->points,
                   "Points: a CSV file with x,y,z columns, or random:N[:seed] (uniform in the unit "
-                  "cube, seed 1 by default)")
-      ->required();
+                  "cube, seed 1 by default)");
   cmd->add_option("--queries", args->queries,
-                  "Query points: as --points (random seed 2 by default)")
-      ->required();
-  add_integer_option(*cmd, "--k", args->k, "Neighbours per query (at least 1)")->required();
+                  "Query points: as --points (random seed 2 by default)");
+  add_integer_option(*cmd, "--k", args->k, "Neighbours per query (at least 1)");
+  cmd->add_flag("--list", args->list,
+                "List the back ends (and each --index given, e.g. a plugin): exact or not, "
+                "library, build and query parameters with their defaults; nothing is run");
   cmd->add_option("--max-dist", args->max_dist, "Search radius in scene units (inf: none)");
   cmd->add_option("--out", args->out,
                   "Write the neighbours CSV (query,rank,id,dist2) here; one --index only");
   add_output_args(*cmd, *out);
   cmd->footer(backends_help());
-  cmd->callback([args, out] { run(*args, *out); });
+  cmd->callback([args, out, cmd] {
+    for (const char* flag : {"--index", "--points", "--queries", "--k"})
+      if (cmd->count(flag) == 0) args->missing.push_back(flag);
+    run(*args, *out);
+  });
 }
 
 }  // namespace pmlab::cli
