@@ -56,13 +56,15 @@ std::unique_ptr<PointIndex> make_index(const std::string& text) {
 BackendDescription describe_backend(const std::string& text) {
   Spec spec = parse_spec(text);
   const IndexBackend& backend = find_backend(spec.name, text);
-  SpecReader build(spec);
-  std::unique_ptr<PointIndex> index = backend.make(build);
+  SpecReader given(spec);
+  std::unique_ptr<PointIndex> index = backend.make(given);
+  const std::vector<SpecParam> build = given.asked();
+  index->set_query_params(given);
+  given.finish();  // the spec is checked as make_index checks it
   SpecReader query(parse_spec(spec.name));
   index->set_query_params(query);
-  BackendDescription d{backend.name,        backend.summary, index->library(), index->exact(),
-                       index->concurrent(), build.asked(),   query.asked()};
-  return d;
+  return {backend.name,        backend.summary, index->library(), index->exact(),
+          index->concurrent(), build,           query.asked()};
 }
 
 std::string index_libraries() {

@@ -246,6 +246,33 @@ TEST(KnnCli, HelpShowsDefaultsAndBackEnds) {
     EXPECT_NE(r.out.find(s), std::string::npos) << s;
 }
 
+TEST(KnnCli, ListShowsEveryBackEndWithItsParameters) {
+  RunResult r = run_pmlab({"knn", "--list", "--json"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  std::vector<std::string> listed;
+  for (const auto& b : j["backends"]) {
+    listed.push_back(b["name"]);
+    for (const char* key : {"spec", "summary", "library", "exact", "concurrent", "build", "query"})
+      EXPECT_TRUE(b.contains(key)) << b["name"] << ": " << key;
+  }
+  for (const IndexBackend& b : index_backends()) {
+    if (b.needs_params) continue;
+    EXPECT_NE(std::find(listed.begin(), listed.end(), b.name), listed.end()) << b.name;
+  }
+  auto flann = std::find(listed.begin(), listed.end(), "flann-kdtree") - listed.begin();
+  const auto& f = j["backends"][flann];
+  EXPECT_FALSE(f["exact"].get<bool>());
+  EXPECT_EQ(f["build"][0]["key"], "trees");
+  EXPECT_EQ(f["query"][0]["key"], "checks");
+  EXPECT_EQ(f["query"][0]["default"], "32");
+
+  r = run_pmlab({"knn", "--list"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("query checks=32"), std::string::npos) << r.out;
+  expect_failure({"knn", "--list", "--index", "nanoflann:leaves=3"}, 2, "unknown parameter");
+}
+
 TEST(KnnCli, UsageErrorsExit2) {
   GridFiles files;
   const std::string p = files.points, q = files.queries;

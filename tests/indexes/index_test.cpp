@@ -227,5 +227,30 @@ TEST(IndexRegistry, RejectsUnknownNamesAndKeysListingWhatExists) {
   EXPECT_THROW(make_index("brute:=1"), UsageError);
 }
 
+// Every back end describes what it takes (knn --list): each parameter has a
+// doc, and the described defaults, given explicitly, make the same index.
+TEST(IndexRegistry, DescriptionsRoundTripThroughTheirDefaults) {
+  for (const IndexBackend& b : index_backends()) {
+    if (b.needs_params) continue;
+    const BackendDescription d = describe_backend(b.name);
+    EXPECT_EQ(d.name, b.name);
+    EXPECT_FALSE(d.library.empty()) << b.name;
+    std::string spec = b.name, query = b.name;
+    for (const SpecParam& p : d.build) {
+      EXPECT_FALSE(p.doc.empty()) << b.name << ": " << p.key;
+      spec += (spec == b.name ? ":" : ",") + p.key + "=" + p.fallback;
+    }
+    for (const SpecParam& p : d.query) {
+      EXPECT_FALSE(p.doc.empty()) << b.name << ": " << p.key;
+      query += (query == b.name ? ":" : ",") + p.key + "=" + p.fallback;
+    }
+    std::unique_ptr<PointIndex> index = make_index(spec);
+    EXPECT_EQ(index->spec(), make_index(b.name)->spec()) << spec;
+    set_query_params(*index, query);
+    EXPECT_EQ(index->spec(), make_index(b.name)->spec()) << query;
+  }
+  EXPECT_NE(index_libraries().find("FLANN"), std::string::npos) << index_libraries();
+}
+
 }  // namespace
 }  // namespace pmlab
