@@ -1,0 +1,84 @@
+"""What the libraries group's figures and report share: a row's data set,
+workload and back end, queries per second, the Pareto front of recall
+against speed, and the rankings of exact back ends per workload."""
+import math
+
+from .csvio import group
+
+
+def backend(r):
+    """The library's name: the spec before its parameters (ann:eps=1 -> ann)."""
+    return str(r["index"]).split(":")[0]
+
+
+def variant(r):
+    """The back end with its build and query parameters, as the row names them."""
+    q = r.get("index_query")
+    return r["index"] + (f" [{q.split(':', 1)[1]}]" if q and ":" in str(q) else "")
+
+
+def dataset(r):
+    """The data set's name, ann-benchmarks style: uniform-1M, cornell-photons-1M."""
+    data = str(r.get("data") or "uniform")
+    n = r["points"]
+    size = f"{n / 1e6:g}M" if n >= 1e6 else f"{n / 1e3:g}k"
+    if data == "uniform":
+        return f"uniform-{size}"
+    return f"{r.get('scene')}-{data}-{size}"
+
+
+def cap(r):
+    """'none' or 'estimate' (the estimate's default radius cap)."""
+    v = r.get("max_dist")
+    return "none" if v in (None, "", "none") or (isinstance(v, float) and math.isinf(v)) else "estimate"
+
+
+def qps(r):
+    """Queries per second of one thread: the sweep's time is the mean latency
+    of a query timed alone, `threads` of them at once."""
+    return 1.0 / r["query_median_s"]
+
+
+def is_exact(r):
+    return r.get("recall") in (None, "")
+
+
+def pareto(points):
+    """The (recall, qps) points no other beats in both, by recall falling."""
+    front, best = [], -math.inf
+    for rec, q in sorted(points, key=lambda p: (-p[0], -p[1])):
+        if q > best:
+            front.append((rec, q))
+            best = q
+    return front
+
+
+def workloads(rows):
+    """{(data set, k, cap, threads): [exact rows by query time, fastest first]}."""
+    out = {}
+    for r in rows:
+        if is_exact(r):
+            out.setdefault((dataset(r), int(r["k"]), cap(r), int(r["threads"])), []).append(r)
+    return {w: sorted(rs, key=lambda r: r["query_median_s"]) for w, rs in out.items()}
+
+
+def ranking(rs):
+    return [backend(r) for r in rs]
+
+
+def kendall_tau(a, b):
+    """Kendall's tau between two orders of the same names (1: the same order)."""
+    common = [x for x in a if x in b]
+    pos = {x: i for i, x in enumerate(b)}
+    n = len(common)
+    if n < 2:
+        return 1.0
+    s = 0
+    for i in range(n):
+        for j in range(i + 1, n):
+            s += 1 if pos[common[i]] < pos[common[j]] else -1
+    return s / (n * (n - 1) / 2)
+
+
+def by(rows, key):
+    return group([dict(r, _key=key(r)) for r in rows], "_key")
