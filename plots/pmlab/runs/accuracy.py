@@ -10,36 +10,17 @@ config per scene and study. Which of a study's axes go to [build] and which
 to [query] is the sweep's own knowledge, from `pmlab sweep --describe --json`."""
 import math
 import os
-import pathlib
-import shutil
 import subprocess
 import sys
-import tomllib
 
 from .. import describe
 from ..context import Failed
 from ..csvio import read, write_dicts
 from ..experiments import experiment
 from ..figures import plot
+from ..study_files import load, scene_spec, toml_value
 
 DEVNULL = subprocess.DEVNULL
-
-
-def merge(into, over):
-    for key, v in over.items():
-        if isinstance(v, dict) and isinstance(into.get(key), dict):
-            merge(into[key], v)
-        else:
-            into[key] = v
-
-
-def load(path, quick):
-    """The study, its [quick] table merged over it when quick."""
-    with open(path, "rb") as f:
-        study = tomllib.load(f)
-    if quick:
-        merge(study, study.get("quick", {}))
-    return study
 
 
 def settings(study, scene=None):
@@ -51,18 +32,6 @@ def settings(study, scene=None):
         values.update(study[table].get(scene, {}))
         out[table] = values
     return out
-
-
-def toml_value(v):
-    if isinstance(v, bool):
-        return "true" if v else "false"
-    if isinstance(v, (int, float)):
-        return repr(v)
-    if isinstance(v, str):
-        return '"' + v.replace("\\", "\\\\").replace('"', '\\"') + '"'
-    if isinstance(v, list):
-        return "[" + ", ".join(toml_value(x) for x in v) + "]"
-    raise TypeError(f"cannot write {v!r}")
 
 
 def configs(study, name, scene, reference, out_dir, build_params):
@@ -109,33 +78,6 @@ def join(d, name, configs):
     write_dicts(os.path.join(d, name + ".csv"), fields or [], rows)
     for config in configs:
         os.remove(os.path.join(d, config + ".csv"))
-
-
-def shared_dir(ctx):
-    """../shared beside the checkout, or PMLAB_SHARED."""
-    return pathlib.Path(os.environ.get("PMLAB_SHARED") or (ctx.root.resolve().parent / "shared"))
-
-
-def scene_spec(ctx, name):
-    """What pmlab loads for a scene: experiments/scenes/NAME.toml written to
-    OUT/scenes/ with @SHARED@ replaced (beside copies of the .obj and .mtl
-    files it names), None when ../shared is absent; else the name, one of
-    pmlab's built-ins."""
-    scenes = ctx.root / "experiments" / "scenes"
-    if not (scenes / f"{name}.toml").exists():
-        return name
-    shared = shared_dir(ctx)
-    if not (shared / "scenes").is_dir():
-        print(f"experiments/run: {shared}/scenes is absent: skipping the scene {name}",
-              file=sys.stderr)
-        return None
-    os.makedirs(ctx.out / "scenes", exist_ok=True)
-    for f in sorted(scenes.iterdir()):
-        if f.suffix in (".obj", ".mtl"):
-            shutil.copy(f, ctx.out / "scenes" / f.name)
-    text = (scenes / f"{name}.toml").read_text().replace("@SHARED@", str(shared))
-    (ctx.out / "scenes" / f"{name}.toml").write_text(text)
-    return str(ctx.out / "scenes" / f"{name}.toml")
 
 
 @experiment("accuracy")
