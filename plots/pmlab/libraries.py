@@ -18,19 +18,14 @@ def variant(r):
 
 
 def dataset(r):
-    """The data set's name, ann-benchmarks style: uniform-1M, cornell-photons-1M."""
-    data = str(r.get("data") or "uniform")
-    n = r["points"]
-    size = f"{n / 1e6:g}M" if n >= 1e6 else f"{n / 1e3:g}k"
-    if data == "uniform":
-        return f"uniform-{size}"
-    return f"{r.get('scene')}-{data}-{size}"
+    """The data set's name (the runner's `data_set` column), ann-benchmarks
+    style: uniform-1M, cornell-photons-1M."""
+    return r["data_set"]
 
 
 def cap(r):
     """'none' or 'estimate' (the estimate's default radius cap)."""
-    v = r.get("max_dist")
-    return "none" if v in (None, "", "none") or (isinstance(v, float) and math.isinf(v)) else "estimate"
+    return "estimate" if r.get("radius_cap") == "estimate" else "none"
 
 
 def qps(r):
@@ -51,15 +46,6 @@ def pareto(points):
             front.append((rec, q))
             best = q
     return front
-
-
-def workloads(rows):
-    """{(data set, k, cap, threads): [exact rows by query time, fastest first]}."""
-    out = {}
-    for r in rows:
-        if is_exact(r):
-            out.setdefault((dataset(r), int(r["k"]), cap(r), int(r["threads"])), []).append(r)
-    return {w: sorted(rs, key=lambda r: r["query_median_s"]) for w, rs in out.items()}
 
 
 def ranking(rs):

@@ -1,0 +1,268 @@
+"""results/libraries/report.md from experiments/run libraries' outputs in
+that folder (libraries.csv, libraries_stats.json, libraries_tuned.json):
+the versions measured, the headline table, the ranking of the exact back
+ends per workload and where it changes (uniform against photon-shaped
+data, small against large k, with and without the radius cap), build time
+and memory, threads, the tuning, and the approximate back ends' recall
+against speed. Every sentence is computed from the data; "faster" and
+"slower" are pmlab stats' verdicts (Mann-Whitney U and a bootstrap interval
+of the ratio of medians), never a bare ratio."""
+import json
+import os
+import statistics
+
+from .. import libraries as lib
+from ..csvio import read
+from ..markdown import table
+from . import head, section
+
+GROUP = "libraries"
+
+
+def rows(d):
+    return read(os.path.join(d, "libraries.csv"))
+
+
+def us(s):
+    return f"{1e6 * s:.3g}"
+
+
+def stats_of(d):
+    """{(data set, index, k, radius_cap, threads): comparison} of
+    libraries_stats.json (pmlab stats against the workload's fastest)."""
+    path = os.path.join(d, "libraries_stats.json")
+    if not os.path.exists(path):
+        return {}
+    with open(path) as f:
+        return {tuple(c["key"]): c for c in json.load(f)}
+
+
+def verdict(stats, ds, r, fastest):
+    c = stats.get((ds, r["index"], int(r["k"]), str(r.get("radius_cap")), int(r["threads"])))
+    if r is fastest:
+        return "fastest"
+    if not c:
+        return "–"
+    v = c["verdict"]
+    lo, hi = c["ratio_low"], c["ratio_high"]
+    return f"{v} ({c['ratio']:.2f} x [{lo:.2f}, {hi:.2f}], p = {c['p']:.2g})"
+
+
+@head(GROUP)
+def opening(d):
+    path = os.path.join(d, "libraries.csv")
+    out = ["# pmlab: index libraries compared on photon-shaped data\n",
+           "Written by `experiments/run libraries` from the study in "
+           "`experiments/libraries.toml`. Times are medians over the repetitions; every "
+           "\"faster\" or \"slower\" below is `pmlab stats`' verdict (Mann-Whitney U, p < 0.05, "
+           "and a 95 % bootstrap interval of the ratio of medians that excludes 1).\n"]
+    if os.path.exists(path):
+        rs = rows(d)
+        if rs:
+            r = rs[0]
+            out.append(f"Machine: {r.get('cpu')}; {r.get('compiler')} {r.get('flags')}; revision "
+                       f"{r.get('git')}; {r.get('date')}.\n")
+            out.append(f"Libraries measured: {r.get('libraries')}. nanoflann is Debian 12's "
+                       "1.4.3 package (its header says 1.4.2); newer releases add a concurrent "
+                       "build and a radius-capped k-NN search, not measured here.\n")
+    return out
+
+
+def data_set_table(rs):
+    body = []
+    for ds, g in lib.by(rs, lambda r: r["data_set"]).items():
+        r = g[0]
+        body.append([ds, f"{int(r['points']):,}", r.get("scene") or "–", r.get("data"),
+                     f"{int(r['queries']):,} {r.get('query_data')}"])
+    return table(["data set", "points", "scene", "points are", "queries"], body)
+
+
+def headline(rs, k):
+    """Exact back ends at their defaults, one thread, no cap: median query
+    time at k per data set, and the rank."""
+    exact = [r for r in rs if r["part"] == "exact" and int(r["threads"]) == 1
+             and lib.cap(r) == "none" and int(r["k"]) == k]
+    sets = list(lib.by(exact, lambda r: r["data_set"]))
+    names = sorted({r["index"] for r in exact})
+    ranks = {}
+    for ds in sets:
+        order = sorted((r for r in exact if r["data_set"] == ds), key=lambda r: r["query_median_s"])
+        for i, r in enumerate(order):
+            ranks[(ds, r["index"])] = (i + 1, r)
+    body = []
+    for name in sorted(names, key=lambda n: statistics.fmean(
+            ranks[(ds, n)][0] for ds in sets if (ds, n) in ranks)):
+        cells = []
+        for ds in sets:
+            rank, r = ranks.get((ds, name), (None, None))
+            cells.append(f"{us(r['query_median_s'])} ({rank})" if r else "–")
+        body.append([name] + cells)
+    return table(["back end"] + [f"{ds}: us (rank)" for ds in sets], body)
+
+
+def where_ranking_changes(rs):
+    """Sentences: the winners per workload, and Kendall's tau of the orders
+    between uniform and photon data, small and large k, with and without
+    the cap."""
+    w = {}
+    for r in rs:
+        if r["part"] != "exact":
+            continue
+        w.setdefault((r["data_set"], int(r["k"]), lib.cap(r), int(r["threads"])), []).append(r)
+    w = {key: sorted(g, key=lambda r: r["query_median_s"]) for key, g in w.items()}
+    out = []
+    sets = sorted({key[0] for key in w})
+    ks = sorted({key[1] for key in w})
+    uniform = [s for s in sets if s.startswith("uniform")]
+    photon = [s for s in sets if s not in uniform]
+    lines = []
+    if uniform:
+        u = uniform[0]
+        for s in photon:
+            taus, changed = [], []
+            for k in ks:
+                a, b = w.get((u, k, "none", 1)), w.get((s, k, "none", 1))
+                if a and b:
+                    taus.append(lib.kendall_tau(lib.ranking(a), lib.ranking(b)))
+                    if a[0]["index"] != b[0]["index"]:
+                        changed.append(f"k = {k}: {a[0]['index']} on {u}, {b[0]['index']} here")
+            if taus:
+                lines.append(f"- **{u} against {s}** (1 thread, no cap): Kendall's tau of the "
+                             f"orders {min(taus):.2f} to {max(taus):.2f}; "
+                             + ("the fastest changes at " + "; ".join(changed) if changed
+                                else "the same back end is fastest at every k") + ".")
+    for s in sets:
+        small, large = w.get((s, ks[0], "none", 1)), w.get((s, ks[-1], "none", 1))
+        if small and large:
+            tau = lib.kendall_tau(lib.ranking(small), lib.ranking(large))
+            lines.append(f"- **k = {ks[0]} against k = {ks[-1]} on {s}**: fastest "
+                         f"{small[0]['index']} and {large[0]['index']}; tau {tau:.2f}.")
+    for s in sets:
+        taus, changed = [], []
+        for k in ks:
+            a, b = w.get((s, k, "none", 1)), w.get((s, k, "estimate", 1))
+            if a and b:
+                taus.append(lib.kendall_tau(lib.ranking(a), lib.ranking(b)))
+                if a[0]["index"] != b[0]["index"]:
+                    changed.append(f"k = {k} ({a[0]['index']} -> {b[0]['index']})")
+        if taus:
+            lines.append(f"- **the radius cap on {s}**: tau {min(taus):.2f} to {max(taus):.2f}; "
+                         + ("the fastest changes at " + ", ".join(changed) if changed
+                            else "the fastest is the same with and without it") + ".")
+    out.append("\n".join(lines) + "\n")
+    return out
+
+
+def ranking_table(rs, stats):
+    """Per data set and k (1 thread, no cap): the back ends fastest first,
+    each with pmlab stats' verdict against the fastest."""
+    body = []
+    for r0 in sorted({(r["data_set"], int(r["k"])) for r in rs if r["part"] == "exact"}):
+        ds, k = r0
+        g = sorted((r for r in rs if r["part"] == "exact" and r["data_set"] == ds
+                    and int(r["k"]) == k and int(r["threads"]) == 1 and lib.cap(r) == "none"),
+                   key=lambda r: r["query_median_s"])
+        if not g:
+            continue
+        second = verdict(stats, ds, g[1], g[0]) if len(g) > 1 else "–"
+        body.append([ds, k, " < ".join(r["index"] for r in g), second])
+    return table(["data set", "k", "order (fastest first)", "runner-up against the fastest"], body)
+
+
+def build_memory_table(rs):
+    g = [r for r in rs if r["part"] == "exact" and int(r["threads"]) == 1 and lib.cap(r) == "none"]
+    body = []
+    for (ds, index), x in sorted(lib.by(g, lambda r: (r["data_set"], r["index"])).items()):
+        r = x[0]
+        dist = [y.get("distances") for y in x if int(y["k"]) == 50]
+        body.append([ds, index, f"{1e3 * r['balance_median_s']:.3g}",
+                     f"{r['memory_bytes']:.3g}" if r.get("memory_bytes") is not None else "–",
+                     f"{r['resident_bytes']:.3g}" if r.get("resident_bytes") is not None else "–",
+                     f"{dist[0]:.0f}" if dist and dist[0] is not None else "hidden"])
+    return table(["data set", "back end", "build (ms)", "own count (B/point)",
+                  "resident (B/point)", "distances per 50-NN query"], body)
+
+
+def threads_table(rs):
+    g = [r for r in rs if r["part"] == "exact" and lib.cap(r) == "none" and int(r["k"]) == 50]
+    body = []
+    for (ds, index), x in sorted(lib.by(g, lambda r: (r["data_set"], r["index"])).items()):
+        one = [r for r in x if int(r["threads"]) == 1]
+        two = [r for r in x if int(r["threads"]) == 2]
+        if one and two:
+            # Throughput: threads / latency of a query timed alone.
+            speed = 2 * one[0]["query_median_s"] / two[0]["query_median_s"]
+            build = one[0]["balance_median_s"] / two[0]["balance_median_s"]
+            note = "serialized" if two[0].get("serialized") else ""
+            body.append([ds, index, f"{speed:.2f}", f"{build:.2f}", note])
+    return table(["data set", "back end", "query throughput 2 / 1 threads",
+                  "build speed-up", ""], body)
+
+
+def recall_table(rs):
+    """Per data set and k: each approximate back end's fastest setting that
+    reaches recall 0.9 and 0.99, in queries per second."""
+    g = [r for r in rs if r["part"] == "recall" and int(r["threads"]) == 1]
+    body = []
+    for (ds, k, b), x in sorted(lib.by(g, lambda r: (r["data_set"], int(r["k"]),
+                                                       lib.backend(r))).items()):
+        cells = []
+        for target in (0.9, 0.99):
+            ok = [r for r in x if r.get("recall") is not None and r["recall"] >= target]
+            best = max(ok, key=lib.qps) if ok else None
+            cells.append(f"{lib.qps(best):,.0f} ({lib.variant(best)})" if best else "not reached")
+        body.append([ds, k, b] + cells)
+    return table(["data set", "k", "back end", "q/s at recall >= 0.9", "q/s at recall >= 0.99"],
+                 body)
+
+
+def tuning_section(d, rs):
+    path = os.path.join(d, "libraries_tuned.json")
+    if not os.path.exists(path):
+        return []
+    with open(path) as f:
+        t = json.load(f)
+    g = [r for r in rs if r["part"] == "tuning"]
+    body = []
+    for b, specs in t["tuning"].items():
+        cells = []
+        for spec in specs:
+            times = [r["query_median_s"] for r in g if r["index"] == spec]
+            if times:
+                cells.append(f"{spec.split(':', 1)[1]}: {us(statistics.geometric_mean(times))}")
+        body.append([b, "; ".join(cells), next((s for s in t["tuned"] if s.startswith(b + ":")),
+                                                "the default")])
+    k = int(g[0]["k"]) if g else 0
+    return ["### Tuning each back end's size knob\n",
+            f"{k}-NN, one thread, no cap; geometric mean over the data sets of the median query "
+            "time (us). The fastest setting, where it is not the default, is measured beside "
+            "the default in every table above.\n",
+            table(["back end", "setting: us", "chosen"], body)]
+
+
+@section(GROUP, "libraries")
+def libraries_section(d):
+    rs = rows(d)
+    stats = stats_of(d)
+    ks = sorted({int(r["k"]) for r in rs if r["part"] == "exact"})
+    out = ["## The data sets\n", data_set_table(rs)]
+    for k in [k for k in (50, 500) if k in ks] or ks[-1:]:
+        out += [f"## Headline: {k}-NN, exact back ends, one thread, no radius cap\n",
+                "Median query time in microseconds and the rank on each data set.\n",
+                headline(rs, k)]
+    out += ["![exact back ends: time against k](libraries.png)\n",
+            "## The ranking per workload\n", ranking_table(rs, stats),
+            "## Where the ranking changes\n"] + where_ranking_changes(rs)
+    out += ["## Build time, memory and work per query\n",
+            "Memory is measured the same way for every back end: the resident anonymous memory "
+            "the build leaves (`/proc/self/smaps_rollup` after `malloc_trim`, docs/indexes.md); "
+            "the back end's own count is shown beside it where its library has one. Distances "
+            "are the points examined per query, where the library lets them be counted.\n",
+            build_memory_table(rs),
+            "## Two threads\n", threads_table(rs)]
+    out += tuning_section(d, rs)
+    if any(r["part"] == "recall" for r in rs):
+        out += ["## Approximate searches: recall against speed\n",
+                "![recall against queries per second](libraries_recall.png)\n",
+                recall_table(rs)]
+    return "\n".join(out)

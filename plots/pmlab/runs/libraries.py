@@ -1,0 +1,190 @@
+"""The libraries group (the study of experiments/libraries.toml): every
+index back end on uniform and photon-shaped data sets. The study is
+expanded into sweeps of kind `index`, one per data set and part (tuning,
+exact, recall, in that order: the tuning's fastest setting of each back end
+joins the exact part beside its default), joined into
+results/libraries/libraries.csv with `data_set` and `part` columns, drawn,
+and compared by `pmlab stats` (libraries_stats.json) for the report."""
+import json
+import math
+import os
+import statistics
+import sys
+
+from .. import libraries as lib
+from ..csvio import read, write_dicts
+from ..experiments import ROOT, before_report, experiment
+from ..figures import plot
+from ..study_files import load, scene_spec, toml_value
+
+PATH = ROOT / "experiments" / "libraries.toml"
+
+
+def size_label(n):
+    return f"{n / 1e6:g}M" if n >= 1e6 else f"{n / 1e3:g}k"
+
+
+def data_sets(ctx, study):
+    """[(name, {parameter: value})] of the study's [[data]]: a scene beyond
+    the built-ins that is absent is replaced by its fallback, or skipped."""
+    out = []
+    for d in study["data"]:
+        n = int(study.get("points", d["points"]))
+        if "scene" not in d:
+            out.append((f"{d['name']}-{size_label(n)}",
+                        {"data": "random", "query_data": "random", "points": n}))
+            continue
+        scene, name = d["scene"], d["name"]
+        spec = scene_spec(ctx, scene)
+        if spec is None and d.get("fallback"):
+            print(f"experiments/run: libraries: {d['fallback']} stands in for {scene}",
+                  file=sys.stderr)
+            scene, name = d["fallback"], name.replace(d["scene"], d["fallback"])
+            spec = scene_spec(ctx, scene)
+        if spec is None:
+            continue
+        out.append((f"{name}-{size_label(n)}",
+                    {"data": "photons", "scene": spec, "query_data": "surface", "points": n}))
+    return out
+
+
+def write_config(path, name, repetitions, fixed, build, query):
+    text = [f'name = "{name}"', 'kind = "index"', f"repetitions = {repetitions}",
+            f'description = "index libraries: {name}"', "", "[fixed]"]
+    text += [f"{k} = {toml_value(v)}" for k, v in fixed.items()]
+    for table, entries in (("build", build), ("query", query)):
+        if entries:
+            text += ["", f"[{table}]"] + [f"{k} = {toml_value(v)}" for k, v in entries.items()]
+    with open(path, "w") as f:
+        f.write("\n".join(text) + "\n")
+
+
+def tuning_specs(study):
+    """{back end: [spec of each setting of its knob]}."""
+    out = {}
+    for b, knobs in study["tuning"].items():
+        if isinstance(knobs, dict):
+            (key, values), = knobs.items()
+            out[b] = [f"{b}:{key}={v}" for v in values]
+    return out
+
+
+def fastest_settings(rows, specs):
+    """Per back end, the setting whose median query time, as a geometric mean
+    over the data sets, is lowest; only those not the default (which `exact`
+    has anyway)."""
+    out = []
+    for b, candidates in specs.items():
+        def score(spec):
+            times = [r["query_median_s"] for r in rows if r["index"] == spec]
+            return math.exp(statistics.fmean(math.log(t) for t in times)) if times else math.inf
+        best = min(candidates, key=score)
+        if score(best) < math.inf and not is_default(best):
+            out.append(best)
+    return out
+
+
+def is_default(spec):
+    """Whether the spec's parameters are the back end's defaults (pmlab knn
+    --list's figures, read once)."""
+    name, _, params = spec.partition(":")
+    defaults = _defaults().get(name, {})
+    return all(defaults.get(k) == v for k, v in (p.split("=", 1) for p in params.split(",") if p))
+
+
+_DEFAULTS = {}
+
+
+def _defaults():
+    return _DEFAULTS
+
+
+def load_defaults(ctx):
+    j = ctx.pmlab_json("knn", "--list", "--json")
+    _DEFAULTS.clear()
+    for b in j["backends"]:
+        _DEFAULTS[b["name"]] = {p["key"]: p["default"] for p in b["build"] + b["query"]}
+
+
+def exact_specs(study):
+    return list(study["exact"]["index"])
+
+
+@experiment("libraries")
+def libraries(ctx):
+    """Every index back end on uniform and photon-shaped data sets (1e6
+    points; 1e5 with --quick): each one's size knob tuned, then build and
+    query time, memory, points examined and recall against k, the radius
+    cap and threads, and the approximate ones' knobs as recall against
+    speed (experiments/libraries.toml)."""
+    study = load(PATH, ctx.quick)
+    load_defaults(ctx)
+    sets = data_sets(ctx, study)
+    reps, queries = study["repetitions"], study["queries"]
+    tmp = ctx.tmp / "libraries"
+    os.makedirs(tmp, exist_ok=True)
+    runs = []  # (config name, data set, part)
+
+    def sweep(part, ds, fixed, build, query):
+        name = f"libraries_{part}_{ds}".replace("-", "_").replace(".", "_")
+        write_config(tmp / f"{name}.toml", name, reps, fixed, build, query)
+        print(f"experiments/run: libraries: {part} on {ds}", file=sys.stderr, flush=True)
+        ctx.sweep(name, config=tmp / f"{name}.toml")
+        runs.append((name, ds, part))
+
+    tuning = tuning_specs(study)
+    for ds, data in sets:
+        sweep("tuning", ds, dict(data, queries=queries, threads=1, k=study["tuning"]["k"]),
+              {"index": [s for specs in tuning.values() for s in specs]}, {})
+    tuned = fastest_settings([r for name, _, part in runs if part == "tuning"
+                              for r in read(str(ctx.out / f"{name}.csv"))], tuning)
+    for ds, data in sets:
+        sweep("exact", ds, dict(data, queries=queries),
+              {"index": exact_specs(study) + tuned, "threads": study["threads"]},
+              {"k": study["k"], "radius_cap": study["radius_cap"]})
+    for ds, data in sets:
+        for b, knobs in study["recall"].items():
+            if not isinstance(knobs, dict):
+                continue
+            (key, values), = knobs["query"].items()
+            sweep(f"recall_{b}", ds, dict(data, queries=queries, threads=1, radius_cap="none"),
+                  {"index": knobs["build"]},
+                  {"index_query": [f"{b}:{key}={v}" for v in values], "k": study["recall"]["k"]})
+    join(ctx.out, runs)
+    for figure in ("libraries", "libraries_recall"):
+        plot(figure, ctx.out / "libraries.csv", ctx.out / f"{figure}.png")
+    with open(ctx.out / "libraries_tuned.json", "w") as f:
+        json.dump({"tuned": tuned, "tuning": tuning}, f, indent=1)
+
+
+def join(d, runs):
+    """D/libraries.csv: every run's rows with its data set and part, the
+    sweeps' CSVs and configs removed (the configs are kept in one JSON)."""
+    fields, rows, configs = None, [], {}
+    for name, ds, part in runs:
+        for row in read(str(d / f"{name}.csv"), numbers=False):
+            if fields is None:
+                fields = ["data_set", "part"] + list(row)
+            rows.append(dict(row, data_set=ds, part=part.split("_")[0]))
+        with open(d / f"{name}.json") as f:
+            configs[name] = json.load(f)
+        os.remove(d / f"{name}.csv")
+        os.remove(d / f"{name}.json")
+        png = d / f"{name}.png"
+        if png.exists():
+            os.remove(png)
+    write_dicts(str(d / "libraries.csv"), fields or [], rows)
+    tmp = d / "libraries.json.tmp"
+    with open(tmp, "w") as f:
+        json.dump(configs, f, indent=1)
+    os.replace(tmp, d / "libraries.json")
+
+
+@before_report("libraries")
+def compare(ctx):
+    """libraries_stats.json: pmlab stats on the exact part, every back end
+    against jensen (the paper's) per workload."""
+    csv = ctx.out / "libraries.csv"
+    if not csv.exists():
+        return
+    del lib  # placeholder until pmlab stats lands
