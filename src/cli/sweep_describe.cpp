@@ -112,8 +112,10 @@ void describe_text(const std::vector<const SweepKindInfo*>& kinds, std::ostream&
     const std::unique_ptr<SweepKind> kind = k->make();
     out << "\n" << wrapped("kind = \"" + k->name + "\": " + k->summary, 0) << "\n";
     param_table(kind->params(), false, out);
-    column_list("timings (<name>_median_s, _min_s, _max_s: over the repetitions):", kind->timings(),
-                out);
+    column_list(
+        "timings (<name>_median_s, _min_s, _max_s over the repetitions; _reps_s each one, "
+        "';'-joined):",
+        kind->timings(), out);
     column_list("figures (empty: does not apply):", kind->figures(), out);
     std::string columns;
     for (const std::string& c : sweep_columns(*kind)) columns += (columns.empty() ? "" : ", ") + c;

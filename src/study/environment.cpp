@@ -1,11 +1,13 @@
 #include "study/environment.h"
 
 #include <tbb/global_control.h>
+#include <tbb/version.h>
 
 #include <ctime>
 #include <fstream>
 
 #include "base/trim.h"
+#include "indexes/registry.h"
 
 #if defined(__x86_64__) || defined(__i386__)
 #include <cpuid.h>
@@ -70,6 +72,8 @@ Environment environment() {
   e.flags = trim(PMLAB_FLAGS);
   e.build_type = PMLAB_BUILD_TYPE;
   e.git_revision = PMLAB_GIT_REVISION;
+  const std::string indexes = index_libraries();
+  e.libraries = indexes + (indexes.empty() ? "" : "; ") + "oneTBB " + TBB_runtime_version();
   e.date = utc_now();
   e.threads = int(tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism));
   return e;

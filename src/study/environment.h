@@ -1,6 +1,6 @@
 // The machine and build a measurement ran on, for every sweep row and for
-// `pmlab info`: CPU model, the caches, compiler and flags, git revision,
-// date, threads.
+// `pmlab info`: CPU model, the caches, compiler and flags, the libraries
+// measured with their versions, git revision, date, threads.
 //
 // The caches are detect_caches()'s (study/cpu_caches.h): PMLAB_CACHES
 // overrides (e.g. "L1d=48K,L2=1M/64/16,L3=32M"), else hwloc's (sysfs, else
@@ -24,6 +24,9 @@ struct Environment {
   std::vector<CacheLevel> caches;  // L1d, (L1i), L2, L3, ...
   std::string cache_source;        // one line for all of them
   std::string compiler, flags, build_type, git_revision;
+  // Every index back end's library and TBB's (the runtime's version, the one
+  // that ran): "nanoflann 1.4.3; FLANN 1.9.2; Embree 3.13.5; oneTBB 2021.8.0".
+  std::string libraries;
   std::string date;  // UTC, ISO 8601: 2024-05-01T12:00:00Z
   int threads = 0;   // TBB's parallelism in force
 

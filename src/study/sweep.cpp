@@ -5,6 +5,8 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -62,8 +64,22 @@ std::optional<TimingSummary> summarize(std::vector<double> s) {
 
 namespace {
 
-const std::vector<std::string> kEnvColumns = {"cpu",    "l1d",      "l2",    "l3",  "cache_source",
-                                              "caches", "compiler", "flags", "git", "date"};
+const std::vector<std::string> kEnvColumns = {"cpu",          "l1d",    "l2",       "l3",
+                                              "cache_source", "caches", "compiler", "flags",
+                                              "libraries",    "git",    "date"};
+// A timing's columns: median, min, max, and every repetition's seconds in
+// order, joined by kRepSeparator (a cell is empty when the timing does not
+// apply).
+const char* const kTimingSuffixes[] = {"_median_s", "_min_s", "_max_s", "_reps_s"};
+
+bool ends_with(const std::string& s, const std::string& end) {
+  return s.size() >= end.size() && s.compare(s.size() - end.size(), end.size(), end) == 0;
+}
+
+// The columns added with `pmlab stats` (issue 15).
+bool is_new_column(const std::string& c) {
+  return ends_with(c, "_reps_s") || c == "libraries";
+}
 
 // A value as the config would write it: k = 0, index = "x".
 std::string toml_text(const ParamDef& def, const ParamValue& v) {
@@ -126,6 +142,7 @@ std::vector<std::string> env_cells(const Environment& e) {
           describe_caches(e.caches),
           e.compiler,
           e.flags,
+          e.libraries,
           e.git_revision,
           e.date};
 }
@@ -200,6 +217,44 @@ CsvEnd csv_end(const std::string& path) {
   return end;
 }
 
+// A CSV header of a sweep written before the per-repetition columns
+// (<timing>_reps_s) and `libraries` existed: the columns of today's header
+// without those.
+std::vector<std::string> header_without_raw_columns(const std::vector<std::string>& header) {
+  std::vector<std::string> old;
+  for (const std::string& c : header)
+    if (!is_new_column(c)) old.push_back(c);
+  return old;
+}
+
+// UsageError saying how a CSV's header (got) differs from this sweep's
+// (want): written by a pmlab before the raw-time columns, or another
+// config's or kind's, naming the columns it lacks and those it has extra.
+[[noreturn]] void header_mismatch(const std::string& path, const std::vector<std::string>& got,
+                                  const std::vector<std::string>& want) {
+  if (got == header_without_raw_columns(want))
+    throw UsageError(path +
+                     ":1: the CSV predates the per-repetition timing columns (<timing>_reps_s) "
+                     "and `libraries`, which this sweep writes: its rows cannot be resumed "
+                     "(they lack the raw times): move the file away, or remove it to re-run the "
+                     "sweep from scratch");
+  auto absent = [](const std::vector<std::string>& from, const std::vector<std::string>& in) {
+    std::string list;
+    for (const std::string& c : from)
+      if (std::find(in.begin(), in.end(), c) == in.end()) list += (list.empty() ? "" : ", ") + c;
+    return list;
+  };
+  const std::string lacks = absent(want, got), extra = absent(got, want);
+  std::string how;
+  if (!lacks.empty()) how += "it lacks " + lacks;
+  if (!extra.empty()) how += (how.empty() ? "it has " : "; it has ") + extra + ", not this sweep's";
+  if (how.empty()) how = "the same columns in another order";
+  throw UsageError(path +
+                   ":1: the header differs from this sweep's (another config or kind, or "
+                   "another pmlab revision?): " +
+                   how + ": use another --out or remove the file");
+}
+
 // The parameter keys of the rows already in the CSV, their count in rows;
 // line cut_line (a row cut by a kill, 0: none) is neither read nor counted.
 // With resume, a point found twice (two sweeps that wrote the file at once)
@@ -209,15 +264,7 @@ std::set<std::string> existing_keys(const std::string& path, const std::vector<s
                                     size_t& rows) {
   std::map<std::string, long> keys;  // the line of each
   CsvReader csv(path);
-  if (csv.columns() != header) {
-    std::string got, want;
-    for (const std::string& c : csv.columns()) got += (got.empty() ? "" : ",") + c;
-    for (const std::string& c : header) want += (want.empty() ? "" : ",") + c;
-    throw UsageError(path +
-                     ":1: the header differs from this sweep's (another config or kind?): "
-                     "has " +
-                     got + ", expected " + want + ": use another --out or remove the file");
-  }
+  if (csv.columns() != header) header_mismatch(path, csv.columns(), header);
   for (;;) {
     try {
       if (!csv.next()) break;
@@ -247,7 +294,7 @@ std::vector<std::string> sweep_columns(const SweepKind& kind) {
   std::vector<std::string> cols;
   for (const ParamDef& d : kind.params()) cols.push_back(d.name);
   for (const ColumnDef& t : kind.timings())
-    for (const char* s : {"_median_s", "_min_s", "_max_s"}) cols.push_back(t.name + s);
+    for (const char* s : kTimingSuffixes) cols.push_back(t.name + s);
   for (const ColumnDef& f : kind.figures()) cols.push_back(f.name);
   cols.insert(cols.end(), kEnvColumns.begin(), kEnvColumns.end());
   return cols;
@@ -255,6 +302,75 @@ std::vector<std::string> sweep_columns(const SweepKind& kind) {
 
 const std::vector<std::string>& sweep_environment_columns() {
   return kEnvColumns;
+}
+
+namespace {
+
+// The values of a <timing>_reps_s cell; InputError naming line and column.
+std::vector<double> repetition_values(const CsvReader& csv, size_t col) {
+  std::vector<double> values;
+  const std::string& text = csv.text(col);
+  if (text.empty()) return values;
+  size_t start = 0;
+  for (;;) {
+    const size_t end = text.find(kRepSeparator, start);
+    const std::string item = text.substr(start, end == std::string::npos ? end : end - start);
+    char* stop = nullptr;
+    errno = 0;
+    const double v = std::strtod(item.c_str(), &stop);
+    if (item.empty() || *stop != '\0' || errno == ERANGE || !std::isfinite(v) || v < 0)
+      throw InputError(located(csv.path(), csv.line(),
+                               csv.columns()[col] + ": '" + item +
+                                   "' is not a time in seconds (expected seconds joined by '" +
+                                   kRepSeparator + "')"));
+    values.push_back(v);
+    if (end == std::string::npos) break;
+    start = end + 1;
+  }
+  return values;
+}
+
+}  // namespace
+
+SweepCsv read_sweep_csv(const std::string& path) {
+  CsvReader csv(path);
+  SweepCsv out;
+  out.path = path;
+  std::unique_ptr<SweepKind> kind;
+  std::string kinds, old_kind;
+  for (const SweepKindInfo& k : sweep_kind_registry()) {
+    std::unique_ptr<SweepKind> candidate = k.make();
+    const std::vector<std::string> header = sweep_columns(*candidate);
+    if (csv.columns() == header) {
+      out.kind = k.name;
+      kind = std::move(candidate);
+      break;
+    }
+    if (csv.columns() == header_without_raw_columns(header)) old_kind = k.name;
+    kinds += (kinds.empty() ? "" : ", ") + k.name;
+  }
+  if (!kind && !old_kind.empty())
+    throw InputError(path + ":1: a sweep CSV (kind " + old_kind +
+                     ") written before the per-repetition timing columns "
+                     "(<timing>_reps_s): it holds no raw times to compare: re-run the sweep "
+                     "(into a fresh --out, or after moving the file away)");
+  if (!kind)
+    throw InputError(path + ":1: not a sweep CSV of this pmlab: its header is no sweep kind's (" +
+                     kinds + "; `pmlab sweep --describe` lists their columns)");
+  for (const ParamDef& d : kind->params()) out.params.push_back(d.name);
+  std::vector<size_t> rep_cols;
+  for (const ColumnDef& t : kind->timings()) {
+    out.timings.push_back(t.name);
+    rep_cols.push_back(csv.column(t.name + "_reps_s"));
+  }
+  while (csv.next()) {
+    SweepCsvRow row;
+    row.line = csv.line();
+    for (size_t c = 0; c < out.params.size(); ++c) row.params.push_back(csv.text(c));
+    for (size_t col : rep_cols) row.repetitions.push_back(repetition_values(csv, col));
+    out.rows.push_back(std::move(row));
+  }
+  return out;
 }
 
 void validate_point(const SweepConfig& config, const SweepKind& kind, const Params& point) {
@@ -422,6 +538,11 @@ SweepSummary run_sweep(const SweepConfig& config, SweepKind& kind, const SweepOp
         const auto s = t < m.timings.size() ? summarize(m.timings[t]) : std::nullopt;
         for (double v : {s ? s->median : 0, s ? s->min : 0, s ? s->max : 0})
           cells.push_back(s ? number_cell(v) : "");
+        std::string reps;
+        if (s)
+          for (double v : m.timings[t])
+            reps += (reps.empty() ? "" : kRepSeparator) + number_cell(v);
+        cells.push_back(reps);
       }
       for (size_t f = 0; f < kind.figures().size(); ++f) {
         const bool known = f < m.figures.size() && m.figures[f];

@@ -181,12 +181,35 @@ struct TimingSummary {
 };
 std::optional<TimingSummary> summarize(std::vector<double> seconds);
 
-// The CSV header of a kind: its parameters, <timing>_median_s, _min_s and
-// _max_s for each timing, its figures, then sweep_environment_columns().
+// The CSV header of a kind: its parameters, <timing>_median_s, _min_s,
+// _max_s and _reps_s for each timing, its figures, then
+// sweep_environment_columns().
 std::vector<std::string> sweep_columns(const SweepKind& kind);
 // cpu, l1d, l2, l3 (bytes, 0 unknown), cache_source, caches, compiler,
-// flags, git, date (study/environment.h).
+// flags, libraries, git, date (study/environment.h).
 const std::vector<std::string>& sweep_environment_columns();
+// The separator of a <timing>_reps_s cell: each repetition's seconds, in
+// order, as the other numbers are written (9 significant digits).
+constexpr const char* kRepSeparator = ";";
+
+// A sweep CSV read back (`pmlab stats`): which registered kind wrote it
+// (its header is sweep_columns() of that kind), and each row's parameter
+// texts and raw timings.
+struct SweepCsvRow {
+  long line = 0;
+  std::vector<std::string> params;               // in the kind's order
+  std::vector<std::vector<double>> repetitions;  // per timing; empty: does not apply
+};
+struct SweepCsv {
+  std::string path, kind;
+  std::vector<std::string> params, timings;  // names
+  std::vector<SweepCsvRow> rows;
+};
+// InputError naming the file: unreadable, a header that is no kind's
+// (listing the kinds), a header of a CSV written before the _reps_s columns
+// (saying the sweep must be re-run), a cell that does not parse (its line and
+// column), a row cut short.
+SweepCsv read_sweep_csv(const std::string& path);
 
 // kind.validate(point), a ParamError becoming a UsageError that names the
 // TOML key with the config file and the line that sets it:

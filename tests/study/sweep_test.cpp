@@ -1,6 +1,8 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -51,10 +53,10 @@ TEST(Sweep, IndexKindColumnsAreStable) {
   for (const std::string& c : sweep_columns(*kind)) header += (header.empty() ? "" : ",") + c;
   EXPECT_EQ(header,
             "repetitions,points,maps,index,threads,seed,payload,locality,index_query,queries,"
-            "spread,k,max_dist,balance_median_s,balance_min_s,balance_max_s,query_median_s,"
-            "query_min_s,query_max_s,recall,nodes,distances,memory_bytes,payload_bytes,"
-            "gathered_power,gathered_facing,cpu,l1d,l2,l3,cache_source,caches,compiler,flags,git,"
-            "date");
+            "spread,k,max_dist,balance_median_s,balance_min_s,balance_max_s,balance_reps_s,"
+            "query_median_s,query_min_s,query_max_s,query_reps_s,recall,nodes,distances,"
+            "memory_bytes,payload_bytes,gathered_power,gathered_facing,cpu,l1d,l2,l3,"
+            "cache_source,caches,compiler,flags,libraries,git,date");
 }
 
 TEST(Sweep, SceneKindColumnsAreStable) {
@@ -64,14 +66,15 @@ TEST(Sweep, SceneKindColumnsAreStable) {
   EXPECT_EQ(header,
             "repetitions,scene,photons,seed,maps,alpha,seams,min_photons,index,threads,"
             "index_query,k,max_dist,area,disc,precompute,stride,normal_cos,queries,reference,"
-            "brute_check,trace_median_s,trace_min_s,trace_max_s,partition_median_s,partition_min_s,"
-            "partition_max_s,balance_median_s,balance_min_s,balance_max_s,precompute_median_s,"
-            "precompute_min_s,precompute_max_s,estimate_median_s,estimate_min_s,estimate_max_s,"
+            "brute_check,trace_median_s,trace_min_s,trace_max_s,trace_reps_s,partition_median_s,"
+            "partition_min_s,partition_max_s,partition_reps_s,balance_median_s,balance_min_s,"
+            "balance_max_s,balance_reps_s,precompute_median_s,precompute_min_s,precompute_max_s,"
+            "precompute_reps_s,estimate_median_s,estimate_min_s,estimate_max_s,estimate_reps_s,"
             "rel_rmse,rel_rmse_single,mean_e,map_count,largest_map,bytes_per_photon,err_rmse,"
             "err_rel_rmse,err_bias,err_rel_bias,err_p95,err_bad,err_ref_limited,err_ref_se,"
             "err_rel_rmse_interior,err_rel_rmse_crease,err_rel_rmse_boundary,"
             "err_rel_bias_interior,err_rel_bias_crease,err_rel_bias_boundary,cpu,l1d,l2,l3,"
-            "cache_source,caches,compiler,flags,git,date");
+            "cache_source,caches,compiler,flags,libraries,git,date");
 }
 
 TEST(Sweep, OneBuildServesEveryQueryPoint) {
@@ -102,6 +105,88 @@ TEST(Sweep, OneBuildServesEveryQueryPoint) {
     EXPECT_LE(csv.number(csv.column("query_median_s")), csv.number(csv.column("query_max_s")));
   }
   EXPECT_EQ(recalls, 4u);
+}
+
+// Each timing's raw seconds, in repetition order, beside its median, min and
+// max (which they must give back), and the libraries measured.
+TEST(Sweep, RawRepetitionsAndLibrariesAreRecorded) {
+  const std::string dir = test::fresh_dir("sweep_reps");
+  run(parse_sweep_config("name = \"p\"\nkind = \"index\"\nrepetitions = 3\n[fixed]\n"
+                         "points = 1000\nqueries = 20\nthreads = 1\n[build]\nindex = "
+                         "[\"jensen\", \"flann-kdtree:trees=1\"]\nmaps = [1, 4]\n[query]\n"
+                         "k = [1, 8]\n",
+                         "p.toml"),
+      dir);
+  CsvReader csv(dir + "/p.csv");
+  size_t rows = 0;
+  while (csv.next()) {
+    ++rows;
+    for (const char* t : {"balance", "query"}) {
+      std::vector<double> reps;
+      std::stringstream cell(csv.text(csv.column(std::string(t) + "_reps_s")));
+      for (std::string v; std::getline(cell, v, ';');) reps.push_back(std::stod(v));
+      ASSERT_EQ(reps.size(), 3u) << t;
+      std::vector<double> sorted = reps;
+      std::sort(sorted.begin(), sorted.end());
+      // The cells are written with the same 9 digits, so they compare exactly.
+      auto cell_of = [](double v) {
+        char buf[32];
+        std::snprintf(buf, sizeof buf, "%.9g", v);
+        return std::stod(buf);
+      };
+      EXPECT_EQ(cell_of(sorted[1]), csv.number(csv.column(std::string(t) + "_median_s"))) << t;
+      EXPECT_EQ(cell_of(sorted[0]), csv.number(csv.column(std::string(t) + "_min_s"))) << t;
+      EXPECT_EQ(cell_of(sorted[2]), csv.number(csv.column(std::string(t) + "_max_s"))) << t;
+    }
+    const std::string libraries = csv.text(csv.column("libraries"));
+    EXPECT_NE(libraries.find("FLANN "), std::string::npos) << libraries;
+    EXPECT_NE(libraries.find("oneTBB "), std::string::npos) << libraries;
+  }
+  EXPECT_EQ(rows, 8u);
+  // Read back as `pmlab stats` reads it.
+  const SweepCsv back = read_sweep_csv(dir + "/p.csv");
+  EXPECT_EQ(back.kind, "index");
+  EXPECT_EQ(back.timings, (std::vector<std::string>{"balance", "query"}));
+  ASSERT_EQ(back.rows.size(), 8u);
+  EXPECT_EQ(back.rows[0].line, 2);
+  EXPECT_EQ(back.rows[0].params.size(), back.params.size());
+  EXPECT_EQ(back.rows[0].params[3], "jensen");
+  for (const SweepCsvRow& r : back.rows)
+    for (const std::vector<double>& t : r.repetitions) EXPECT_EQ(t.size(), 3u);
+}
+
+// A CSV written before the raw-time columns: its header is today's without
+// them. --resume refuses it saying so; read_sweep_csv too.
+TEST(Sweep, CsvWithoutRawColumnsIsRefusedSayingWhy) {
+  const std::string dir = test::fresh_dir("sweep_old");
+  run(index_config("o"), dir);
+  const std::vector<std::string> rows = lines(test::read_file(dir + "/o.csv"));
+  std::vector<std::string> header;
+  std::stringstream h(rows[0]);
+  for (std::string c; std::getline(h, c, ',');) header.push_back(c);
+  std::string old;
+  for (const std::string& c : header)
+    if (c != "libraries" && c.find("_reps_s") == std::string::npos)
+      old += (old.empty() ? "" : ",") + c;
+  std::ofstream(dir + "/o.csv") << old << "\n";
+  try {
+    run(index_config("o"), dir, true);
+    ADD_FAILURE() << "resumed a CSV without the raw columns";
+  } catch (const UsageError& e) {
+    EXPECT_NE(std::string(e.what()).find(":1: the CSV predates the per-repetition timing columns"),
+              std::string::npos)
+        << e.what();
+    EXPECT_NE(std::string(e.what()).find("re-run the sweep from scratch"), std::string::npos);
+  }
+  try {
+    read_sweep_csv(dir + "/o.csv");
+    ADD_FAILURE() << "read a CSV without the raw columns";
+  } catch (const InputError& e) {
+    EXPECT_NE(
+        std::string(e.what()).find("a sweep CSV (kind index) written before the per-repetition"),
+        std::string::npos)
+        << e.what();
+  }
 }
 
 TEST(Sweep, ShardsCoverEveryPointOnce) {
@@ -143,8 +228,17 @@ TEST(Sweep, ResumeRedoesACutRowAndSkipsTheRest) {
 
 TEST(Sweep, ResumeRefusesAnotherHeader) {
   const std::string dir = test::fresh_dir("sweep_header");
-  std::ofstream(dir + "/h.csv") << "a,b\n1,2\n";
-  EXPECT_THROW(run(index_config("h"), dir, true), UsageError);
+  std::ofstream(dir + "/h.csv") << "a,repetitions,b\n1,2,3\n";
+  try {
+    run(index_config("h"), dir, true);
+    ADD_FAILURE() << "resumed another header";
+  } catch (const UsageError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("h.csv:1: the header differs from this sweep's"), std::string::npos) << m;
+    EXPECT_NE(m.find("it lacks points, maps, index,"), std::string::npos) << m;
+    EXPECT_NE(m.find("; it has a, b, not this sweep's"), std::string::npos) << m;
+  }
+  EXPECT_THROW(read_sweep_csv(dir + "/h.csv"), InputError);
 }
 
 TEST(Sweep, UnwritableOutIsAnInputError) {
@@ -469,6 +563,7 @@ TEST(Environment, FieldsAreFilled) {
   EXPECT_FALSE(e.compiler.empty());
   EXPECT_FALSE(e.git_revision.empty());
   EXPECT_FALSE(e.build_type.empty());
+  EXPECT_NE(e.libraries.find("oneTBB 20"), std::string::npos) << e.libraries;
   EXPECT_EQ(e.date.size(), 20u);  // 2024-05-01T12:00:00Z
   EXPECT_EQ(e.date.back(), 'Z');
   EXPECT_GE(e.threads, 1);
