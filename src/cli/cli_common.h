@@ -82,5 +82,6 @@ void add_sweep_command(CLI::App& app);
 void add_info_command(CLI::App& app);
 void add_samples_command(CLI::App& app);
 void add_compare_command(CLI::App& app);
+void add_stats_command(CLI::App& app);
 
 }  // namespace pmlab::cli

@@ -23,6 +23,7 @@ int main(int argc, char** argv) {
   pmlab::cli::add_info_command(app);
   pmlab::cli::add_samples_command(app);
   pmlab::cli::add_compare_command(app);
+  pmlab::cli::add_stats_command(app);
   try {
     try {
       app.parse(argc, argv);
