@@ -154,16 +154,16 @@ void run(const StatsArgs& args) {
   if (two_files) {
     b_csv = read_sweep_csv(args.files[1]);
     if (b_csv->kind != a.kind)
-      throw InputError(args.files[0] + " is a " + a.kind + " sweep's CSV, " + args.files[1] +
-                       " a " + b_csv->kind + " sweep's: compare CSVs of one kind");
+      throw InputError(args.files[0] + " is a sweep CSV of kind " + a.kind + ", " + args.files[1] +
+                       " of kind " + b_csv->kind + ": compare CSVs of one kind");
   }
   // The timings compared: those asked for, else every one.
   std::vector<size_t> timings;
   for (const std::string& t : args.timings) {
     const auto it = std::find(a.timings.begin(), a.timings.end(), t);
     if (it == a.timings.end())
-      throw UsageError("--timing " + t + ": not a timing of a " + a.kind +
-                       " sweep (its timings: " + join(a.timings) + ")");
+      throw UsageError("--timing " + t + ": not a timing of the " + a.kind +
+                       " kind (its timings: " + join(a.timings) + ")");
     timings.push_back(size_t(it - a.timings.begin()));
   }
   if (args.timings.empty())
@@ -192,8 +192,8 @@ void run(const StatsArgs& args) {
   } else {
     const auto by_it = std::find(a.params.begin(), a.params.end(), args.by);
     if (by_it == a.params.end())
-      throw UsageError("--by " + args.by + ": not a parameter of a " + a.kind +
-                       " sweep (its parameters: " + join(a.params) + ")");
+      throw UsageError("--by " + args.by + ": not a parameter of the " + a.kind +
+                       " kind (its parameters: " + join(a.params) + ")");
     const size_t by = size_t(by_it - a.params.begin());
     std::vector<std::string> values;
     for (const SweepCsvRow& r : a.rows)
