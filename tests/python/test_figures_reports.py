@@ -170,3 +170,45 @@ def test_the_accuracy_configs_dry_run(pmlab_run, tmp_path, live_description, qui
                           study.describe.build_params(live_description, "scene"))
     for name in names:
         pmlab_run("sweep", tmp_path / f"{name}.toml", "--dry-run")
+
+
+def test_the_cache_report_calls_the_split_faster_only_beyond_noise(pmlab, tmp_path):
+    """The timed split goes through pmlab stats (runs.cache.split_time_stats),
+    and the report's sentence follows its verdict."""
+    from pmlab.context import Context
+    from pmlab.reports import cache as report
+    from pmlab.runs import cache as runs
+
+    out, tmp = tmp_path / "out", tmp_path / "tmp"
+    out.mkdir()
+    tmp.mkdir()
+    sweep(pmlab, str(out), "cache_split_time",
+          'name = "cache_split_time"\nkind = "index"\nrepetitions = 5\n[fixed]\n'
+          'index = "jensen:record=40"\npoints = 20000\nthreads = 1\nqueries = 200\nk = 50\n'
+          '[build]\nmaps = [100, 1]\n')
+    ctx = Context(ROOT, pmlab.parent, False, tmp)
+    ctx.out = out
+    runs.split_time_stats(ctx)
+    j = json.loads((out / report.SPLIT_STATS).read_text())
+    assert j["baseline"] == "1"  # the smallest M, though not the first in the file
+    stats = report.split_time_stats(str(out))
+    assert set(stats) == {(100.0, "balance"), (100.0, "query")}
+    for c in stats.values():
+        assert c["n_a"] == c["n_b"] == 5
+        assert c["verdict"] in ("faster", "slower", "same within noise")
+
+    # The sentence for each verdict (a comparison as pmlab stats writes it).
+    def v(verdict, ratio=0.5, low=0.4, high=0.6, p=0.008):
+        return {"verdict": verdict, "ratio": ratio, "ratio_low": low, "ratio_high": high, "p": p}
+    assert report.share_text(2.0, 1.5, v("faster")).startswith("2.00 x faster and runs 1.50 x")
+    assert "p = 0.008: faster)" in report.share_text(2.0, 1.5, v("faster"))
+    noisy = report.share_text(1.1, 1.5, v("same within noise", 0.9, 0.7, 1.2, 0.4))
+    assert noisy.startswith("no faster beyond noise (1.10 x by the medians)"), noisy
+    assert "same within noise" in noisy
+    few = report.share_text(2.0, 1.5, v("too few repetitions (n < 5)", 0.5, 0.3, 0.7, 0.1))
+    assert few.startswith("2.00 x as fast by the medians, no verdict") and "too few" in few
+    assert "not tested against the repetitions' noise" in report.share_text(2.0, 1.5)
+    # Without the CSV, a stale stats file is removed.
+    (out / "cache_split_time.csv").unlink()
+    runs.split_time_stats(ctx)
+    assert not (out / report.SPLIT_STATS).exists()

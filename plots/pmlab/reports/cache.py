@@ -241,15 +241,32 @@ def cache_sim(d):
     return "\n".join(out)
 
 
+# pmlab stats --json on cache_split_time.csv (M = the smallest as A),
+# written beside it before the report (pmlab.runs.cache).
+SPLIT_STATS = "cache_split_time.stats.json"
+
+
+def split_time_stats(d):
+    """{(maps, timing): comparison} from SPLIT_STATS, {} when it is absent."""
+    path = os.path.join(d, SPLIT_STATS)
+    if not os.path.exists(path):
+        return {}
+    with open(path) as f:
+        j = json.load(f)
+    return {(float(c["params_b"]["maps"]), c["timing"]): c for c in j["comparisons"]}
+
+
 def split_data(d):
     """Per kernel: (lo, hi, [(llc, misses lo, misses hi, instruction ratio,
-    modelled speed-up)], timed speed-up or None) from cache_split.csv and
-    cache_split_time.csv."""
+    modelled speed-up)], timed speed-up or None, pmlab stats' comparison of
+    the two timings or None) from cache_split.csv, cache_split_time.csv and
+    SPLIT_STATS."""
     rows = read(os.path.join(d, "cache_split.csv"))
     timed = {}
     path = os.path.join(d, "cache_split_time.csv")
     if os.path.exists(path):
         timed = {r["maps"]: r for r in read(path)}
+    stats = split_time_stats(d)
     out = {}
     for kernel, key in (("balance", "balance_median_s"), ("lookup", "query_median_s")):
         rs = [r for r in rows if r["kernel"] == kernel]
@@ -266,21 +283,41 @@ def split_data(d):
                          (b["ir"] + MISS_COST * b["ll_misses"]))
                 per_llc.append((llc, a["ll_misses"], b["ll_misses"], a["ir"] / b["ir"], model))
         t = timed[lo][key] / timed[hi][key] if lo in timed and hi in timed else None
-        out[kernel] = (lo, hi, per_llc, t)
+        out[kernel] = (lo, hi, per_llc, t, stats.get((hi, key[:-len("_median_s")])))
     return out
 
 
-def share_text(t, ir):
-    """How much of a timed speed-up t the instruction ratio ir explains."""
+def noise_text(v):
+    """What pmlab stats said of a timed ratio: its interval, p and verdict."""
+    if v is None:
+        return " (not tested against the repetitions' noise: no pmlab stats output)"
+    if v["ratio_low"] is None or v["p"] is None:
+        return f" ({v['verdict']})"
+    return (f" (time ratio {v['ratio']:.3f}, 95 % interval {v['ratio_low']:.3f} … "
+            f"{v['ratio_high']:.3f}, U test p = {v['p']:.2g}: {v['verdict']})")
+
+
+def share_text(t, ir, v=None):
+    """How much of a timed speed-up t the instruction ratio ir explains;
+    v: pmlab stats' comparison of the two timings (faster only when it says
+    so beyond noise)."""
+    note = noise_text(v)
+    if v is not None and v["verdict"] != "faster":
+        if v["verdict"] == "same within noise" or v["verdict"] == "slower":
+            return (f"{'no faster' if v['verdict'] == 'slower' else 'no faster beyond noise'} "
+                    f"({t:.2f} x by the medians), though the instruction count falls "
+                    f"{ir:.2f} x" + note)
+        return f"{t:.2f} x as fast by the medians, no verdict" + note  # too few repetitions
     if t <= 1.001:
-        return f"no faster, though the instruction count falls {ir:.2f} x"
+        return f"no faster, though the instruction count falls {ir:.2f} x" + note
     share = math.log(ir) / math.log(t)
     if share >= 1:
         return (f"{t:.2f} x faster, less than the {ir:.2f} x fewer instructions: all of it is the "
                 "work saved (n log n on smaller n), and memory behaves no better per "
-                "instruction")
+                "instruction" + note)
     return (f"{t:.2f} x faster and runs {ir:.2f} x fewer instructions: {share:.0%} of the "
-            f"speed-up (in log terms) is the work saved, {1 - share:.0%} memory behaviour")
+            f"speed-up (in log terms) is the work saved, {1 - share:.0%} memory behaviour"
+            + note)
 
 
 @section(GROUP, "cache_split", also=("cache_split_time",))
@@ -291,7 +328,7 @@ def cache_split(d):
            "cache (n log n on smaller n); the misses are what a cache of that size adds. "
            f"'modelled speed-up' charges {MISS_COST} instructions' time per LL miss (a stated "
            "model, not a measurement).\n", "![cache_split](cache_split.png)\n"]
-    for kernel, (lo, hi, per_llc, t) in split_data(d).items():
+    for kernel, (lo, hi, per_llc, t, v) in split_data(d).items():
         body = [[cc.fmt_bytes(llc), g3(ma), g3(mb), f"{ir:.2f}", f"{model:.2f}"]
                 for llc, ma, mb, ir, model in per_llc]
         out += [f"**{kernel}**, M = {int(lo)} against M = {int(hi)}\n",
@@ -299,7 +336,7 @@ def cache_split(d):
                        "instruction ratio", "modelled speed-up"], body)]
         if t and per_llc:
             out.append(f"On this machine (timed, cache_split_time.csv) the {kernel} "
-                       f"at M = {int(hi)} is {share_text(t, per_llc[0][3])}.\n")
+                       f"at M = {int(hi)} is {share_text(t, per_llc[0][3], v)}.\n")
     return "\n".join(out)
 
 
@@ -307,7 +344,7 @@ def split_summary(d):
     if not os.path.exists(os.path.join(d, "cache_split.csv")):
         return ""
     parts = []
-    for kernel, (lo, hi, per_llc, t) in split_data(d).items():
+    for kernel, (lo, hi, per_llc, t, v) in split_data(d).items():
         if len(per_llc) < 2:
             continue
         small, large = per_llc[0], per_llc[-1]
@@ -316,7 +353,7 @@ def split_summary(d):
                      f"{small[4]:.2f} x under {cc.fmt_bytes(small[0])} and {large[4]:.2f} x under "
                      f"{cc.fmt_bytes(large[0])} ({'it grows as the cache shrinks' if grows else 'about the same'}; "
                      f"instructions alone: {small[3]:.2f} x)"
-                     + (f"; timed here it is {share_text(t, small[3])}" if t else ""))
+                     + (f"; timed here it is {share_text(t, small[3], v)}" if t else ""))
     if not parts:
         return ""
     return "- **Splitting:** " + "; ".join(parts) + "."

@@ -7,6 +7,8 @@ import shutil
 import subprocess
 
 from ..context import environment
+from ..csvio import read
+from ..reports.cache import SPLIT_STATS
 from ..experiments import before_report, experiment, sweep_environment
 
 # Timed sweeps run with freed memory kept for the next build (glibc's
@@ -25,10 +27,31 @@ def timed_sweeps_keep_their_heap(e):
 
 @before_report("cache")
 def machine(ctx):
-    """results/cache/machine.json: pmlab info --json (the report's machine section)."""
+    """results/cache/machine.json: pmlab info --json (the report's machine
+    section); and split_time_stats."""
     r = ctx.pmlab_run("info", "--json", stdout=ctx.tmp / "machine.json", check=False)
     if r.returncode == 0:
         os.replace(ctx.tmp / "machine.json", ctx.out / "machine.json")
+    split_time_stats(ctx)
+
+
+def split_time_stats(ctx):
+    """results/cache/cache_split_time.stats.json: pmlab stats --json of the
+    timed split, every M against the smallest, so that the report calls the
+    split faster only beyond the repetitions' noise. Removed when the CSV is
+    absent (a stale one would describe other times)."""
+    csv = ctx.out / "cache_split_time.csv"
+    out = ctx.out / SPLIT_STATS
+    if not csv.exists():
+        out.unlink(missing_ok=True)
+        return
+    maps = sorted({r["maps"] for r in read(str(csv), numbers=False)}, key=float)
+    if not maps:
+        return
+    j = ctx.pmlab_json("stats", csv, "--by", "maps", "--baseline", maps[0], "--json")
+    tmp = ctx.tmp / SPLIT_STATS
+    tmp.write_text(json.dumps(j, indent=1) + "\n")
+    os.replace(tmp, out)
 
 
 EVENTS = ["cycles", "instructions", "cache-references", "cache-misses", "L1-dcache-load-misses",
