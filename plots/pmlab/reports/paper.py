@@ -23,7 +23,9 @@ def environment(d):
             l2 = int(r["l2"]) // 1024 if r["l2"] else 0
             l1 = int(r["l1d"]) // 1024 if r["l1d"] else 0
             return (f"Machine: {r['cpu']}, L1d {l1} KiB, L2 {l2} KiB ({r['cache_source']}); "
-                    f"{r['compiler']} {r['flags']}; revision {r['git']}; {r['date']}.\n")
+                    f"{r['compiler']} {r['flags']}; "
+                    + (f"{r['libraries']}; " if r.get("libraries") else "")
+                    + f"revision {r['git']}; {r['date']}.\n")
     return ""
 
 
