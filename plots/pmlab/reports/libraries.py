@@ -28,8 +28,9 @@ def us(s):
 
 
 def stats_of(d):
-    """{(data set, index, k, radius_cap, threads): comparison} of
-    libraries_stats.json (pmlab stats against the workload's fastest)."""
+    """{(data set, A, B, k, radius_cap, threads): comparison of B against A}
+    of libraries_stats.json (pmlab stats, every exact back end against every
+    other)."""
     path = os.path.join(d, "libraries_stats.json")
     if not os.path.exists(path):
         return {}
@@ -38,9 +39,9 @@ def stats_of(d):
 
 
 def verdict(stats, ds, r, fastest):
-    c = stats.get((ds, r["index"], int(r["k"]), str(r.get("radius_cap")), int(r["threads"])))
-    if r is fastest:
-        return "fastest"
+    """pmlab stats' verdict on r against the fastest of its workload."""
+    c = stats.get((ds, fastest["index"], r["index"], int(r["k"]), str(r.get("radius_cap")),
+                   int(r["threads"])))
     if not c:
         return "–"
     v = c["verdict"]

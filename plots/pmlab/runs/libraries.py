@@ -11,9 +11,8 @@ import os
 import statistics
 import sys
 
-from .. import libraries as lib
 from ..csvio import read, write_dicts
-from ..experiments import ROOT, before_report, experiment
+from ..experiments import ROOT, experiment
 from ..figures import plot
 from ..study_files import load, scene_spec, toml_value
 
@@ -138,10 +137,12 @@ def libraries(ctx):
               {"index": [s for specs in tuning.values() for s in specs]}, {})
     tuned = fastest_settings([r for name, _, part in runs if part == "tuning"
                               for r in read(str(ctx.out / f"{name}.csv"))], tuning)
+    comparisons = []
     for ds, data in sets:
-        sweep("exact", ds, dict(data, queries=queries),
-              {"index": exact_specs(study) + tuned, "threads": study["threads"]},
+        specs = exact_specs(study) + tuned
+        sweep("exact", ds, dict(data, queries=queries), {"index": specs, "threads": study["threads"]},
               {"k": study["k"], "radius_cap": study["radius_cap"]})
+        comparisons += compare(ctx, ctx.out / f"{runs[-1][0]}.csv", ds, specs)
     for ds, data in sets:
         for b, knobs in study["recall"].items():
             if not isinstance(knobs, dict):
@@ -153,8 +154,30 @@ def libraries(ctx):
     join(ctx.out, runs)
     for figure in ("libraries", "libraries_recall"):
         plot(figure, ctx.out / "libraries.csv", ctx.out / f"{figure}.png")
-    with open(ctx.out / "libraries_tuned.json", "w") as f:
-        json.dump({"tuned": tuned, "tuning": tuning}, f, indent=1)
+    write_json(ctx.out / "libraries_tuned.json", {"tuned": tuned, "tuning": tuning})
+    write_json(ctx.out / "libraries_stats.json", comparisons)
+
+
+def write_json(path, value):
+    tmp = path.with_name(path.name + ".tmp")
+    with open(tmp, "w") as f:
+        json.dump(value, f, indent=1)
+    os.replace(tmp, path)
+
+
+def compare(ctx, csv, ds, specs):
+    """pmlab stats on one data set's exact sweep: every back end against
+    every other, query times, per workload (k, radius cap, threads); each
+    comparison keyed [data set, A, B, k, radius cap, threads]."""
+    out = []
+    for baseline in specs:
+        j = ctx.pmlab_json("stats", csv, "--by", "index", "--baseline", baseline, "--timing",
+                           "query", "--json")
+        for c in j["comparisons"]:
+            a, b = c["params"], c["params_b"]
+            out.append(dict(c, key=[ds, a["index"], b["index"], int(a["k"]), a["radius_cap"],
+                                    int(a["threads"])]))
+    return out
 
 
 def join(d, runs):
@@ -174,17 +197,4 @@ def join(d, runs):
         if png.exists():
             os.remove(png)
     write_dicts(str(d / "libraries.csv"), fields or [], rows)
-    tmp = d / "libraries.json.tmp"
-    with open(tmp, "w") as f:
-        json.dump(configs, f, indent=1)
-    os.replace(tmp, d / "libraries.json")
-
-
-@before_report("libraries")
-def compare(ctx):
-    """libraries_stats.json: pmlab stats on the exact part, every back end
-    against jensen (the paper's) per workload."""
-    csv = ctx.out / "libraries.csv"
-    if not csv.exists():
-        return
-    del lib  # placeholder until pmlab stats lands
+    write_json(d / "libraries.json", configs)
