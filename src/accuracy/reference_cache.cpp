@@ -13,6 +13,7 @@
 
 #include "accuracy/reference_file.h"
 #include "base/atomic_file.h"
+#include "base/cache_dir.h"
 #include "base/enum_names.h"
 #include "base/error.h"
 #include "base/fnv1a.h"
@@ -184,12 +185,7 @@ std::optional<ReferenceResult> parse(const std::string& data, const ReferenceKey
 }  // namespace
 
 std::string default_reference_cache_dir() {
-  namespace fs = std::filesystem;
-  const char* xdg = std::getenv("XDG_CACHE_HOME");
-  if (xdg && *xdg) return (fs::path(xdg) / "pmlab" / "references").string();
-  const char* home = std::getenv("HOME");
-  if (home && *home) return (fs::path(home) / ".cache" / "pmlab" / "references").string();
-  return "";
+  return user_cache_dir("references");
 }
 
 ReferenceKey points_key(const Mesh& mesh, const std::vector<SurfaceQuery>& queries,

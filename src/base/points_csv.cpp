@@ -56,33 +56,29 @@ std::vector<Vec3f> random_points(size_t n, uint64_t seed) {
   return points;
 }
 
-namespace {
-
-const char kRandomPrefix[] = "random:";
-
-bool is_random_source(const std::string& source) {
-  return source.compare(0, sizeof kRandomPrefix - 1, kRandomPrefix) == 0;
-}
-
-}  // namespace
-
-std::optional<RandomSource> parse_random_source(const std::string& source) {
-  if (!is_random_source(source)) return std::nullopt;
-  const std::string rest = source.substr(sizeof kRandomPrefix - 1);
+std::optional<RandomSource> parse_counted_source(const std::string& source,
+                                                 const std::string& scheme) {
+  const std::string prefix = scheme + ":";
+  if (source.compare(0, prefix.size(), prefix) != 0) return std::nullopt;
+  const std::string rest = source.substr(prefix.size());
   const size_t colon = rest.find(':');
   uint64_t n = 0;
   if (!parse_unsigned(rest.substr(0, colon), 1, kMaxPoints, &n).empty())
-    throw UsageError("'" + source + "': random:N[:seed] needs an integer N in 1.." +
+    throw UsageError("'" + source + "': " + scheme + ":N[:seed] needs an integer N in 1.." +
                      std::to_string(kMaxPoints));
   RandomSource r;
   r.n = size_t(n);
   if (colon != std::string::npos) {
     uint64_t seed = 0;
     if (!parse_unsigned(rest.substr(colon + 1), 0, UINT64_MAX, &seed).empty())
-      throw UsageError("'" + source + "': random:N[:seed] needs a seed in 0..2^64-1");
+      throw UsageError("'" + source + "': " + scheme + ":N[:seed] needs a seed in 0..2^64-1");
     r.seed = seed;
   }
   return r;
+}
+
+std::optional<RandomSource> parse_random_source(const std::string& source) {
+  return parse_counted_source(source, "random");
 }
 
 std::vector<Vec3f> load_points(const std::string& source, uint64_t default_seed) {

@@ -45,4 +45,9 @@ struct RandomSource {
 // form: load_points, random_points_count and a sweep's "random:N" values.
 std::optional<RandomSource> parse_random_source(const std::string& source);
 
+// The same form for another scheme: "SCHEME:N[:seed]" (photons:N, surface:N:
+// study/dataset.h), the same bounds and messages naming SCHEME.
+std::optional<RandomSource> parse_counted_source(const std::string& source,
+                                                 const std::string& scheme);
+
 }  // namespace pmlab

@@ -27,11 +27,12 @@ SceneOptions SceneArgs::options() const {
   return o;
 }
 
-void add_scene_args(CLI::App& cmd, SceneArgs& args) {
-  cmd.add_option("--scene", args.scene,
-                 "A built-in (cornell, room, furnace[:le=1,rho=0.5], terrain[:n=64,rough=0.6]), an "
-                 ".obj or a .toml file")
-      ->required();
+void add_scene_args(CLI::App& cmd, SceneArgs& args, bool required) {
+  CLI::Option* scene = cmd.add_option(
+      "--scene", args.scene,
+      "A built-in (cornell, room, furnace[:le=1,rho=0.5], terrain[:n=64,rough=0.6]), "
+      "an .obj or a .toml file");
+  if (required) scene->required();
   cmd.add_option("--weld", args.weld,
                  "Merge positions closer than this fraction of the bounding-box diagonal");
   cmd.add_option("--emitter", args.emitters,

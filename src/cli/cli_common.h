@@ -24,7 +24,9 @@ struct SceneArgs {
 
   SceneOptions options() const;
 };
-void add_scene_args(CLI::App& cmd, SceneArgs& args);
+// --scene (required unless `required` is false: pmlab knn needs it only for
+// photons: and surface: sources), --weld, --emitter, --albedo-scale.
+void add_scene_args(CLI::App& cmd, SceneArgs& args, bool required = true);
 
 // The files a --scene value reads, for check_outputs_are_not_inputs
 // (base/output_path.h): the .obj or .toml it names and the mesh.path files of

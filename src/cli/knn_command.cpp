@@ -11,8 +11,11 @@
 // neighbours whose dist2 is at most the true k-th dist2) / (true neighbours),
 // capped at 1, so that which of several tied points a back end returns does
 // not matter; a query with no true neighbour (all beyond --max-dist) scores
-// 1. The truth is the answer of the first exact --index given, else of brute
-// run for the purpose.
+// 1. The truth is the data set's ground truth (study/ground_truth.h), read
+// from its disk cache or computed by brute force and stored there.
+//
+// Points and queries: random:N[:seed], photons:N[:seed] and surface:N[:seed]
+// of --scene, or CSV files (study/dataset.h).
 #include <unistd.h>
 
 #include <tbb/blocked_range.h>
@@ -39,6 +42,9 @@
 #include "indexes/neighbours_csv.h"
 #include "indexes/recall.h"
 #include "indexes/registry.h"
+#include "photon/photon.h"
+#include "study/dataset.h"
+#include "study/ground_truth.h"
 
 namespace pmlab::cli {
 
@@ -51,7 +57,9 @@ using Answers = std::vector<std::vector<Neighbor>>;
 
 struct KnnArgs {
   std::vector<std::string> indexes;
-  std::string points, queries, out;
+  std::string points, queries, out, cache_dir;
+  bool no_cache = false;
+  SceneArgs scene;
   long k = 0;
   double max_dist = std::numeric_limits<double>::infinity();
   bool list = false;
@@ -127,26 +135,35 @@ Run run_index(PointIndex& index, const Workload& w, bool keep_answers) {
   return run;
 }
 
+// Bytes per point: its position and every index (each stays built until the
+// report).
+size_t bytes_per_point(const std::vector<std::unique_ptr<PointIndex>>& indexes) {
+  double index_bytes = 0;
+  for (const auto& index : indexes) index_bytes += index_bytes_per_point(index->spec());
+  return sizeof(Vec3f) + size_t(std::ceil(index_bytes));
+}
+
 // Refuses (InputError, with the estimate) a run that cannot fit: the points
-// and queries, every index (each stays built until the report), and the
-// answers kept (the truth, each approximate back end's, --out's). n and
-// queries are the counts, known from random:N before the points are made.
+// and queries, every index, and the answers kept (the truth, each approximate
+// back end's, --out's). n and queries are the counts, known from random:N,
+// photons:N and surface:N before the points are made; traced_points and
+// traced_queries add the tracer's photon record, alive until the positions
+// are copied out (photons:N).
 void check_knn_memory(const KnnArgs& a, const std::vector<std::unique_ptr<PointIndex>>& indexes,
-                      size_t n, size_t queries, bool keep_single_answer) {
-  double index_bytes = 0;  // per point, all indexes together
+                      size_t n, size_t queries, bool keep_single_answer, bool traced_points = false,
+                      bool traced_queries = false) {
   size_t kept = keep_single_answer ? 1 : 0;
   bool need_truth = false;
   for (const auto& index : indexes) {
-    index_bytes += index_bytes_per_point(index->spec());
     kept += !index->exact();
     need_truth = need_truth || !index->exact();
   }
   kept += need_truth;
   const size_t k = std::min(size_t(a.k), n);
-  const size_t per_point = sizeof(Vec3f) + size_t(std::ceil(index_bytes));
+  const size_t per_point = bytes_per_point(indexes) + (traced_points ? sizeof(Photon) : 0);
   // Per query: its point, its time, and kept * (k neighbours and a vector).
   const size_t per_query =
-      saturating_add(sizeof(Vec3f) + sizeof(double),
+      saturating_add(sizeof(Vec3f) + sizeof(double) + (traced_queries ? sizeof(Photon) : 0),
                      saturating_bytes(kept, saturating_add(saturating_bytes(k, sizeof(Neighbor)),
                                                            sizeof(std::vector<Neighbor>))));
   const size_t bytes =
@@ -158,36 +175,45 @@ void check_knn_memory(const KnnArgs& a, const std::vector<std::unique_ptr<PointI
                    " answer sets of --k " + std::to_string(k));
 }
 
-// Runs every index, the truth first when an approximate one needs it; the
-// results are in the order the indexes were given.
+std::string cache_dir(const KnnArgs& a) {
+  if (a.no_cache) return "";
+  return a.cache_dir.empty() ? default_ground_truth_cache_dir() : a.cache_dir;
+}
+
+// Runs every index, in the order given; an approximate one is scored against
+// the ground truth (from the cache, or computed first), which `truth` receives.
 std::vector<Run> run_all(std::vector<std::unique_ptr<PointIndex>>& indexes, const Workload& w,
-                         bool keep_single_answer) {
+                         bool keep_single_answer, const KnnArgs& a,
+                         std::optional<GroundTruth>& truth) {
   std::vector<Run> runs(indexes.size());
   const bool need_truth =
       std::any_of(indexes.begin(), indexes.end(), [](const auto& i) { return !i->exact(); });
-  const Answers* truth = nullptr;
-  Run internal;
-  size_t reference = indexes.size();
   if (need_truth) {
-    auto exact = std::find_if(indexes.begin(), indexes.end(), [](auto& i) { return i->exact(); });
-    if (exact != indexes.end()) {
-      reference = size_t(exact - indexes.begin());
-      runs[reference] = run_index(**exact, w, true);
-      truth = &runs[reference].answers;
-    } else {
-      progress("no exact --index given: brute finds the true neighbours");
-      std::unique_ptr<PointIndex> brute = make_index("brute");
-      internal = run_index(*brute, w, true);
-      truth = &internal.answers;
-    }
+    progress("ground truth");
+    TruthRequest request;
+    request.maps = {{w.points.data(), w.points.size()}};
+    request.queries = &w.queries;
+    request.k = w.k;
+    request.r2max = w.r2max;
+    truth = ground_truth(request, cache_dir(a));
   }
   for (size_t i = 0; i < indexes.size(); ++i) {
-    if (i == reference) continue;
     const bool approximate = !indexes[i]->exact();
     runs[i] = run_index(*indexes[i], w, keep_single_answer || approximate);
-    if (approximate) runs[i].recall = mean_recall(runs[i].answers, *truth);
+    if (approximate) {
+      runs[i].recall = mean_recall(runs[i].answers, truth->answers);
+      if (!keep_single_answer) Answers().swap(runs[i].answers);  // read no more
+    }
   }
   return runs;
+}
+
+// A source as given, its kind, and the seed in force (null for a file).
+Json source_json(const PointSource& s, uint64_t random_seed) {
+  Json seed = nullptr;
+  if (s.kind == SourceKind::random) seed = s.seed.value_or(random_seed);
+  if (s.needs_scene()) seed = s.seed.value_or(default_source_seed(s.kind));
+  return {{"source", s.text}, {"kind", source_kind_name(s.kind)}, {"seed", seed}};
 }
 
 Json null_or(bool known, double value) {
@@ -221,7 +247,10 @@ void print_table(const Json& j) {
   std::ostream& os = std::cout;
   os << "n " << j["n"] << "  queries " << j["queries"] << "  k " << j["k"] << "  max_dist "
      << (j["max_dist"].is_null() ? "none" : cell(j["max_dist"])) << "  threads " << j["threads"]
-     << "  load " << cell(j["time_s"]["load"]) << " s\n";
+     << "  load " << cell(j["time_s"]["load"]) << " s";
+  if (!j["data"]["scene"].is_null()) os << "  scene " << j["data"]["scene"].get<std::string>();
+  if (!j["truth"].is_null()) os << "  truth cache " << j["truth"]["cache"].get<std::string>();
+  os << "\n";
   std::vector<std::vector<std::string>> rows = {{"spec", "build_s", "query_mean_us",
                                                  "query_median_us", "memory_bytes", "nodes/query",
                                                  "distances/query", "recall"}};
@@ -290,8 +319,23 @@ void run(const KnnArgs& a, const OutputArgs& out) {
   Stopwatch total;
   ThreadLimit limit(out.threads);
   validate(a);
-  check_outputs_are_not_inputs({{"--out", a.out}},
-                               {{"--points", a.points}, {"--queries", a.queries}});
+  const PointSource point_source = parse_point_source(a.points);
+  const PointSource query_source = parse_point_source(a.queries);
+  for (const auto& [flag, source] :
+       {std::pair{"--points", &point_source}, std::pair{"--queries", &query_source}})
+    if (source->needs_scene() && a.scene.scene.empty())
+      throw UsageError(std::string(flag) + " " + source->text + " needs --scene (the scene its " +
+                       (source->kind == SourceKind::photons ? "photons are traced in"
+                                                            : "surface points are drawn from") +
+                       ")");
+  const bool scene_needed = point_source.needs_scene() || query_source.needs_scene();
+  if (!a.scene.scene.empty() && !scene_needed)
+    print_warnings({"knn: --scene " + a.scene.scene +
+                    " is not used: neither --points nor --queries is photons: or surface:"});
+  std::vector<NamedPath> inputs = {{"--points", a.points}, {"--queries", a.queries}};
+  if (scene_needed)
+    for (const NamedPath& p : scene_inputs(a.scene)) inputs.push_back(p);
+  check_outputs_are_not_inputs({{"--out", a.out}}, inputs);
   std::vector<std::unique_ptr<PointIndex>> indexes;
   for (const std::string& spec : a.indexes) indexes.push_back(make_index(spec));
   // Opened before the work so that an unwritable path fails at once.
@@ -299,11 +343,22 @@ void run(const KnnArgs& a, const OutputArgs& out) {
   if (!a.out.empty()) file.emplace(a.out);
 
   Stopwatch load;
-  // random:N is checked before its points are made, a file once read.
-  const size_t random_n = random_points_count(a.points), random_q = random_points_count(a.queries);
-  if (random_n || random_q) check_knn_memory(a, indexes, random_n, random_q, file.has_value());
-  const std::vector<Vec3f> points = load_points(a.points, kPointsSeed);
-  const std::vector<Vec3f> queries = load_points(a.queries, kQueriesSeed);
+  // A generated source is checked before its points are made (and before
+  // the scene is loaded), a file once read.
+  if (point_source.n || query_source.n)
+    check_knn_memory(a, indexes, point_source.n, query_source.n, file.has_value(),
+                     point_source.kind == SourceKind::photons,
+                     query_source.kind == SourceKind::photons);
+  std::unique_ptr<DataScene> scene;
+  if (scene_needed) {
+    scene = load_data_scene(a.scene.scene, a.scene.options());
+    print_warnings(scene->scene.warnings);
+  }
+  // A photon's record lives beside the points until the trace is copied out.
+  const std::vector<Vec3f> points = load_point_source(
+      point_source, kPointsSeed, scene.get(), bytes_per_point(indexes), "--points " + a.points);
+  const std::vector<Vec3f> queries = load_point_source(query_source, kQueriesSeed, scene.get(),
+                                                       sizeof(Vec3f), "--queries " + a.queries);
   const double load_s = load.seconds();
   check_knn_memory(a, indexes, points.size(), queries.size(), file.has_value());
   if (size_t(a.k) > points.size())
@@ -313,7 +368,8 @@ void run(const KnnArgs& a, const OutputArgs& out) {
   // Clamping k keeps back ends from reserving room for more than n answers.
   const Workload w{points, queries, std::min(size_t(a.k), points.size()),
                    float(a.max_dist * a.max_dist)};
-  std::vector<Run> runs = run_all(indexes, w, file.has_value());
+  std::optional<GroundTruth> truth;
+  std::vector<Run> runs = run_all(indexes, w, file.has_value(), a, truth);
   if (file) {
     write_neighbours_csv(file->stream(), runs.front().answers);
     file->commit();
@@ -328,6 +384,13 @@ void run(const KnnArgs& a, const OutputArgs& out) {
   j["queries"] = queries.size();
   j["k"] = a.k;
   j["max_dist"] = std::isinf(a.max_dist) ? Json(nullptr) : Json(a.max_dist);
+  j["data"] = {{"points", source_json(point_source, kPointsSeed)},
+               {"queries", source_json(query_source, kQueriesSeed)},
+               {"scene", scene ? Json(scene->scene.source) : Json(nullptr)}};
+  j["truth"] = truth ? Json{{"cache", cache_status_name(truth->status)},
+                            {"path", truth->path.empty() ? Json(nullptr) : Json(truth->path)},
+                            {"k", truth->cached_k}}
+                     : Json(nullptr);
   j["time_s"] = {{"load", load_s}, {"total", total.seconds()}};
   j["results"] = std::move(results);
   if (out.json) return print_json(j);
@@ -354,10 +417,13 @@ void add_knn_command(CLI::App& app) {
   cmd->add_option(
       "--index", args->indexes,
       "Back end spec, e.g. brute, nanoflann:leaf=20 (repeatable: all answer the same "
-      "queries; approximate ones get a recall against the first exact one, else brute)");
+      "queries; approximate ones get a recall against the brute-force ground truth, cached)");
   cmd->add_option("--points", args->points,
-                  "Points: a CSV file with x,y,z columns, or random:N[:seed] (uniform in the unit "
-                  "cube, seed 1 by default)");
+                  "Points: a CSV file with x,y,z columns, random:N[:seed] (uniform in the unit "
+                  "cube, seed 1 by default), photons:N[:seed] (the first N stored photons of "
+                  "--scene, traced as pmlab trace traces them, seed 1 by default) or "
+                  "surface:N[:seed] (points on --scene's surfaces drawn as the scene sweep's "
+                  "queries, seed 7 by default); scene points are in its recentred mesh frame");
   cmd->add_option("--queries", args->queries,
                   "Query points: as --points (random seed 2 by default)");
   add_integer_option(*cmd, "--k", args->k, "Neighbours per query (at least 1)");
@@ -367,6 +433,12 @@ void add_knn_command(CLI::App& app) {
   cmd->add_option("--max-dist", args->max_dist, "Search radius in scene units (inf: none)");
   cmd->add_option("--out", args->out,
                   "Write the neighbours CSV (query,rank,id,dist2) here; one --index only");
+  cmd->add_flag("--no-cache", args->no_cache,
+                "Neither read nor write the ground-truth cache (approximate back ends' truth)");
+  cmd->add_option("--cache-dir", args->cache_dir,
+                  "The ground-truth cache directory (default: $XDG_CACHE_HOME/pmlab/ground-truth, "
+                  "else $HOME/.cache/pmlab/ground-truth)");
+  add_scene_args(*cmd, args->scene, false);
   add_output_args(*cmd, *out);
   cmd->footer(backends_help());
   cmd->callback([args, out, cmd] {

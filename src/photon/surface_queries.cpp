@@ -6,6 +6,9 @@
 
 #include "base/csv.h"
 #include "base/error.h"
+#include "base/rng.h"
+#include "base/sampling.h"
+#include "scene/surface_area.h"
 
 namespace pmlab {
 
@@ -108,6 +111,22 @@ SurfaceQueryFile read_surface_queries(const std::string& path, const Mesh& mesh,
   }
   if (f.queries.empty()) throw InputError(path + ": no query rows");
   return f;
+}
+
+std::vector<SurfaceQuery> sample_surface_queries(const Mesh& mesh, size_t n, uint64_t seed) {
+  const SurfaceArea area = surface_area(mesh);
+  Rng rng(seed, 0);
+  std::vector<SurfaceQuery> out;
+  out.reserve(n);
+  for (size_t i = 0; i < n; ++i) {
+    const uint32_t t = area.triangle_at(double(rng.uniform()) * area.total());
+    const auto& tr = mesh.triangles[t];
+    const uint32_t poly = mesh.triangle_polygon[t];
+    const Vec3f p = uniform_on_triangle(mesh.positions[tr[0]], mesh.positions[tr[1]],
+                                        mesh.positions[tr[2]], rng);
+    out.push_back({p, Vec3f(mesh.normals[poly]), poly});
+  }
+  return out;
 }
 
 }  // namespace pmlab

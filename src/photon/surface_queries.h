@@ -3,6 +3,7 @@
 // -n; extra columns are carried through to the output.
 #pragma once
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -31,6 +32,16 @@ constexpr double kQueryTolerance = 1e-4;
 SurfaceQueryFile read_surface_queries(const std::string& path, const Mesh& mesh,
                                       const EmbreeScene& scene,
                                       const std::vector<std::string>& output_columns = {});
+
+// The seed of the scene sweep's random queries (and of surface:N without one).
+constexpr uint64_t kSurfaceQuerySeed = 7;
+
+// n query points uniform by area over the triangles of the queryable polygons
+// (scene/surface_area.h), drawn from the one stream Rng(seed, 0), each with
+// its polygon's front normal, in the mesh's frame: the scene sweep's queries
+// and the surface:N data sets (study/dataset.h). InputError when the scene has
+// no surface to sample.
+std::vector<SurfaceQuery> sample_surface_queries(const Mesh& mesh, size_t n, uint64_t seed);
 
 // Distance from p to the polygon (its triangles), in the mesh's frame.
 double distance_to_polygon(const Mesh& mesh, uint32_t polygon, const Vec3d& p);

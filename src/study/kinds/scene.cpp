@@ -7,8 +7,8 @@
 //
 // Query points: those of the reference file, or `queries` points uniform by
 // area over the triangles of the non-emitting, non-degenerate polygons,
-// drawn from the fixed stream Rng(kQuerySeed, 0), each with its polygon's
-// front normal.
+// drawn from the fixed stream Rng(kSurfaceQuerySeed, 0), each with its
+// polygon's front normal (sample_surface_queries, photon/surface_queries.h).
 #include <tbb/blocked_range.h>
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/global_control.h>
@@ -28,8 +28,6 @@
 #include "accuracy/reference_file.h"
 #include "base/error.h"
 #include "base/memory_budget.h"
-#include "base/rng.h"
-#include "base/sampling.h"
 #include "base/stopwatch.h"
 #include "indexes/registry.h"
 #include "photon/irradiance.h"
@@ -38,17 +36,15 @@
 #include "photon/photon_tracer.h"
 #include "photon/pipeline.h"
 #include "photon/precompute.h"
+#include "photon/surface_queries.h"
 #include "scene/builtin_scenes.h"
 #include "scene/embree_scene.h"
 #include "scene/scene.h"
-#include "scene/surface_area.h"
 #include "study/sweep.h"
 
 namespace pmlab {
 
 namespace {
-
-constexpr uint64_t kQuerySeed = 7;
 
 // One grid point: the pipeline's parameters (the table binds its keys to
 // PipelineParams' fields; scene_options stay the defaults) and the kind's own.
@@ -180,21 +176,6 @@ const FigureTable<SceneFigures>& scene_figures() {
 
 using SceneKind = SweepKindOf<ScenePoint, SceneTimings, SceneFigures>;
 
-std::vector<SurfaceQuery> sample_surface(const Mesh& mesh, size_t n) {
-  const SurfaceArea area = surface_area(mesh);
-  Rng rng(kQuerySeed, 0);
-  std::vector<SurfaceQuery> out;
-  for (size_t i = 0; i < n; ++i) {
-    const uint32_t t = area.triangle_at(double(rng.uniform()) * area.total());
-    const auto& tr = mesh.triangles[t];
-    const uint32_t poly = mesh.triangle_polygon[t];
-    const Vec3f p = uniform_on_triangle(mesh.positions[tr[0]], mesh.positions[tr[1]],
-                                        mesh.positions[tr[2]], rng);
-    out.push_back({p, Vec3f(mesh.normals[poly]), poly});
-  }
-  return out;
-}
-
 // What the points that share a scene, photon count and seed share.
 struct Traced {
   Scene scene;
@@ -292,7 +273,8 @@ class SceneSweepBuild : public SceneKind::Build {
       for (size_t m = 0; m < maps_->maps(); ++m)
         set_query_params(*maps_->map(m).index, *p.index_query);
     const ReferenceSet* ref = p.reference ? &t_.reference(*p.reference) : nullptr;
-    const std::vector<SurfaceQuery> qs = ref ? ref->queries : sample_surface(mesh, p.queries);
+    const std::vector<SurfaceQuery> qs =
+        ref ? ref->queries : sample_surface_queries(mesh, p.queries, kSurfaceQuerySeed);
     const EstimateParams ep = estimate_params(p, mesh);
     const IrradianceEstimator est(*maps_, ep);
     const long long reps = p.repetitions;
