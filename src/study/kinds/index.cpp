@@ -1,6 +1,10 @@
 // Kind `index`: N random points split into M maps of N/M points, each
 // uniform in its own unit cube (the paper's Figure 7), indexed by one back
-// end; k-NN queries spread over the maps or all in one. Optionally each map
+// end; k-NN queries spread over the maps or all in one. Or a data set shaped
+// like a photon map (study/dataset.h): data = photons, the first N stored
+// photons of `scene` in one map, with query_data = surface, the estimate's
+// surface queries; the approximate back ends' recall is scored against the
+// data set's ground truth, cached on disk (study/ground_truth.h). Optionally each map
 // keeps a photon payload in one of the record layouts (photon_records.h),
 // read per neighbour after every query, and the points (with their payload)
 // may be stored in the index's own order first. The parameters, timings and
@@ -25,8 +29,13 @@
 #include "indexes/photon_records.h"
 #include "indexes/recall.h"
 #include "indexes/registry.h"
+#include "photon/photon.h"
 #include "photon/pipeline.h"
+#include "photon/surface_queries.h"
+#include "study/dataset.h"
+#include "study/ground_truth.h"
 #include "study/point_maps.h"
+#include "study/scene_param.h"
 #include "study/sweep.h"
 
 namespace pmlab {
@@ -39,10 +48,13 @@ struct IndexPoint : SweepCommon {
   size_t maps = 1;
   std::string index = "jensen";
   uint64_t seed = 1;
+  std::string data = "random";
+  std::optional<std::string> scene;
   std::string payload = "none";
   std::string locality = "input";
   std::optional<std::string> index_query;
   size_t queries = 1000;
+  std::string query_data = "random";
   std::string spread = "all";
   size_t k = 50;
   std::optional<double> max_dist;
@@ -59,7 +71,15 @@ const ParamTable<IndexPoint>& index_params() {
                "cube"),
       P::param("index", &IndexPoint::index, build, "the back end, a registry spec"),
       P::threads(),
-      P::param("seed", &IndexPoint::seed, build, "of the points (and their payload)"),
+      P::param("seed", &IndexPoint::seed, build,
+               "of the points (and their payload); with data = photons the tracer's seed"),
+      P::param("data", &IndexPoint::data, build,
+               "random: the maps' points uniform in their cubes; photons: the positions of the "
+               "first N stored photons of `scene`, traced as pmlab trace traces them (its other "
+               "parameters at their defaults), in one map (maps = 1)"),
+      P::param("scene", &IndexPoint::scene, build,
+               "the scene of data = photons and query_data = surface or photons: a built-in, a "
+               ".toml or an .obj (points in its recentred mesh frame)"),
       P::param("payload", &IndexPoint::payload, build,
                "none, 40, 28 or 16: besides the index, each map keeps an array of that photon "
                "record (indexes/photon_records.h) holding each point's photon (its position, a "
@@ -75,6 +95,10 @@ const ParamTable<IndexPoint>& index_params() {
       P::param("index_query", &IndexPoint::index_query, query,
                "query parameters of the back end in spec form, e.g. flann-kdtree:checks=64"),
       P::param("queries", &IndexPoint::queries, query, "k-NN queries per repetition"),
+      P::param("query_data", &IndexPoint::query_data, query,
+               "random: uniform in the unit cube (stream 2); surface: points on `scene`'s surfaces "
+               "as the scene sweep draws its queries (seed 7); photons: the first stored photons "
+               "of another trace of `scene` (seed 2)"),
       P::param("spread", &IndexPoint::spread, query,
                "all: query i in map i % M, uniform in its cube; one: all in map 0"),
       P::param("k", &IndexPoint::k, query, "neighbours per query"),
@@ -174,8 +198,13 @@ class IndexSweepBuild : public IndexKind::Build {
     const size_t n = p.points, maps = p.maps;
     const uint64_t seed = p.seed;
     payload_ = p.payload == "none" ? 0 : std::stoi(p.payload);
-    for (size_t m = 0; m < maps; ++m)
-      points_.push_back(random_points(map_points(n, maps, m), map_seed(seed, m)));
+    if (p.data != "random" || p.query_data != "random") scene_ = load_data_scene(*p.scene);
+    if (p.data == "photons")  // one map (check)
+      points_.push_back(
+          photon_positions(*scene_, n, seed, sizeof(Vec3f), "points = " + std::to_string(n)));
+    else
+      for (size_t m = 0; m < maps; ++m)
+        points_.push_back(random_points(map_points(n, maps, m), map_seed(seed, m)));
     // locality = tree: each map's points in its index's storage order, from
     // an untimed build; the timed builds below index the reordered points.
     std::vector<std::vector<uint32_t>> rows(maps);  // the input row of each point, when reordered
@@ -232,7 +261,7 @@ class IndexSweepBuild : public IndexKind::Build {
     const bool all = p.spread == "all";
     if (p.index_query)
       for (auto& index : indexes_) set_query_params(*index, *p.index_query);
-    const std::vector<Vec3f> queries = random_points(q_count, kQuerySeed);
+    const std::vector<Vec3f>& queries = queries_of(p);
     auto map_of = [&](size_t q) { return all ? q % maps : 0; };
 
     PointIndex& first = *indexes_.front();
@@ -276,7 +305,7 @@ class IndexSweepBuild : public IndexKind::Build {
       m.timings.query.push_back(seconds / double(q_count));
     }
     IndexFigures& f = m.figures;
-    if (!exact) f.recall = recall_against_brute(answers, queries, map_of, k, r2max);
+    if (!exact) f.recall = recall_against_truth(answers, queries, map_of, k, r2max);
     if (first.counts_nodes()) f.nodes = double(stats.nodes_visited) / double(q_count);
     if (first.counts_distances()) f.distances = double(stats.distances) / double(q_count);
     f.memory_bytes = double(memory_) / double(total_points_);
@@ -288,32 +317,44 @@ class IndexSweepBuild : public IndexKind::Build {
   }
 
  private:
+  // The query points of `query_data`, kept while the next point asks for the same.
+  const std::vector<Vec3f>& queries_of(const IndexPoint& p) {
+    const std::string key = p.query_data + "\x1f" + std::to_string(p.queries);
+    if (key == queries_key_) return queries_;
+    if (p.query_data == "surface")
+      queries_ = surface_points(*scene_, p.queries, kSurfaceQuerySeed);
+    else if (p.query_data == "photons")
+      queries_ = photon_positions(*scene_, p.queries, kQuerySeed, sizeof(Vec3f),
+                                  "queries = " + std::to_string(p.queries));
+    else
+      queries_ = random_points(p.queries, kQuerySeed);
+    queries_key_ = key;
+    return queries_;
+  }
+
+  // Recall against the data set's ground truth (from the disk cache, or
+  // computed by brute force and stored): the same figure as brute's answers
+  // give, since recall reads only the true k-th distance and count.
   template <class MapOf>
-  double recall_against_brute(const std::vector<std::vector<Neighbor>>& answers,
+  double recall_against_truth(const std::vector<std::vector<Neighbor>>& answers,
                               const std::vector<Vec3f>& queries, MapOf map_of, size_t k,
                               float r2max) {
-    if (brute_.empty()) {
-      for (const auto& pts : points_) {
-        brute_.push_back(make_index("brute"));
-        brute_.back()->build(pts.data(), pts.size());
-      }
-    }
-    tbb::enumerable_thread_specific<std::vector<Neighbor>> scratch;
-    std::vector<double> scores(queries.size());
-    tbb::parallel_for(size_t(0), queries.size(), [&](size_t q) {
-      QueryStats ignored;
-      const size_t mi = map_of(q);
-      brute_[mi]->knn(queries[q], std::min(k, points_[mi].size()), r2max, scratch.local(), ignored);
-      scores[q] = recall(answers[q], scratch.local());
-    });
-    double sum = 0;
-    for (double s : scores) sum += s;
-    return sum / double(queries.size());
+    TruthRequest request;
+    for (const auto& pts : points_) request.maps.push_back({pts.data(), pts.size()});
+    request.queries = &queries;
+    if (points_.size() > 1)
+      for (size_t q = 0; q < queries.size(); ++q) request.map_of.push_back(uint32_t(map_of(q)));
+    request.k = k;
+    request.r2max = r2max;
+    return mean_recall(answers, ground_truth(request, default_ground_truth_cache_dir()).answers);
   }
 
   tbb::global_control threads_;
   std::vector<std::vector<Vec3f>> points_;
-  std::vector<std::unique_ptr<PointIndex>> indexes_, brute_;
+  std::unique_ptr<DataScene> scene_;  // for photons and surface data
+  std::vector<std::unique_ptr<PointIndex>> indexes_;
+  std::vector<Vec3f> queries_;
+  std::string queries_key_;
   std::vector<Payload> payloads_;  // by map, rows as points_
   int payload_ = 0;                // the record's bytes: 40, 28 or 16; 0 for none
   std::vector<double> balance_;
@@ -328,16 +369,19 @@ class IndexSweepBuild : public IndexKind::Build {
 void check_index_point_memory(const IndexPoint& p, double index_bytes) {
   const size_t payload = p.payload == "none" ? 0 : size_t(std::stoi(p.payload));
   const size_t index = size_t(std::ceil(index_bytes));
-  const size_t per_point =
-      sizeof(Vec3f) + payload + index + (p.locality == "tree" ? sizeof(Vec3f) + 4 : 0);
+  // data = photons: the tracer's records until their positions are copied out.
+  const size_t per_point = sizeof(Vec3f) + payload + index +
+                           (p.locality == "tree" ? sizeof(Vec3f) + 4 : 0) +
+                           (p.data == "photons" ? sizeof(Photon) : 0);
   const size_t per_query =
       saturating_add(sizeof(Vec3f) + sizeof(std::vector<Neighbor>),
                      make_index(p.index)->exact() ? 0 : saturating_bytes(p.k, sizeof(Neighbor)));
   check_memory(
       saturating_add(saturating_bytes(p.points, per_point), saturating_bytes(p.queries, per_query)),
       "points = " + std::to_string(p.points),
-      std::to_string(per_point) + " B per point with its index and payload, " +
-          std::to_string(p.queries) + " queries at " + std::to_string(per_query) + " B");
+      std::to_string(per_point) + " B per point with its index and payload" +
+          (p.data == "photons" ? " and its traced photon" : "") + ", " + std::to_string(p.queries) +
+          " queries at " + std::to_string(per_query) + " B");
 }
 
 class IndexSweep : public IndexKind {
@@ -363,13 +407,34 @@ class IndexSweep : public IndexKind {
       throw ParamError("locality", " must be input or tree");
     if (p.max_dist && !(*p.max_dist >= 0))
       throw ParamError("max_dist", " must be >= 0 or \"none\"");
+    check_data(p);
     check_specs(p);
     // At validation, so that a point that cannot fit fails --dry-run, and a
     // run before any point; once per distinct value of what drives it.
-    checked_("memory\x1f" + p.index + "\x1f" + p.payload + "\x1f" + p.locality + "\x1f" +
-                 std::to_string(p.points) + "\x1f" + std::to_string(p.queries) + "\x1f" +
+    checked_("memory\x1f" + p.index + "\x1f" + p.payload + "\x1f" + p.locality + "\x1f" + p.data +
+                 "\x1f" + std::to_string(p.points) + "\x1f" + std::to_string(p.queries) + "\x1f" +
                  std::to_string(p.k),
              [&] { check_index_point_memory(p, index_bytes(p.index)); });
+  }
+
+  // The data set: its kinds, one map for photons, a scene for what needs one.
+  void check_data(const IndexPoint& p) const {
+    if (p.data != "random" && p.data != "photons")
+      throw ParamError("data", " must be random or photons");
+    if (p.query_data != "random" && p.query_data != "surface" && p.query_data != "photons")
+      throw ParamError("query_data", " must be random, surface or photons");
+    // The photons are one set: splitting them by the scene's partition is the
+    // scene kind's study (maps = topology).
+    if (p.data == "photons" && p.maps != 1)
+      throw ParamError("maps", " must be 1 with data = photons (the photons are one map)");
+    const char* needs = p.data == "photons"        ? "data = photons"
+                        : p.query_data != "random" ? "query_data"
+                                                   : nullptr;
+    if (needs && !p.scene)
+      throw ParamError("scene", std::string(" is needed by ") + needs +
+                                    (needs[0] == 'q' ? " = " + p.query_data : "") +
+                                    " (a built-in, a .toml or an .obj)");
+    if (needs) checked_("scene\x1f" + *p.scene, [&] { check_scene_param("scene", *p.scene); });
   }
 
   // index_bytes_per_point (an index built on a sample): once per spec.

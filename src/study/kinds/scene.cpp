@@ -15,11 +15,7 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
-#include <cerrno>
 #include <cmath>
-#include <cstring>
-#include <filesystem>
-#include <fstream>
 #include <map>
 #include <optional>
 #include <tuple>
@@ -37,9 +33,9 @@
 #include "photon/pipeline.h"
 #include "photon/precompute.h"
 #include "photon/surface_queries.h"
-#include "scene/builtin_scenes.h"
 #include "scene/embree_scene.h"
 #include "scene/scene.h"
+#include "study/scene_param.h"
 #include "study/sweep.h"
 
 namespace pmlab {
@@ -416,7 +412,7 @@ class SceneSweep : public SceneKind {
   // built), the reference file opened (its rows are checked against the
   // scene when it is read).
   void check_values(const ScenePoint& p) const {
-    checked_("scene\x1f" + p.scene, [&] { check_scene(p.scene); });
+    checked_("scene\x1f" + p.scene, [&] { check_scene_param("scene", p.scene); });
     checked_("index\x1f" + p.maps.index,
              [&] { for_key("index", [&] { make_index(p.maps.index); }); });
     if (p.index_query)
@@ -428,37 +424,7 @@ class SceneSweep : public SceneKind {
       });
     if (p.reference)
       checked_("reference\x1f" + *p.reference,
-               [&] { check_readable("reference", *p.reference, "the reference file"); });
-  }
-
-  // As load_scene tells its sources apart, without loading a file.
-  static void check_scene(const std::string& spec) {
-    auto ends_with = [&](const char* suffix) {
-      const std::string s(suffix);
-      return spec.size() >= s.size() && spec.compare(spec.size() - s.size(), s.size(), s) == 0;
-    };
-    if (ends_with(".toml") || ends_with(".obj")) return check_readable("scene", spec, "the scene");
-    if (is_builtin(spec)) return for_key("scene", [&] { make_builtin(spec); });
-    std::error_code ec;
-    if (std::filesystem::exists(spec, ec))
-      throw ParamInputError("scene",
-                            ": unknown scene format (pmlab reads .obj and .toml scene "
-                            "files)");
-    std::string names;
-    for (const std::string& n : builtin_names()) names += (names.empty() ? "" : ", ") + n;
-    throw ParamError("scene", " '" + spec + "': no such file, and not a built-in scene (" + names +
-                                  ")");  // as load_scene says it
-  }
-
-  // A file that a parameter names opens for reading (and is not a directory).
-  static void check_readable(const std::string& key, const std::string& path,
-                             const std::string& what) {
-    std::error_code ec;
-    if (std::filesystem::is_directory(path, ec))
-      throw ParamInputError(key, ": is a directory, not " + what);
-    std::ifstream in(path, std::ios::binary);
-    if (!in)
-      throw ParamInputError(key, ": cannot read " + what + " (" + std::strerror(errno) + ")");
+               [&] { check_readable_param("reference", *p.reference, "the reference file"); });
   }
 
   std::unique_ptr<SceneKind::Build> make_build(const ScenePoint& p) override {
