@@ -147,7 +147,12 @@ TEST(KnnCli, JsonHasExactlyTheBriefsKeys) {
   std::vector<std::string> keys;
   for (const auto& [key, value] : j.items()) keys.push_back(key);
   EXPECT_EQ(keys, (std::vector<std::string>{"command", "threads", "n", "queries", "k", "max_dist",
-                                            "time_s", "results"}));
+                                            "data", "truth", "time_s", "results"}));
+  EXPECT_EQ(j["data"]["points"],
+            (nlohmann::ordered_json{{"source", "random:300"}, {"kind", "random"}, {"seed", 1}}));
+  EXPECT_EQ(j["data"]["queries"]["seed"], 5);
+  EXPECT_TRUE(j["data"]["scene"].is_null());
+  EXPECT_TRUE(j["truth"].is_null());  // brute is exact: no truth needed
   EXPECT_EQ(j["command"], "knn");
   EXPECT_EQ(j["threads"], 1);
   EXPECT_EQ(j["n"], 300);

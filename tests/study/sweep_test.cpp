@@ -50,8 +50,9 @@ TEST(Sweep, IndexKindColumnsAreStable) {
   std::string header;
   for (const std::string& c : sweep_columns(*kind)) header += (header.empty() ? "" : ",") + c;
   EXPECT_EQ(header,
-            "repetitions,points,maps,index,threads,seed,payload,locality,index_query,queries,"
-            "spread,k,max_dist,balance_median_s,balance_min_s,balance_max_s,query_median_s,"
+            "repetitions,points,maps,index,threads,seed,data,scene,payload,locality,index_query,"
+            "queries,query_data,spread,k,max_dist,balance_median_s,balance_min_s,balance_max_s,"
+            "query_median_s,"
             "query_min_s,query_max_s,recall,nodes,distances,memory_bytes,payload_bytes,"
             "gathered_power,gathered_facing,cpu,l1d,l2,l3,cache_source,caches,compiler,flags,git,"
             "date");
@@ -84,7 +85,9 @@ TEST(Sweep, OneBuildServesEveryQueryPoint) {
   ASSERT_EQ(rows.size(), 9u);
   EXPECT_TRUE(std::filesystem::exists(dir + "/b.json"));
   // jensen, maps 1, k 1: exact (no recall), per-point memory known.
-  EXPECT_EQ(rows[1].rfind("2,1000,1,jensen,1,1,none,input,none,20,all,1,\"\",", 0), 0u) << rows[1];
+  EXPECT_EQ(
+      rows[1].rfind("2,1000,1,jensen,1,1,random,none,none,input,none,20,random,all,1,\"\",", 0), 0u)
+      << rows[1];
   // flann-kdtree rows carry a recall in [0, 1].
   CsvReader csv(dir + "/b.csv");
   size_t recalls = 0;
