@@ -7,19 +7,15 @@
 //
 // Query points: those of the reference file, or `queries` points uniform by
 // area over the triangles of the non-emitting, non-degenerate polygons,
-// drawn from the fixed stream Rng(kQuerySeed, 0), each with its polygon's
-// front normal.
+// drawn from the fixed stream Rng(kSurfaceQuerySeed, 0), each with its
+// polygon's front normal (sample_surface_queries, photon/surface_queries.h).
 #include <tbb/blocked_range.h>
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/global_control.h>
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
-#include <cerrno>
 #include <cmath>
-#include <cstring>
-#include <filesystem>
-#include <fstream>
 #include <map>
 #include <optional>
 #include <tuple>
@@ -28,8 +24,6 @@
 #include "accuracy/reference_file.h"
 #include "base/error.h"
 #include "base/memory_budget.h"
-#include "base/rng.h"
-#include "base/sampling.h"
 #include "base/stopwatch.h"
 #include "indexes/registry.h"
 #include "photon/irradiance.h"
@@ -38,17 +32,15 @@
 #include "photon/photon_tracer.h"
 #include "photon/pipeline.h"
 #include "photon/precompute.h"
-#include "scene/builtin_scenes.h"
+#include "photon/surface_queries.h"
 #include "scene/embree_scene.h"
 #include "scene/scene.h"
-#include "scene/surface_area.h"
+#include "study/scene_param.h"
 #include "study/sweep.h"
 
 namespace pmlab {
 
 namespace {
-
-constexpr uint64_t kQuerySeed = 7;
 
 // One grid point: the pipeline's parameters (the table binds its keys to
 // PipelineParams' fields; scene_options stay the defaults) and the kind's own.
@@ -180,21 +172,6 @@ const FigureTable<SceneFigures>& scene_figures() {
 
 using SceneKind = SweepKindOf<ScenePoint, SceneTimings, SceneFigures>;
 
-std::vector<SurfaceQuery> sample_surface(const Mesh& mesh, size_t n) {
-  const SurfaceArea area = surface_area(mesh);
-  Rng rng(kQuerySeed, 0);
-  std::vector<SurfaceQuery> out;
-  for (size_t i = 0; i < n; ++i) {
-    const uint32_t t = area.triangle_at(double(rng.uniform()) * area.total());
-    const auto& tr = mesh.triangles[t];
-    const uint32_t poly = mesh.triangle_polygon[t];
-    const Vec3f p = uniform_on_triangle(mesh.positions[tr[0]], mesh.positions[tr[1]],
-                                        mesh.positions[tr[2]], rng);
-    out.push_back({p, Vec3f(mesh.normals[poly]), poly});
-  }
-  return out;
-}
-
 // What the points that share a scene, photon count and seed share.
 struct Traced {
   Scene scene;
@@ -292,7 +269,8 @@ class SceneSweepBuild : public SceneKind::Build {
       for (size_t m = 0; m < maps_->maps(); ++m)
         set_query_params(*maps_->map(m).index, *p.index_query);
     const ReferenceSet* ref = p.reference ? &t_.reference(*p.reference) : nullptr;
-    const std::vector<SurfaceQuery> qs = ref ? ref->queries : sample_surface(mesh, p.queries);
+    const std::vector<SurfaceQuery> qs =
+        ref ? ref->queries : sample_surface_queries(mesh, p.queries, kSurfaceQuerySeed);
     const EstimateParams ep = estimate_params(p, mesh);
     const IrradianceEstimator est(*maps_, ep);
     const long long reps = p.repetitions;
@@ -434,7 +412,7 @@ class SceneSweep : public SceneKind {
   // built), the reference file opened (its rows are checked against the
   // scene when it is read).
   void check_values(const ScenePoint& p) const {
-    checked_("scene\x1f" + p.scene, [&] { check_scene(p.scene); });
+    checked_("scene\x1f" + p.scene, [&] { check_scene_param("scene", p.scene); });
     checked_("index\x1f" + p.maps.index,
              [&] { for_key("index", [&] { make_index(p.maps.index); }); });
     if (p.index_query)
@@ -446,37 +424,7 @@ class SceneSweep : public SceneKind {
       });
     if (p.reference)
       checked_("reference\x1f" + *p.reference,
-               [&] { check_readable("reference", *p.reference, "the reference file"); });
-  }
-
-  // As load_scene tells its sources apart, without loading a file.
-  static void check_scene(const std::string& spec) {
-    auto ends_with = [&](const char* suffix) {
-      const std::string s(suffix);
-      return spec.size() >= s.size() && spec.compare(spec.size() - s.size(), s.size(), s) == 0;
-    };
-    if (ends_with(".toml") || ends_with(".obj")) return check_readable("scene", spec, "the scene");
-    if (is_builtin(spec)) return for_key("scene", [&] { make_builtin(spec); });
-    std::error_code ec;
-    if (std::filesystem::exists(spec, ec))
-      throw ParamInputError("scene",
-                            ": unknown scene format (pmlab reads .obj and .toml scene "
-                            "files)");
-    std::string names;
-    for (const std::string& n : builtin_names()) names += (names.empty() ? "" : ", ") + n;
-    throw ParamError("scene", " '" + spec + "': no such file, and not a built-in scene (" + names +
-                                  ")");  // as load_scene says it
-  }
-
-  // A file that a parameter names opens for reading (and is not a directory).
-  static void check_readable(const std::string& key, const std::string& path,
-                             const std::string& what) {
-    std::error_code ec;
-    if (std::filesystem::is_directory(path, ec))
-      throw ParamInputError(key, ": is a directory, not " + what);
-    std::ifstream in(path, std::ios::binary);
-    if (!in)
-      throw ParamInputError(key, ": cannot read " + what + " (" + std::strerror(errno) + ")");
+               [&] { check_readable_param("reference", *p.reference, "the reference file"); });
   }
 
   std::unique_ptr<SceneKind::Build> make_build(const ScenePoint& p) override {
