@@ -34,6 +34,7 @@
 #include "base/error.h"
 #include "base/memory_budget.h"
 #include "base/points_csv.h"
+#include "base/resident_memory.h"
 #include "base/statistics.h"
 #include "base/stopwatch.h"
 #include "cli/cli_common.h"
@@ -72,6 +73,7 @@ struct Run {
   double nodes_mean = 0, distances_mean = 0;  // per query
   Answers answers;                            // only when someone reads them
   std::optional<double> recall;
+  std::optional<size_t> resident_bytes;  // what the build left resident (base/resident_memory.h)
 };
 
 struct Workload {
@@ -102,9 +104,11 @@ void validate(const KnnArgs& a) {
 Run run_index(PointIndex& index, const Workload& w, bool keep_answers) {
   progress("building " + index.spec());
   Run run;
-  Stopwatch build;
-  index.build(w.points.data(), w.points.size());
-  run.build_s = build.seconds();
+  run.resident_bytes = resident_growth([&] {
+    Stopwatch build;
+    index.build(w.points.data(), w.points.size());
+    run.build_s = build.seconds();
+  });
 
   progress("querying " + index.spec());
   struct Scratch {
@@ -228,6 +232,7 @@ Json result_json(const PointIndex& index, const Run& run) {
       {"query_mean_s", run.query_mean_s},
       {"query_median_s", run.query_median_s},
       {"memory_bytes", index.memory_bytes()},
+      {"resident_bytes", run.resident_bytes ? Json(*run.resident_bytes) : Json(nullptr)},
       {"nodes_visited_mean", null_or(index.counts_nodes(), run.nodes_mean)},
       {"distances_mean", null_or(index.counts_distances(), run.distances_mean)},
       {"recall", run.recall ? Json(*run.recall) : Json(nullptr)},

@@ -167,8 +167,8 @@ TEST(KnnCli, JsonHasExactlyTheBriefsKeys) {
   keys.clear();
   for (const auto& [key, value] : res.items()) keys.push_back(key);
   EXPECT_EQ(keys, (std::vector<std::string>{"index", "spec", "build_s", "query_mean_s",
-                                            "query_median_s", "memory_bytes", "nodes_visited_mean",
-                                            "distances_mean", "recall"}));
+                                            "query_median_s", "memory_bytes", "resident_bytes",
+                                            "nodes_visited_mean", "distances_mean", "recall"}));
   EXPECT_EQ(res["index"], "brute");
   EXPECT_EQ(res["spec"], "brute");
   for (const char* key : {"build_s", "query_mean_s", "query_median_s", "memory_bytes"})

@@ -186,7 +186,7 @@ TEST(SweepConfig, DefaultsStayTheSame) {
       {"index",
        "repetitions=3 points=100000 maps=1 index=jensen threads=7 seed=1 data=random scene=none "
        "payload=none locality=input index_query=none queries=1000 query_data=random spread=all "
-       "k=50 max_dist=none"},
+       "k=50 max_dist=none radius_cap=max_dist"},
       {"scene",
        "repetitions=3 scene=cornell photons=20000 seed=1 maps=topology alpha=30 seams=false "
        "min_photons=1000 index=jensen threads=7 index_query=none k=200 max_dist=none area=disc "

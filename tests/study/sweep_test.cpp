@@ -53,10 +53,11 @@ TEST(Sweep, IndexKindColumnsAreStable) {
   for (const std::string& c : sweep_columns(*kind)) header += (header.empty() ? "" : ",") + c;
   EXPECT_EQ(header,
             "repetitions,points,maps,index,threads,seed,data,scene,payload,locality,index_query,"
-            "queries,query_data,spread,k,max_dist,balance_median_s,balance_min_s,balance_max_s,"
-            "balance_reps_s,query_median_s,query_min_s,query_max_s,query_reps_s,recall,nodes,"
-            "distances,memory_bytes,payload_bytes,gathered_power,gathered_facing,cpu,l1d,l2,l3,"
-            "cache_source,caches,compiler,flags,libraries,git,date");
+            "queries,query_data,spread,k,max_dist,radius_cap,balance_median_s,balance_min_s,"
+            "balance_max_s,balance_reps_s,query_median_s,query_min_s,query_max_s,query_reps_s,"
+            "recall,nodes,distances,memory_bytes,resident_bytes,payload_bytes,radius,"
+            "gathered_power,gathered_facing,cpu,l1d,l2,l3,cache_source,caches,compiler,flags,"
+            "libraries,git,date");
 }
 
 TEST(Sweep, SceneKindColumnsAreStable) {
@@ -399,6 +400,46 @@ TEST(Sweep, PayloadAndLocalityAxes) {
     EXPECT_NEAR(power, power_of_layout[payload + "|" + k], 1e-9 * power) << key;
   }
   EXPECT_EQ(compared, 4u * 3 * 2);
+}
+
+// radius_cap = estimate: the estimate's default radius over the data's
+// extent (5 % of the cube's diagonal, or of the scene's), recorded in the
+// radius column; and the resident memory figure every back end gets.
+TEST(Sweep, RadiusCapOfTheEstimateAndResidentMemory) {
+  const std::string dir = test::fresh_dir("sweep_radius_cap");
+  SweepConfig c = parse_sweep_config(
+      "name = \"r\"\nkind = \"index\"\nrepetitions = 1\n[fixed]\npoints = 200000\n"
+      "queries = 20\nthreads = 1\nk = 10\n[build]\nindex = [\"jensen\", \"nanoflann\"]\n"
+      "[query]\nradius_cap = [\"max_dist\", \"estimate\"]\n",
+      "r.toml");
+  EXPECT_EQ(run(c, dir).run, 4u);
+  CsvReader csv(dir + "/r.csv");
+  size_t rows = 0;
+  while (csv.next()) {
+    ++rows;
+    const bool estimate = csv.text(csv.column("radius_cap")) == "estimate";
+    EXPECT_EQ(csv.text(csv.column("radius")).empty(), !estimate);
+    if (estimate) {
+      EXPECT_NEAR(csv.number(csv.column("radius")), 0.05 * std::sqrt(3.0), 1e-9);
+    }
+    // 200,000 points: their index holds megabytes, far above the page granularity.
+    if (!csv.text(csv.column("resident_bytes")).empty()) {
+      EXPECT_GT(csv.number(csv.column("resident_bytes")), 4.0);
+      EXPECT_LT(csv.number(csv.column("resident_bytes")), 200.0);
+    }
+  }
+  EXPECT_EQ(rows, 4u);
+
+  SweepConfig both = parse_sweep_config(
+      "name = \"b\"\nkind = \"index\"\n[fixed]\npoints = 10\nmax_dist = 0.1\n"
+      "radius_cap = \"estimate\"\n",
+      "b.toml");
+  try {
+    run(both, test::fresh_dir("sweep_radius_cap_both"));
+    FAIL();
+  } catch (const UsageError& e) {
+    EXPECT_NE(std::string(e.what()).find("radius_cap"), std::string::npos) << e.what();
+  }
 }
 
 TEST(Sweep, BadPayloadOrLocalityIsRefusedNamingIt) {

@@ -23,6 +23,7 @@
 #include "base/error.h"
 #include "base/memory_budget.h"
 #include "base/points_csv.h"
+#include "base/resident_memory.h"
 #include "base/rng.h"
 #include "base/stopwatch.h"
 #include "indexes/build_indexes.h"
@@ -58,6 +59,7 @@ struct IndexPoint : SweepCommon {
   std::string spread = "all";
   size_t k = 50;
   std::optional<double> max_dist;
+  std::string radius_cap = "max_dist";
 };
 
 const ParamTable<IndexPoint>& index_params() {
@@ -103,6 +105,12 @@ const ParamTable<IndexPoint>& index_params() {
                "all: query i in map i % M, uniform in its cube; one: all in map 0"),
       P::param("k", &IndexPoint::k, query, "neighbours per query"),
       P::param("max_dist", &IndexPoint::max_dist, query, "search radius (none: unlimited)"),
+      P::param("radius_cap", &IndexPoint::radius_cap, query,
+               "max_dist: the search radius is max_dist; estimate: the irradiance estimate's "
+               "default radius for the data (pmlab irradiance --max-dist: " +
+                   std::to_string(int(100 * kDefaultMaxDistFraction)) +
+                   " % of the bounding-box diagonal of `scene` for data = photons, of the unit "
+                   "cube for random data), with max_dist unset"),
   };
   return table;
 }
@@ -124,8 +132,8 @@ const TimingTable<IndexTimings>& index_timings() {
 }
 
 struct IndexFigures {
-  std::optional<double> recall, nodes, distances, memory_bytes, payload_bytes, gathered_power,
-      gathered_facing;
+  std::optional<double> recall, nodes, distances, memory_bytes, resident_bytes, payload_bytes,
+      radius, gathered_power, gathered_facing;
 };
 
 const FigureTable<IndexFigures>& index_figures() {
@@ -135,9 +143,16 @@ const FigureTable<IndexFigures>& index_figures() {
       {"nodes", &IndexFigures::nodes, "per query (empty when the back end hides them)"},
       {"distances", &IndexFigures::distances, "per query (empty when the back end hides them)"},
       {"memory_bytes", &IndexFigures::memory_bytes,
-       "the indexes' bytes per point, without the payload"},
+       "the indexes' bytes per point, without the payload, as each back end counts them"},
+      {"resident_bytes", &IndexFigures::resident_bytes,
+       "the indexes' bytes per point measured the same way for every back end: the resident "
+       "anonymous memory the untimed first build leaves (base/resident_memory.h; empty where "
+       "/proc/self/smaps_rollup is absent)"},
       {"payload_bytes", &IndexFigures::payload_bytes,
        "the payload's bytes per point: the record size, 0 for none"},
+      {"radius", &IndexFigures::radius,
+       "the search radius the queries used (max_dist, or the estimate's default for "
+       "radius_cap = estimate; empty for none)"},
       {"gathered_power", &IndexFigures::gathered_power,
        "the power summed per query over the neighbours' payload (empty for none; for exact "
        "back ends the same with either locality)"},
@@ -245,7 +260,10 @@ class IndexSweepBuild : public IndexKind::Build {
       for (size_t m = 0; m < maps; ++m)
         list.push_back({indexes_[m].get(), points_[m].data(), points_[m].size()});
       Stopwatch watch;
-      build_indexes(list);
+      if (r < 0)  // the untimed build also measures what the indexes hold
+        resident_ = resident_growth([&] { build_indexes(list); });
+      else
+        build_indexes(list);
       if (r >= 0) balance_.push_back(watch.seconds());
     }
     for (const auto& index : indexes_) memory_ += index->memory_bytes();
@@ -256,8 +274,8 @@ class IndexSweepBuild : public IndexKind::Build {
     const size_t maps = indexes_.size();
     const size_t q_count = p.queries;
     const size_t k = p.k;
-    const float r2max =
-        p.max_dist ? float(*p.max_dist * *p.max_dist) : std::numeric_limits<float>::infinity();
+    const std::optional<double> radius = radius_of(p);
+    const float r2max = radius ? float(*radius * *radius) : std::numeric_limits<float>::infinity();
     const bool all = p.spread == "all";
     if (p.index_query)
       for (auto& index : indexes_) set_query_params(*index, *p.index_query);
@@ -309,6 +327,8 @@ class IndexSweepBuild : public IndexKind::Build {
     if (first.counts_nodes()) f.nodes = double(stats.nodes_visited) / double(q_count);
     if (first.counts_distances()) f.distances = double(stats.distances) / double(q_count);
     f.memory_bytes = double(memory_) / double(total_points_);
+    if (resident_) f.resident_bytes = double(*resident_) / double(total_points_);
+    f.radius = radius;
     f.payload_bytes = double(payload_bytes_) / double(total_points_);
     if (payload_ != 0) f.gathered_power = gathered.power / double(q_count);
     if (payload_ == 40 || payload_ == 28)
@@ -317,6 +337,14 @@ class IndexSweepBuild : public IndexKind::Build {
   }
 
  private:
+  // The search radius: max_dist, or for radius_cap = estimate the estimate's
+  // default over the points' extent (resolve_max_dist).
+  std::optional<double> radius_of(const IndexPoint& p) const {
+    if (p.radius_cap != "estimate") return p.max_dist;
+    if (p.data == "photons") return double(resolve_max_dist({}, scene_->scene.mesh));
+    return kDefaultMaxDistFraction * std::sqrt(3.0);  // the unit cube's diagonal
+  }
+
   // The query points of `query_data`, kept while the next point asks for the same.
   const std::vector<Vec3f>& queries_of(const IndexPoint& p) {
     const std::string key = p.query_data + "\x1f" + std::to_string(p.queries);
@@ -352,6 +380,7 @@ class IndexSweepBuild : public IndexKind::Build {
   tbb::global_control threads_;
   std::vector<std::vector<Vec3f>> points_;
   std::unique_ptr<DataScene> scene_;  // for photons and surface data
+  std::optional<size_t> resident_;    // bytes the untimed build left resident
   std::vector<std::unique_ptr<PointIndex>> indexes_;
   std::vector<Vec3f> queries_;
   std::string queries_key_;
@@ -407,6 +436,11 @@ class IndexSweep : public IndexKind {
       throw ParamError("locality", " must be input or tree");
     if (p.max_dist && !(*p.max_dist >= 0))
       throw ParamError("max_dist", " must be >= 0 or \"none\"");
+    if (p.radius_cap != "max_dist" && p.radius_cap != "estimate")
+      throw ParamError("radius_cap", " must be max_dist or estimate");
+    if (p.radius_cap == "estimate" && p.max_dist)
+      throw ParamError("radius_cap",
+                       " = estimate takes the estimate's radius: leave max_dist unset");
     check_data(p);
     check_specs(p);
     // At validation, so that a point that cannot fit fails --dry-run, and a
