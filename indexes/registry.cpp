@@ -14,6 +14,7 @@ std::unique_ptr<PointIndex> make_flann_single(SpecReader& params);
 std::unique_ptr<PointIndex> make_flann_kdtree(SpecReader& params);
 std::unique_ptr<PointIndex> make_embree_points(SpecReader& params);
 std::unique_ptr<PointIndex> make_rtree(SpecReader& params);
+std::unique_ptr<PointIndex> make_grid(SpecReader& params);
 
 const std::vector<IndexBackend>& index_backends() {
   static const std::vector<IndexBackend> backends = {
@@ -28,6 +29,7 @@ const std::vector<IndexBackend>& index_backends() {
       {"embree", "Embree 3 BVH over the points, rtcPointQuery (exact)", make_embree_points},
 #endif
       {"rtree", "Boost.Geometry R-tree, packed or inserted (exact)", make_rtree},
+      {"grid", "uniform grid, k-NN by rings of cells with an exact stop (exact)", make_grid},
   };
   return backends;
 }

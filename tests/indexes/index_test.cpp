@@ -24,8 +24,19 @@ using test::uniform_points;
 // Every registered exact back end at its defaults (brute is the oracle), so
 // a new back end is covered by registering it, plus the record layouts and
 // leaf sizes worth covering.
-const char* kVariants[] = {"jensen:record=28", "jensen:record=40", "jensen:record=soa",
-                           "nanoflann:leaf=1"};
+const char* kVariants[] = {"jensen:record=28",
+                           "jensen:record=40",
+                           "jensen:record=soa",
+                           "nanoflann:leaf=1",
+                           "rtree:algo=linear",
+                           "rtree:algo=quadratic,node=64",
+                           "rtree:node=8",
+                           "rtree:algo=rstar,build=insert,node=8",
+                           "rtree:algo=linear,build=insert,node=32",
+                           "grid:cell=0.5",
+                           "grid:cell=3",     // coarse: about 320 points a cell
+                           "grid:cell=0.01",  // far more cells than the cap: the cap decides
+                           "grid:kexp=1"};
 
 std::vector<std::string> exact_specs() {
   std::vector<std::string> specs;
