@@ -7,12 +7,25 @@
 //                                     N/M (each uniform in its own unit cube), all built
 //   SplitQuery/<index>/maps:M/total:N/k:K
 //                                     one k-NN query on those maps, query i in map i % M
+//   StockRtree/n:N/k:K                Boost's R-tree called directly as its documentation
+//                                     shows (packed, rstar<16>, query(nearest(q, k))) on the
+//                                     same points and queries: against Query/rtree, what
+//                                     the wrapper costs
 // Flags besides Google Benchmark's: --index=SPEC (repeatable; default: every
 // back end with its defaults), --fine (a finer log grid of sizes, four per
 // decade), --max-n=N (largest size, default 1e6), --threads=T (for Build and
 // Query, default 1: Embree builds with TBB threads, the others with one).
+// GCC 12 sees Boost's static vectors as maybe uninitialized (a false
+// positive inside Boost's headers; indexes/rtree.cpp says the same).
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
+
 #include <benchmark/benchmark.h>
 #include <tbb/global_control.h>
+
+#include <boost/geometry.hpp>
+#include <boost/geometry/index/rtree.hpp>
 
 #include <cmath>
 #include <cstring>
@@ -88,6 +101,31 @@ void query(benchmark::State& state, const std::string& spec) {
   const double per_query = 1.0 / double(std::max<uint64_t>(stats.queries, 1));
   if (index->counts_distances()) state.counters["distances"] = double(stats.distances) * per_query;
   if (index->counts_nodes()) state.counters["nodes"] = double(stats.nodes_visited) * per_query;
+}
+
+// The library without pmlab's wrapper: Boost's own types, its packing
+// constructor, query(nearest) into a reused vector; the wrapper's defaults
+// (rstar, 16 elements a node). The wrapper adds the (id, dist2) output.
+void stock_rtree(benchmark::State& state) {
+  namespace bg = boost::geometry;
+  namespace bgi = boost::geometry::index;
+  using Point = bg::model::point<float, 3, bg::cs::cartesian>;
+  using Value = std::pair<Point, uint32_t>;
+  const std::vector<Vec3f>& p = points_of_size(state.range(0));
+  std::vector<Value> values(p.size());
+  for (size_t i = 0; i < p.size(); ++i) values[i] = {Point(p[i].x, p[i].y, p[i].z), uint32_t(i)};
+  const bgi::rtree<Value, bgi::rstar<16>> tree(values.begin(), values.end());
+  const std::vector<Vec3f>& q = queries();
+  const unsigned k = unsigned(state.range(1));
+  std::vector<Value> out;
+  size_t i = 0;
+  for (auto _ : state) {
+    out.clear();
+    tree.query(bgi::nearest(Point(q[i].x, q[i].y, q[i].z), k), std::back_inserter(out));
+    benchmark::DoNotOptimize(out.data());
+    i = i + 1 == q.size() ? 0 : i + 1;
+  }
+  state.SetItemsProcessed(state.iterations());
 }
 
 void build_many(benchmark::State& state, const std::string& spec) {
@@ -217,6 +255,12 @@ int main(int argc, char** argv) {
     for (int64_t n : sizes(fine, limit))
       for (int64_t k : {50, 500}) q->Args({n, k});
     if (name == "brute") continue;
+    if (probe->spec() == make_index("rtree")->spec()) {  // the stock one at the same settings
+      auto* st = benchmark::RegisterBenchmark("StockRtree", stock_rtree);
+      st->ArgNames({"n", "k"})->Unit(benchmark::kMicrosecond)->Iterations(10000);
+      for (int64_t n : sizes(fine, limit))
+        for (int64_t k : {50, 500}) st->Args({n, k});
+    }
     const int64_t total = std::min<int64_t>(max_n, 100000);  // "small scale"
     auto* sp = benchmark::RegisterBenchmark(("Split/" + name).c_str(), split, spec);
     sp->ArgNames({"maps", "total"})->Unit(benchmark::kMillisecond);

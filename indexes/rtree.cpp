@@ -33,8 +33,10 @@
 #include <boost/geometry/geometries/box.hpp>
 #include <boost/geometry/geometries/point.hpp>
 #include <boost/geometry/index/rtree.hpp>
+#include <boost/iterator/function_output_iterator.hpp>
 #include <boost/version.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <iterator>
@@ -122,6 +124,15 @@ BBox ball_box(const Vec3f& q, float r2max) {
   return BBox(lo, hi);
 }
 
+// Boost's output iterator: each value found goes straight into `out` as
+// (id, float dist2) when within the cap (no copy of the values in between).
+inline auto into(const Vec3f& q, float r2max, std::vector<Neighbor>& out) {
+  return boost::make_function_output_iterator([&q, r2max, &out](const Value& v) {
+    const float d2 = length_squared(to_vec(v.first) - q);
+    if (d2 <= r2max) out.push_back({v.second, d2});
+  });
+}
+
 template <class Params>
 class RtreeIndex final : public PointIndex {
  public:
@@ -152,20 +163,15 @@ class RtreeIndex final : public PointIndex {
     out.clear();
     stats.queries += 1;
     if (n_ == 0 || k == 0 || !(r2max >= 0)) return;  // Boost asserts k > 0; NaN finds nothing
-    thread_local std::vector<Value> found;
-    found.clear();
     const Tree& tree = *built_->tree;
     const BPoint p = to_point(q);
+    const unsigned kk = unsigned(std::min<size_t>(k, n_));
+    out.reserve(kk);
+    auto sink = into(q, r2max, out);
     if (std::isinf(r2max))
-      tree.query(bgi::nearest(p, unsigned(std::min<size_t>(k, n_))), std::back_inserter(found));
+      tree.query(bgi::nearest(p, kk), sink);
     else
-      tree.query(
-          bgi::intersects(ball_box(q, r2max)) && bgi::nearest(p, unsigned(std::min<size_t>(k, n_))),
-          std::back_inserter(found));
-    for (const Value& v : found) {
-      const float d2 = length_squared(to_vec(v.first) - q);
-      if (d2 <= r2max) out.push_back({v.second, d2});
-    }
+      tree.query(bgi::intersects(ball_box(q, r2max)) && bgi::nearest(p, kk), sink);
   }
 
   void radius(const Vec3f& q, float r2max, std::vector<Neighbor>& out,
@@ -173,16 +179,11 @@ class RtreeIndex final : public PointIndex {
     out.clear();
     stats.queries += 1;
     if (n_ == 0 || !(r2max >= 0)) return;
-    thread_local std::vector<Value> found;
-    found.clear();
+    auto sink = into(q, r2max, out);
     if (std::isinf(r2max))
-      found.assign(built_->tree->begin(), built_->tree->end());
+      std::copy(built_->tree->begin(), built_->tree->end(), sink);
     else
-      built_->tree->query(bgi::intersects(ball_box(q, r2max)), std::back_inserter(found));
-    for (const Value& v : found) {
-      const float d2 = length_squared(to_vec(v.first) - q);
-      if (d2 <= r2max) out.push_back({v.second, d2});
-    }
+      built_->tree->query(bgi::intersects(ball_box(q, r2max)), sink);
   }
 
   // The leaves' order, as the tree's own iterator walks them.
