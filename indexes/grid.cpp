@@ -304,8 +304,11 @@ void GridIndex::radius(const Vec3f& q, float r2max, std::vector<Neighbor>& out,
 }  // namespace
 
 std::unique_ptr<PointIndex> make_grid(SpecReader& params) {
+  // 0.7: the fastest of 0.5 ... 1.3 at k = 50 and at k = 500 on 1e6 uniform
+  // points (cells of about 5 points; docs/indexes.md).
   const double cell = params.number(
-      "cell", 1, "cell edge in units of the radius expected to hold kexp points (uniform density)");
+      "cell", 0.7,
+      "cell edge in units of the radius expected to hold kexp points (uniform density)");
   const double kexp =
       params.number("kexp", 50, "points the expected radius holds, at the cloud's mean density");
   if (!(cell > 0) || !std::isfinite(cell))

@@ -58,14 +58,14 @@ TEST(GridIndex, CellEdgeIsTheRadiusHoldingKexpPoints) {
   // 1e5 uniform points in the unit cube: (4/3) pi r^3 1e5 = 50 gives
   // r = 0.04924, so ceil(1 / r) = 21 cells an axis.
   const std::vector<Vec3f> cube = uniform_points(100000, 1);
-  EXPECT_EQ(cells(*built("grid", cube)), 21u * 21 * 21);
+  EXPECT_EQ(cells(*built("grid:cell=1", cube)), 21u * 21 * 21);
   // cell = 2: edges twice as long, ceil(1 / 0.0985) = 11 an axis.
   EXPECT_EQ(cells(*built("grid:cell=2", cube)), 11u * 11 * 11);
   // A plane (y = 0.5): the box counts one cell thick, so h^3 = C h with
   // C = 3 * 50 / (4 pi 1e4): h = 0.03455, 29 x 1 x 29 cells.
   std::vector<Vec3f> plane = uniform_points(10000, 2);
   for (Vec3f& v : plane) v.y = 0.5f;
-  EXPECT_EQ(cells(*built("grid", plane)), 29u * 29);
+  EXPECT_EQ(cells(*built("grid:cell=1", plane)), 29u * 29);
 }
 
 TEST(GridIndex, CellCountIsCappedAndMemoryExact) {
@@ -170,6 +170,7 @@ TEST(GridIndex, RefusesBadParameters) {
   for (const char* spec : {"grid:cell=0", "grid:cell=-1", "grid:kexp=0", "grid:cell=inf"})
     EXPECT_THROW(make_index(spec), UsageError) << spec;
   EXPECT_EQ(make_index("grid:cell=0.1")->spec(), "grid:cell=0.1,kexp=50");
+  EXPECT_EQ(make_index("grid")->spec(), "grid:cell=0.7,kexp=50");
 }
 
 }  // namespace

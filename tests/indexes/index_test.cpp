@@ -33,7 +33,7 @@ const char* kVariants[] = {"jensen:record=28",
                            "rtree:node=8",
                            "rtree:algo=rstar,build=insert,node=8",
                            "rtree:algo=linear,build=insert,node=32",
-                           "grid:cell=0.5",
+                           "grid:cell=1",
                            "grid:cell=3",     // coarse: about 320 points a cell
                            "grid:cell=0.01",  // far more cells than the cap: the cap decides
                            "grid:kexp=1"};
