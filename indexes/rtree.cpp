@@ -249,8 +249,8 @@ std::unique_ptr<PointIndex> make_sized(const std::string& algo, long node, bool 
 }  // namespace
 
 std::unique_ptr<PointIndex> make_rtree(SpecReader& params) {
-  const std::string algo =
-      params.string("algo", "rstar", "node splitting: rstar, quadratic or linear (insert only)");
+  const std::string algo = params.string(
+      "algo", "rstar", "node splitting: rstar, quadratic or linear (used by build=insert only)");
   const std::string build = params.string(
       "build", "pack", "pack (Boost's bulk-loading constructor) or insert (one point at a time)");
   const long node = params.integer("node", 16, "max elements per node: 8, 16, 32 or 64");
