@@ -21,6 +21,10 @@
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 #endif
 
+// Boost 1.74's geometry headers include one it deprecated itself
+// (boost/detail/no_exceptions_support.hpp): no note about it in every build.
+#define BOOST_ALLOW_DEPRECATED_HEADERS
+
 #include <benchmark/benchmark.h>
 #include <tbb/global_control.h>
 

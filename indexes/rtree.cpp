@@ -22,12 +22,17 @@
 // branch lists, the k best) in locals, allocating nothing through the tree,
 // so concurrent queries on a built tree share only reads (tested in
 // tests/indexes/rtree_test.cpp).
+
 // GCC 12 sees Boost's static vectors (varray) as maybe uninitialized where
 // std::sort and the heap functions read them after they were filled: a false
 // positive inside Boost's headers, silenced for this file only.
 #if defined(__GNUC__) && !defined(__clang__)
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 #endif
+
+// Boost 1.74's geometry headers include one it deprecated itself
+// (boost/detail/no_exceptions_support.hpp): no note about it in every build.
+#define BOOST_ALLOW_DEPRECATED_HEADERS
 
 #include <boost/geometry.hpp>
 #include <boost/geometry/geometries/box.hpp>
