@@ -206,6 +206,42 @@ void gather(const std::vector<Record>& payload, const std::vector<Neighbor>& fou
   g.power += power, g.facing += facing;
 }
 
+// The last scene and photon positions a build point loaded, kept for the
+// next: a sweep's build points (back ends, threads) share one data set, and
+// loading Sponza and tracing 1e6 of its photons takes seconds each time.
+struct LastDataSet {
+  std::string scene_spec;
+  std::shared_ptr<DataScene> scene;
+  std::string photons_key;  // scene, count and seed of `photons`
+  std::vector<Vec3f> photons;
+};
+
+LastDataSet& last_data_set() {
+  static LastDataSet last;
+  return last;
+}
+
+std::shared_ptr<DataScene> data_scene(const std::string& spec) {
+  LastDataSet& last = last_data_set();
+  if (!last.scene || last.scene_spec != spec) {
+    last = {};  // one data set held at a time
+    last.scene = load_data_scene(spec);
+    last.scene_spec = spec;
+  }
+  return last.scene;
+}
+
+const std::vector<Vec3f>& data_photons(const std::string& spec, size_t n, uint64_t seed) {
+  LastDataSet& last = last_data_set();
+  const std::string key = spec + "\x1f" + std::to_string(n) + "\x1f" + std::to_string(seed);
+  if (last.photons_key != key) {
+    last.photons = photon_positions(*data_scene(spec), n, seed, sizeof(Vec3f),
+                                    "points = " + std::to_string(n));
+    last.photons_key = key;
+  }
+  return last.photons;
+}
+
 class IndexSweepBuild : public IndexKind::Build {
  public:
   explicit IndexSweepBuild(const IndexPoint& p)
@@ -213,10 +249,9 @@ class IndexSweepBuild : public IndexKind::Build {
     const size_t n = p.points, maps = p.maps;
     const uint64_t seed = p.seed;
     payload_ = p.payload == "none" ? 0 : std::stoi(p.payload);
-    if (p.data != "random" || p.query_data != "random") scene_ = load_data_scene(*p.scene);
+    if (p.data != "random" || p.query_data != "random") scene_ = data_scene(*p.scene);
     if (p.data == "photons")  // one map (check)
-      points_.push_back(
-          photon_positions(*scene_, n, seed, sizeof(Vec3f), "points = " + std::to_string(n)));
+      points_.push_back(data_photons(*p.scene, n, seed));
     else
       for (size_t m = 0; m < maps; ++m)
         points_.push_back(random_points(map_points(n, maps, m), map_seed(seed, m)));
@@ -379,7 +414,7 @@ class IndexSweepBuild : public IndexKind::Build {
 
   tbb::global_control threads_;
   std::vector<std::vector<Vec3f>> points_;
-  std::unique_ptr<DataScene> scene_;  // for photons and surface data
+  std::shared_ptr<DataScene> scene_;  // for photons and surface data
   std::optional<size_t> resident_;    // bytes the untimed build left resident
   std::vector<std::unique_ptr<PointIndex>> indexes_;
   std::vector<Vec3f> queries_;
