@@ -53,6 +53,8 @@ find_package(CLI11 REQUIRED)
 find_package(Threads REQUIRED)
 find_package(nanoflann REQUIRED)  # no version: Debian's 1.4.3 config says 1.4.2
 find_package(flann CONFIG REQUIRED)
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+find_package(ANN 1.1.2 REQUIRED)  # cmake/FindANN.cmake: Debian's libann-dev ships no config
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(LZ4 REQUIRED IMPORTED_TARGET liblz4)  # FLANN's headers call LZ4
 pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)     # stb_image_write, implemented in libstb
@@ -81,7 +83,7 @@ pmlab_layer(pmlab_embree_device SOURCES src/base/embree_device.cpp PUBLIC embree
 
 # indexes: the index interface, the registry and one back end per file.
 file(GLOB PMLAB_INDEX_SOURCES CONFIGURE_DEPENDS indexes/*.cpp)
-set(PMLAB_INDEX_LIBRARIES nanoflann::nanoflann flann::flann_cpp_s PkgConfig::LZ4)
+set(PMLAB_INDEX_LIBRARIES nanoflann::nanoflann flann::flann_cpp_s PkgConfig::LZ4 ANN::ANN)
 pmlab_layer(pmlab_indexes SOURCES ${PMLAB_INDEX_SOURCES} PUBLIC pmlab_base
   PRIVATE pmlab_embree_device ${PMLAB_INDEX_LIBRARIES})
 

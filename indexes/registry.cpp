@@ -13,6 +13,7 @@ std::unique_ptr<PointIndex> make_nanoflann(SpecReader& params);
 std::unique_ptr<PointIndex> make_flann_single(SpecReader& params);
 std::unique_ptr<PointIndex> make_flann_kdtree(SpecReader& params);
 std::unique_ptr<PointIndex> make_embree_points(SpecReader& params);
+std::unique_ptr<PointIndex> make_ann(SpecReader& params);
 
 const std::vector<IndexBackend>& index_backends() {
   static const std::vector<IndexBackend> backends = {
@@ -26,6 +27,8 @@ const std::vector<IndexBackend>& index_backends() {
 #ifndef PMLAB_NO_EMBREE  // pmlab-cache-kernel: built without Embree for valgrind
       {"embree", "Embree 3 BVH over the points, rtcPointQuery (exact)", make_embree_points},
 #endif
+      {"ann", "ANN kd- or bd-tree; eps > 0 approximate; searches serialized (global state)",
+       make_ann},
   };
   return backends;
 }

@@ -194,7 +194,9 @@ Json null_or(bool known, double value) {
   return known ? Json(value) : Json(nullptr);
 }
 
-Json result_json(const PointIndex& index, const Run& run) {
+// `serialized`: the back end's searches ran one at a time (ANN) while
+// --threads asked for more, so its query times are not concurrent ones.
+Json result_json(const PointIndex& index, const Run& run, size_t threads) {
   return {
       {"index", index.name()},
       {"spec", index.spec()},
@@ -205,6 +207,7 @@ Json result_json(const PointIndex& index, const Run& run) {
       {"nodes_visited_mean", null_or(index.counts_nodes(), run.nodes_mean)},
       {"distances_mean", null_or(index.counts_distances(), run.distances_mean)},
       {"recall", run.recall ? Json(*run.recall) : Json(nullptr)},
+      {"serialized", !index.concurrent() && threads > 1},
   };
 }
 
@@ -320,7 +323,8 @@ void run(const KnnArgs& a, const OutputArgs& out) {
   }
 
   Json results = Json::array();
-  for (size_t i = 0; i < indexes.size(); ++i) results.push_back(result_json(*indexes[i], runs[i]));
+  for (size_t i = 0; i < indexes.size(); ++i)
+    results.push_back(result_json(*indexes[i], runs[i], limit.threads()));
   Json j;
   j["command"] = "knn";
   j["threads"] = limit.threads();

@@ -163,7 +163,7 @@ TEST(KnnCli, JsonHasExactlyTheBriefsKeys) {
   for (const auto& [key, value] : res.items()) keys.push_back(key);
   EXPECT_EQ(keys, (std::vector<std::string>{"index", "spec", "build_s", "query_mean_s",
                                             "query_median_s", "memory_bytes", "nodes_visited_mean",
-                                            "distances_mean", "recall"}));
+                                            "distances_mean", "recall", "serialized"}));
   EXPECT_EQ(res["index"], "brute");
   EXPECT_EQ(res["spec"], "brute");
   for (const char* key : {"build_s", "query_mean_s", "query_median_s", "memory_bytes"})
@@ -171,11 +171,28 @@ TEST(KnnCli, JsonHasExactlyTheBriefsKeys) {
   EXPECT_TRUE(res["nodes_visited_mean"].is_null());  // brute has no nodes
   EXPECT_EQ(res["distances_mean"], 300.0);
   EXPECT_TRUE(res["recall"].is_null());  // exact
+  EXPECT_EQ(res["serialized"], false);
 
   r = run_pmlab(knn_args("brute", "random:10", "random:3", "2") +
                 std::vector<std::string>{"--json", "--max-dist", "0.5"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_EQ(nlohmann::json::parse(r.out)["max_dist"], 0.5);
+}
+
+// ANN's searches run one at a time: on more than one thread its result says
+// so, beside a concurrent back end's.
+TEST(KnnCli, SerializedMarksAnnOnMoreThanOneThread) {
+  for (const char* threads : {"1", "2"}) {
+    RunResult r = run_pmlab(std::vector<std::string>{
+        "knn", "--index", "ann", "--index", "nanoflann", "--points", "random:500", "--queries",
+        "random:20:3", "--k", "5", "--json", "--threads", threads});
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const auto j = nlohmann::json::parse(r.out);
+    ASSERT_EQ(j["results"].size(), 2u);
+    EXPECT_EQ(j["results"][0]["index"], "ann");
+    EXPECT_EQ(j["results"][0]["serialized"], std::string(threads) == "2") << threads;
+    EXPECT_EQ(j["results"][1]["serialized"], false) << threads;
+  }
 }
 
 TEST(KnnCli, OutMatchesAnIndependentBruteForce) {

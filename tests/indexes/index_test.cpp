@@ -24,8 +24,14 @@ using test::uniform_points;
 // Every registered exact back end at its defaults (brute is the oracle), so
 // a new back end is covered by registering it, plus the record layouts and
 // leaf sizes worth covering.
-const char* kVariants[] = {"jensen:record=28", "jensen:record=40", "jensen:record=soa",
-                           "nanoflann:leaf=1"};
+const char* kVariants[] = {"jensen:record=28",
+                           "jensen:record=40",
+                           "jensen:record=soa",
+                           "nanoflann:leaf=1",
+                           "ann:tree=bd,shrink=centroid",
+                           "ann:tree=bd,split=std,shrink=none,bucket=4",
+                           "ann:split=std,bucket=8",
+                           "ann:tree=bd,shrink=centroid,split=std"};
 
 std::vector<std::string> exact_specs() {
   std::vector<std::string> specs;

@@ -137,7 +137,8 @@ TEST(LibraryIndexes, FlannKdtreeConcurrentQueriesAnswerLikeSerialOnes) {
 
 INSTANTIATE_TEST_SUITE_P(LibraryIndexes, LibraryIndexesExact,
                          ::testing::Values("nanoflann", "nanoflann:leaf=1", "nanoflann:leaf=40",
-                                           "flann-single", "flann-single:leaf=1"),
+                                           "flann-single", "flann-single:leaf=1", "ann",
+                                           "ann:tree=bd,bucket=8"),
                          [](const auto& info) {
                            std::string s = info.param;
                            for (char& ch : s)
@@ -196,6 +197,15 @@ TEST(LibraryIndexes, BadParametersNameTheKey) {
       {"flann-kdtree:checks=2.5e0", "checks"},  // 1e3 reads as 1000, as every integer
       {"flann-kdtree:checks=99999999999", "checks"},
       {"flann-kdtree:leaf=4", "leaf"},
+      {"ann:tree=quad", "tree"},
+      {"ann:split=median", "split"},
+      {"ann:split=fair", "split"},
+      {"ann:split=sl_fair", "split"},
+      {"ann:shrink=all", "shrink"},
+      {"ann:bucket=0", "bucket"},
+      {"ann:eps=-1", "eps"},
+      {"ann:eps=nan", "eps"},
+      {"ann:leaf=4", "leaf"},
   };
   for (const auto& [spec, key] : bad) {
     try {
@@ -209,7 +219,7 @@ TEST(LibraryIndexes, BadParametersNameTheKey) {
 
 // One index rebuilt over each input in turn, the empty one included.
 TEST(LibraryIndexes, EmptyAndTinyInputs) {
-  for (const char* spec : {"nanoflann", "flann-single", "flann-kdtree"}) {
+  for (const char* spec : {"nanoflann", "flann-single", "flann-kdtree", "ann", "ann:tree=bd"}) {
     std::unique_ptr<PointIndex> index = make_index(spec);
     for (size_t n : {size_t(5), size_t(0), size_t(1), size_t(2)}) {
       const std::vector<Vec3f> points = uniform_points(n, 11);
@@ -233,7 +243,7 @@ TEST(LibraryIndexes, EmptyAndTinyInputs) {
 TEST(LibraryIndexes, RadiusIncludesPointsExactlyOnIt) {
   // Squared distances 1, 4, 9 exactly: r2max = 4 keeps the point at 4.
   const std::vector<Vec3f> points = {{1, 0, 0}, {0, 2, 0}, {0, 0, 3}};
-  for (const char* spec : {"nanoflann", "flann-single", "flann-kdtree"}) {
+  for (const char* spec : {"nanoflann", "flann-single", "flann-kdtree", "ann", "ann:tree=bd"}) {
     std::unique_ptr<PointIndex> index = make_index(spec);
     index->build(points.data(), points.size());
     std::vector<Neighbor> got;

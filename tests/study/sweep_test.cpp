@@ -53,7 +53,8 @@ TEST(Sweep, IndexKindColumnsAreStable) {
             "repetitions,points,maps,index,threads,seed,payload,locality,index_query,queries,"
             "spread,k,max_dist,balance_median_s,balance_min_s,balance_max_s,query_median_s,"
             "query_min_s,query_max_s,recall,nodes,distances,memory_bytes,payload_bytes,"
-            "gathered_power,gathered_facing,cpu,l1d,l2,l3,cache_source,caches,compiler,flags,git,"
+            "gathered_power,gathered_facing,serialized,cpu,l1d,l2,l3,cache_source,caches,compiler,"
+            "flags,git,"
             "date");
 }
 

@@ -101,7 +101,7 @@ const TimingTable<IndexTimings>& index_timings() {
 
 struct IndexFigures {
   std::optional<double> recall, nodes, distances, memory_bytes, payload_bytes, gathered_power,
-      gathered_facing;
+      gathered_facing, serialized;
 };
 
 const FigureTable<IndexFigures>& index_figures() {
@@ -119,6 +119,8 @@ const FigureTable<IndexFigures>& index_figures() {
        "back ends the same with either locality)"},
       {"gathered_facing", &IndexFigures::gathered_facing,
        "neighbours per query facing the normal (empty unless payload 40 or 28)"},
+      {"serialized", &IndexFigures::serialized,
+       "1 when the back end's searches run one at a time (ANN) on threads > 1, else 0"},
   };
   return table;
 }
@@ -284,6 +286,7 @@ class IndexSweepBuild : public IndexKind::Build {
     if (payload_ != 0) f.gathered_power = gathered.power / double(q_count);
     if (payload_ == 40 || payload_ == 28)
       f.gathered_facing = double(gathered.facing) / double(q_count);
+    f.serialized = !first.concurrent() && p.threads > 1 ? 1 : 0;
     return m;
   }
 
