@@ -55,6 +55,15 @@ find_package(nanoflann REQUIRED)  # no version: Debian's 1.4.3 config says 1.4.2
 find_package(flann CONFIG REQUIRED)
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 find_package(ANN 1.1.2 REQUIRED)  # cmake/FindANN.cmake: Debian's libann-dev ships no config
+# CGAL's spatial searching is header-only. Its CMake config (CGAL::CGAL) is not
+# used: it links GMP, GMPXX and MPFR and adds -frounding-math to every source
+# of the target linking it (all of indexes/), none of which a Kd_tree over
+# float coordinates needs. Its headers and Boost's are all it takes.
+find_path(CGAL_INCLUDE_DIR CGAL/Kd_tree.h REQUIRED)
+find_package(Boost 1.74 REQUIRED)
+add_library(pmlab_cgal_headers INTERFACE)
+target_include_directories(pmlab_cgal_headers SYSTEM INTERFACE ${CGAL_INCLUDE_DIR})
+target_link_libraries(pmlab_cgal_headers INTERFACE Boost::headers)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(LZ4 REQUIRED IMPORTED_TARGET liblz4)  # FLANN's headers call LZ4
 pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)     # stb_image_write, implemented in libstb
@@ -83,7 +92,8 @@ pmlab_layer(pmlab_embree_device SOURCES src/base/embree_device.cpp PUBLIC embree
 
 # indexes: the index interface, the registry and one back end per file.
 file(GLOB PMLAB_INDEX_SOURCES CONFIGURE_DEPENDS indexes/*.cpp)
-set(PMLAB_INDEX_LIBRARIES nanoflann::nanoflann flann::flann_cpp_s PkgConfig::LZ4 ANN::ANN)
+set(PMLAB_INDEX_LIBRARIES nanoflann::nanoflann flann::flann_cpp_s PkgConfig::LZ4 ANN::ANN
+  pmlab_cgal_headers)
 pmlab_layer(pmlab_indexes SOURCES ${PMLAB_INDEX_SOURCES} PUBLIC pmlab_base
   PRIVATE pmlab_embree_device ${PMLAB_INDEX_LIBRARIES})
 

@@ -38,6 +38,7 @@
 
 #include "base/error.h"
 #include "indexes/index.h"
+#include "indexes/stacked_points.h"
 
 // The fixed-radius search's count of points examined (see above).
 extern int ANNkdFRPtsVisited;
@@ -245,21 +246,12 @@ class AnnIndex final : public PointIndex {
   }
 
   void refuse_stacked(const Vec3f* points, size_t n) const {
-    std::vector<Vec3f> sorted(points, points + n);
-    std::sort(sorted.begin(), sorted.end(), [](const Vec3f& a, const Vec3f& b) {
-      return a.x < b.x || (a.x == b.x && (a.y < b.y || (a.y == b.y && a.z < b.z)));
-    });
-    size_t run = 1;
-    for (size_t i = 1; i < n; ++i) {
-      run = sorted[i] == sorted[i - 1] ? run + 1 : 1;
-      if (run > size_t(bucket_))
-        throw InputError("ann: " + std::to_string(run) + "+ points at one position (" +
-                         std::to_string(sorted[i].x) + ", " + std::to_string(sorted[i].y) + ", " +
-                         std::to_string(sorted[i].z) + ") and bucket=" + std::to_string(bucket_) +
-                         ": ANN's " + spec() +
-                         " may never finish its build on these; use split=sl_midpt with "
-                         "shrink=none or shrink=centroid, or a larger bucket");
-    }
+    const Stacked most = most_stacked(points, n);
+    if (most.count > size_t(bucket_))
+      throw InputError("ann: " + describe_stacked(most) +
+                       ", more than bucket=" + std::to_string(bucket_) + ": ANN's " + spec() +
+                       " may never finish its build on these; use split=sl_midpt with "
+                       "shrink=none or shrink=centroid, or a larger bucket");
   }
 
   // The shortest text that reads back as eps_ ("0", "0.5", "1e-09").
@@ -306,10 +298,17 @@ std::unique_ptr<PointIndex> make_ann(SpecReader& params) {
   const std::string tree = params.string("tree", "kd", "kd (ANNkd_tree) or bd (ANNbd_tree)");
   if (tree != "kd" && tree != "bd")
     throw UsageError("ann: tree = '" + tree + "': must be kd or bd");
-  const std::string split =
-      params.string("split", "suggest",
-                    "splitting rule: std, midpt, fair, sl_midpt, sl_fair, suggest (= sl_midpt)");
+  const std::string split = params.string(
+      "split", "suggest",
+      "splitting rule: std, midpt, sl_midpt, suggest (= sl_midpt); fair, sl_fair refused");
   choose(kSplits, "split", split);
+  // ANN 1.1.2's fair rules never finish building over collinear points (two
+  // coordinates constant, even all distinct: stack overflow), which no cheap
+  // check of the input can rule out in every cell.
+  if (split == "fair" || split == "sl_fair")
+    throw UsageError("ann: split = " + split +
+                     ": refused, ANN 1.1.2's fair rules overflow the stack on collinear points; "
+                     "use std, midpt, sl_midpt or suggest");
   const std::string shrink = params.string(
       "shrink", "suggest", "bd trees' shrinking rule: none, simple, centroid, suggest");
   choose(kShrinks, "shrink", shrink);

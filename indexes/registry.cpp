@@ -14,6 +14,7 @@ std::unique_ptr<PointIndex> make_flann_single(SpecReader& params);
 std::unique_ptr<PointIndex> make_flann_kdtree(SpecReader& params);
 std::unique_ptr<PointIndex> make_embree_points(SpecReader& params);
 std::unique_ptr<PointIndex> make_ann(SpecReader& params);
+std::unique_ptr<PointIndex> make_cgal(SpecReader& params);
 
 const std::vector<IndexBackend>& index_backends() {
   static const std::vector<IndexBackend> backends = {
@@ -29,6 +30,7 @@ const std::vector<IndexBackend>& index_backends() {
 #endif
       {"ann", "ANN kd- or bd-tree; eps > 0 approximate; searches serialized (global state)",
        make_ann},
+      {"cgal", "CGAL Kd_tree, Orthogonal_k_neighbor_search; eps > 0 approximate", make_cgal},
   };
   return backends;
 }

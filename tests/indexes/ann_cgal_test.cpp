@@ -87,7 +87,9 @@ TEST_P(EpsSearch, EpsMakesItApproximateWithHighRecall) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(Backends, EpsSearch, ::testing::Values("ann", "ann:tree=bd"),
+INSTANTIATE_TEST_SUITE_P(Backends, EpsSearch,
+                         ::testing::Values("ann", "ann:tree=bd", "cgal",
+                                           "cgal:split=sliding_fair,bucket=3"),
                          [](const auto& info) {
                            std::string s = info.param;
                            for (char& ch : s)
@@ -167,17 +169,25 @@ TEST(AnnIndex, BdTreeRefusesStackedPointsWithTheSimpleRule) {
 #endif
 #endif
 
+#ifndef PMLAB_NO_MALLINFO
+// Bytes in use: small blocks and mmapped large ones (the point copies).
+size_t malloc_held() {
+  const struct mallinfo2 m = mallinfo2();
+  return m.uordblks + m.hblkhd;
+}
+#endif
+
 TEST(AnnCgal, MemoryEstimateMatchesWhatMallocGave) {
 #ifdef PMLAB_NO_MALLINFO
   GTEST_SKIP() << "mallinfo2 does not see AddressSanitizer's allocator";
 #else
   const std::vector<Vec3f> points = uniform_points(100000, 51);
-  for (const char* spec :
-       {"ann", "ann:bucket=8", "ann:tree=bd", "ann:tree=bd,shrink=centroid", "ann:split=std"}) {
+  for (const char* spec : {"ann", "ann:bucket=8", "ann:tree=bd", "ann:tree=bd,shrink=centroid",
+                           "ann:split=std", "cgal", "cgal:bucket=1", "cgal:split=sliding_fair"}) {
     std::unique_ptr<PointIndex> index = make_index(spec);
-    const size_t before = mallinfo2().uordblks;
+    const size_t before = malloc_held();
     index->build(points.data(), points.size());
-    const double held = double(mallinfo2().uordblks - before);
+    const double held = double(malloc_held() - before);
     const double estimate = double(index->memory_bytes());
     EXPECT_GT(estimate, 0.9 * held) << spec << ": estimate " << estimate << ", malloc " << held;
     EXPECT_LT(estimate, 1.1 * held) << spec << ": estimate " << estimate << ", malloc " << held;

@@ -31,7 +31,10 @@ const char* kVariants[] = {"jensen:record=28",
                            "ann:tree=bd,shrink=centroid",
                            "ann:tree=bd,split=std,shrink=none,bucket=4",
                            "ann:split=std,bucket=8",
-                           "ann:tree=bd,shrink=centroid,split=std"};
+                           "ann:tree=bd,shrink=centroid,split=std",
+                           "cgal:bucket=1",
+                           "cgal:split=sliding_fair,bucket=3",
+                           "cgal:split=sliding_fair"};
 
 std::vector<std::string> exact_specs() {
   std::vector<std::string> specs;

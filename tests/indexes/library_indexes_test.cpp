@@ -70,20 +70,27 @@ TEST_P(LibraryIndexesExact, MatchBruteOnUniformPoints) {
   }
 }
 
+// Every library here hides the nodes it enters but CGAL, whose searches count them.
 TEST_P(LibraryIndexesExact, CountDistancesButNotNodes) {
   const std::vector<Vec3f> points = uniform_points(20000, 3);
   std::unique_ptr<PointIndex> index = make_index(GetParam());
   EXPECT_EQ(index->memory_bytes(), 0u);
   index->build(points.data(), points.size());
   EXPECT_TRUE(index->exact());
-  EXPECT_FALSE(index->counts_nodes());
+  const bool counts_nodes = index->name() == "cgal";
+  EXPECT_EQ(index->counts_nodes(), counts_nodes);
   EXPECT_TRUE(index->counts_distances());
   EXPECT_GT(index->memory_bytes(), 0u);
   std::vector<Neighbor> got;
   QueryStats stats;
   index->knn(Vec3f(0.5f, 0.5f, 0.5f), 50, INFINITY, got, stats);
   EXPECT_EQ(stats.queries, 1u);
-  EXPECT_EQ(stats.nodes_visited, 0u);
+  if (counts_nodes) {
+    EXPECT_GT(stats.nodes_visited, 0u);
+    EXPECT_LT(stats.nodes_visited, 2000u);
+  } else {
+    EXPECT_EQ(stats.nodes_visited, 0u);
+  }
   EXPECT_GE(stats.distances, 50u);
   EXPECT_LT(stats.distances, 2000u);  // a tree prunes
   const uint64_t knn_distances = stats.distances;
@@ -138,7 +145,7 @@ TEST(LibraryIndexes, FlannKdtreeConcurrentQueriesAnswerLikeSerialOnes) {
 INSTANTIATE_TEST_SUITE_P(LibraryIndexes, LibraryIndexesExact,
                          ::testing::Values("nanoflann", "nanoflann:leaf=1", "nanoflann:leaf=40",
                                            "flann-single", "flann-single:leaf=1", "ann",
-                                           "ann:tree=bd,bucket=8"),
+                                           "ann:tree=bd,bucket=8", "cgal", "cgal:bucket=1"),
                          [](const auto& info) {
                            std::string s = info.param;
                            for (char& ch : s)
@@ -206,6 +213,17 @@ TEST(LibraryIndexes, BadParametersNameTheKey) {
       {"ann:eps=-1", "eps"},
       {"ann:eps=nan", "eps"},
       {"ann:leaf=4", "leaf"},
+      {"cgal:split=kd", "split"},
+      {"cgal:split=median_of_max_spread", "split"},
+      {"cgal:split=fair", "split"},
+      {"cgal:split=median_of_rectangle", "split"},
+      {"cgal:split=sliding_fair,bucket=2", "bucket"},
+      {"cgal:split=midpoint_of_max_spread", "split"},
+      {"cgal:split=midpoint_of_rectangle", "split"},
+      {"cgal:bucket=0", "bucket"},
+      {"cgal:eps=-0.5", "eps"},
+      {"cgal:eps=inf", "eps"},
+      {"cgal:tree=kd", "tree"},
   };
   for (const auto& [spec, key] : bad) {
     try {
@@ -219,7 +237,8 @@ TEST(LibraryIndexes, BadParametersNameTheKey) {
 
 // One index rebuilt over each input in turn, the empty one included.
 TEST(LibraryIndexes, EmptyAndTinyInputs) {
-  for (const char* spec : {"nanoflann", "flann-single", "flann-kdtree", "ann", "ann:tree=bd"}) {
+  for (const char* spec :
+       {"nanoflann", "flann-single", "flann-kdtree", "ann", "ann:tree=bd", "cgal"}) {
     std::unique_ptr<PointIndex> index = make_index(spec);
     for (size_t n : {size_t(5), size_t(0), size_t(1), size_t(2)}) {
       const std::vector<Vec3f> points = uniform_points(n, 11);
@@ -243,7 +262,8 @@ TEST(LibraryIndexes, EmptyAndTinyInputs) {
 TEST(LibraryIndexes, RadiusIncludesPointsExactlyOnIt) {
   // Squared distances 1, 4, 9 exactly: r2max = 4 keeps the point at 4.
   const std::vector<Vec3f> points = {{1, 0, 0}, {0, 2, 0}, {0, 0, 3}};
-  for (const char* spec : {"nanoflann", "flann-single", "flann-kdtree", "ann", "ann:tree=bd"}) {
+  for (const char* spec :
+       {"nanoflann", "flann-single", "flann-kdtree", "ann", "ann:tree=bd", "cgal"}) {
     std::unique_ptr<PointIndex> index = make_index(spec);
     index->build(points.data(), points.size());
     std::vector<Neighbor> got;
