@@ -168,7 +168,7 @@ target_link_libraries(pmlab PRIVATE pmlab_study CLI11::CLI11 tomlplusplus::tomlp
 
 find_package(benchmark REQUIRED)
 add_executable(pmlab-bench experiments/index_bench.cpp)
-target_link_libraries(pmlab-bench PRIVATE pmlab_indexes benchmark::benchmark)
+target_link_libraries(pmlab-bench PRIVATE pmlab_indexes benchmark::benchmark ANN::ANN pmlab_cgal_headers)  # Stock/: the libraries called directly
 add_executable(pmlab-trace-bench experiments/trace_bench.cpp)
 target_link_libraries(pmlab-trace-bench PRIVATE pmlab_photon benchmark::benchmark)
 add_executable(pmlab-pipeline-bench experiments/pipeline_bench.cpp)

@@ -7,12 +7,29 @@
 //                                     N/M (each uniform in its own unit cube), all built
 //   SplitQuery/<index>/maps:M/total:N/k:K
 //                                     one k-NN query on those maps, query i in map i % M
+//   Stock/ann/n:N/k:K, Stock/cgal/n:N/k:K
+//                                     the library called as its own examples do, on the
+//                                     same points and queries as Query/<index>: the cost
+//                                     of the wrapper is Query / Stock
+//   CgalCap/<how>/n:N/k:K             CGAL's radius-capped k-NN two ways (k search then a
+//                                     filter, or the incremental search stopped at r), r
+//                                     holding about k/2 points: indexes/cgal.cpp keeps the faster
 // Flags besides Google Benchmark's: --index=SPEC (repeatable; default: every
 // back end with its defaults), --fine (a finer log grid of sizes, four per
 // decade), --max-n=N (largest size, default 1e6), --threads=T (for Build and
 // Query, default 1: Embree builds with TBB threads, the others with one).
+#include <ANN/ANN.h>
+#include <CGAL/Kd_tree.h>
+#include <CGAL/Orthogonal_incremental_neighbor_search.h>
+#include <CGAL/Orthogonal_k_neighbor_search.h>
+#include <CGAL/Search_traits_3.h>
+#include <CGAL/Search_traits_adapter.h>
+#include <CGAL/Simple_cartesian.h>
+#include <CGAL/property_map.h>
 #include <benchmark/benchmark.h>
 #include <tbb/global_control.h>
+
+#include <boost/tuple/tuple.hpp>
 
 #include <cmath>
 #include <cstring>
@@ -163,6 +180,99 @@ void split_query(benchmark::State& state, const std::string& spec) {
   state.SetItemsProcessed(state.iterations());
 }
 
+// ANN as its manual's example (ann_sample.cpp) uses it: an ANNpointArray,
+// an ANNkd_tree with the defaults, annkSearch with eps = 0.
+void stock_ann(benchmark::State& state) {
+  const std::vector<Vec3f>& p = points_of_size(state.range(0));
+  const int k = int(state.range(1));
+  ANNpointArray pts = annAllocPts(int(p.size()), 3);
+  for (size_t i = 0; i < p.size(); ++i)
+    for (int d = 0; d < 3; ++d) pts[i][d] = p[i][d];
+  auto tree = std::make_unique<ANNkd_tree>(pts, int(p.size()), 3);
+  std::vector<ANNidx> ids(static_cast<size_t>(k));
+  std::vector<ANNdist> dists(static_cast<size_t>(k));
+  const std::vector<Vec3f>& q = queries();
+  size_t i = 0;
+  for (auto _ : state) {
+    ANNcoord query[3] = {q[i].x, q[i].y, q[i].z};
+    tree->annkSearch(query, k, ids.data(), dists.data(), 0);
+    benchmark::DoNotOptimize(ids.data());
+    i = i + 1 == q.size() ? 0 : i + 1;
+  }
+  tree.reset();
+  annDeallocPts(pts);
+  state.SetItemsProcessed(state.iterations());
+}
+
+// CGAL as its "points with info" example uses it: a tuple of point and id,
+// Search_traits_adapter, Orthogonal_k_neighbor_search (here unsorted, as the
+// back end asks, and over float, as the back end stores).
+using CgalKernel = CGAL::Simple_cartesian<float>;
+using CgalPointId = boost::tuple<CgalKernel::Point_3, uint32_t>;
+using CgalBase = CGAL::Search_traits_3<CgalKernel>;
+using CgalPmap = CGAL::Nth_of_tuple_property_map<0, CgalPointId>;
+using CgalTraits = CGAL::Search_traits_adapter<CgalPointId, CgalPmap, CgalBase>;
+using CgalDistance =
+    CGAL::Distance_adapter<CgalPointId, CgalPmap, CGAL::Euclidean_distance<CgalBase>>;
+using CgalKnn = CGAL::Orthogonal_k_neighbor_search<CgalTraits, CgalDistance>;
+using CgalIncremental = CGAL::Orthogonal_incremental_neighbor_search<CgalTraits, CgalDistance>;
+
+std::unique_ptr<CgalKnn::Tree> cgal_tree(const std::vector<Vec3f>& p) {
+  std::vector<CgalPointId> items;
+  for (size_t i = 0; i < p.size(); ++i)
+    items.emplace_back(CgalKernel::Point_3(p[i].x, p[i].y, p[i].z), uint32_t(i));
+  auto tree = std::make_unique<CgalKnn::Tree>(items.begin(), items.end());
+  tree->build();
+  return tree;
+}
+
+void stock_cgal(benchmark::State& state) {
+  const std::vector<Vec3f>& p = points_of_size(state.range(0));
+  const unsigned k = unsigned(state.range(1));
+  const auto tree = cgal_tree(p);
+  const std::vector<Vec3f>& q = queries();
+  std::vector<uint32_t> ids;
+  size_t i = 0;
+  for (auto _ : state) {
+    CgalKnn search(*tree, CgalKernel::Point_3(q[i].x, q[i].y, q[i].z), k, 0, true, CgalDistance(),
+                   false);
+    ids.clear();
+    for (const auto& [item, d2] : search) ids.push_back(boost::get<1>(item));
+    benchmark::DoNotOptimize(ids.data());
+    i = i + 1 == q.size() ? 0 : i + 1;
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+
+// The radius cap: r such that a ball holds about k/2 uniform points.
+void cgal_cap(benchmark::State& state, bool incremental) {
+  const std::vector<Vec3f>& p = points_of_size(state.range(0));
+  const unsigned k = unsigned(state.range(1));
+  const float r2 = float(std::pow(0.5 * k / double(p.size()) * 3 / (4 * M_PI), 2.0 / 3));
+  const auto tree = cgal_tree(p);
+  const std::vector<Vec3f>& q = queries();
+  std::vector<uint32_t> ids;
+  size_t i = 0, found = 0;
+  for (auto _ : state) {
+    const CgalKernel::Point_3 c(q[i].x, q[i].y, q[i].z);
+    ids.clear();
+    if (incremental) {
+      CgalIncremental search(*tree, c, 0, true, CgalDistance());
+      for (auto it = search.begin(); it != search.end() && ids.size() < k && it->second <= r2; ++it)
+        ids.push_back(boost::get<1>(it->first));
+    } else {
+      CgalKnn search(*tree, c, k, 0, true, CgalDistance(), false);
+      for (const auto& [item, d2] : search)
+        if (d2 <= r2) ids.push_back(boost::get<1>(item));
+    }
+    found += ids.size();
+    benchmark::DoNotOptimize(ids.data());
+    i = i + 1 == q.size() ? 0 : i + 1;
+  }
+  state.counters["found"] = double(found) / double(std::max<size_t>(state.iterations(), 1));
+  state.SetItemsProcessed(state.iterations());
+}
+
 std::vector<int64_t> sizes(bool fine, int64_t max_n) {
   std::vector<int64_t> s;
   const int steps = fine ? 4 : 1;
@@ -232,6 +342,26 @@ int main(int argc, char** argv) {
         ->Args({100, 10000, 2})
         ->UseRealTime()
         ->Unit(benchmark::kMillisecond);
+  }
+  for (int64_t n : {int64_t(100000), int64_t(1000000)}) {
+    if (n > max_n) continue;
+    benchmark::RegisterBenchmark("Stock/ann", stock_ann)
+        ->ArgNames({"n", "k"})
+        ->Args({n, 50})
+        ->Unit(benchmark::kMicrosecond)
+        ->Iterations(10000);
+    benchmark::RegisterBenchmark("Stock/cgal", stock_cgal)
+        ->ArgNames({"n", "k"})
+        ->Args({n, 50})
+        ->Unit(benchmark::kMicrosecond)
+        ->Iterations(10000);
+    for (bool incremental : {false, true})
+      benchmark::RegisterBenchmark(incremental ? "CgalCap/incremental" : "CgalCap/k_then_filter",
+                                   cgal_cap, incremental)
+          ->ArgNames({"n", "k"})
+          ->Args({n, 50})
+          ->Unit(benchmark::kMicrosecond)
+          ->Iterations(10000);
   }
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 2;

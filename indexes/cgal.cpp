@@ -16,9 +16,12 @@
 // time", doc.cgal.org/5.5/Spatial_searching, parallel_kdtree.cpp).
 //
 // The radius cap of knn(): the k search, then the points beyond r2max
-// dropped. Measured against the incremental search stopped at r (k = 50,
-// 1e5 uniform points, the radius cutting the k nearest in half): see
-// docs/indexes.md; the faster is kept.
+// dropped. Faster than the incremental search stopped at r or at k, measured
+// with pmlab-bench's CgalCap (k = 50, r holding about 25 points, uniform
+// points, CPU time per query, median of 5): 5.05 against 13.0 us at 1e5
+// points, 7.22 against 16.1 us at 1e6. (A Fuzzy_sphere range search returns
+// every point in r, unordered, so it cannot answer a k-NN capped at r with
+// more than k points inside.)
 #include <CGAL/Euclidean_distance.h>
 #include <CGAL/Fuzzy_sphere.h>
 #include <CGAL/Kd_tree.h>
