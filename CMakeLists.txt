@@ -53,7 +53,17 @@ find_package(CLI11 REQUIRED)
 find_package(Threads REQUIRED)
 find_package(nanoflann REQUIRED)  # no version: Debian's 1.4.3 config says 1.4.2
 find_package(flann CONFIG REQUIRED)
-find_package(Boost 1.74 REQUIRED)  # header-only: Boost.Geometry's R-tree
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+find_package(ANN 1.1.2 REQUIRED)  # cmake/FindANN.cmake: Debian's libann-dev ships no config
+# CGAL's spatial searching is header-only. Its CMake config (CGAL::CGAL) is not
+# used: it links GMP, GMPXX and MPFR and adds -frounding-math to every source
+# of the target linking it (all of indexes/), none of which a Kd_tree over
+# float coordinates needs. Its headers and Boost's are all it takes.
+find_path(CGAL_INCLUDE_DIR CGAL/Kd_tree.h REQUIRED)
+find_package(Boost 1.74 REQUIRED)
+add_library(pmlab_cgal_headers INTERFACE)
+target_include_directories(pmlab_cgal_headers SYSTEM INTERFACE ${CGAL_INCLUDE_DIR})
+target_link_libraries(pmlab_cgal_headers INTERFACE Boost::headers)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(LZ4 REQUIRED IMPORTED_TARGET liblz4)  # FLANN's headers call LZ4
 pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)     # stb_image_write, implemented in libstb
@@ -82,7 +92,8 @@ pmlab_layer(pmlab_embree_device SOURCES src/base/embree_device.cpp PUBLIC embree
 
 # indexes: the index interface, the registry and one back end per file.
 file(GLOB PMLAB_INDEX_SOURCES CONFIGURE_DEPENDS indexes/*.cpp)
-set(PMLAB_INDEX_LIBRARIES nanoflann::nanoflann flann::flann_cpp_s PkgConfig::LZ4 Boost::headers)
+set(PMLAB_INDEX_LIBRARIES nanoflann::nanoflann flann::flann_cpp_s PkgConfig::LZ4 ANN::ANN
+  pmlab_cgal_headers)
 pmlab_layer(pmlab_indexes SOURCES ${PMLAB_INDEX_SOURCES} PUBLIC pmlab_base
   PRIVATE pmlab_embree_device ${PMLAB_INDEX_LIBRARIES})
 
@@ -157,7 +168,7 @@ target_link_libraries(pmlab PRIVATE pmlab_study CLI11::CLI11 tomlplusplus::tomlp
 
 find_package(benchmark REQUIRED)
 add_executable(pmlab-bench experiments/index_bench.cpp)
-target_link_libraries(pmlab-bench PRIVATE pmlab_indexes benchmark::benchmark Boost::headers)
+target_link_libraries(pmlab-bench PRIVATE pmlab_indexes benchmark::benchmark ANN::ANN pmlab_cgal_headers)  # Stock*: the libraries called directly
 add_executable(pmlab-trace-bench experiments/trace_bench.cpp)
 target_link_libraries(pmlab-trace-bench PRIVATE pmlab_photon benchmark::benchmark)
 add_executable(pmlab-pipeline-bench experiments/pipeline_bench.cpp)

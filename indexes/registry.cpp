@@ -13,6 +13,8 @@ std::unique_ptr<PointIndex> make_nanoflann(SpecReader& params);
 std::unique_ptr<PointIndex> make_flann_single(SpecReader& params);
 std::unique_ptr<PointIndex> make_flann_kdtree(SpecReader& params);
 std::unique_ptr<PointIndex> make_embree_points(SpecReader& params);
+std::unique_ptr<PointIndex> make_ann(SpecReader& params);
+std::unique_ptr<PointIndex> make_cgal(SpecReader& params);
 std::unique_ptr<PointIndex> make_rtree(SpecReader& params);
 std::unique_ptr<PointIndex> make_grid(SpecReader& params);
 
@@ -28,6 +30,9 @@ const std::vector<IndexBackend>& index_backends() {
 #ifndef PMLAB_NO_EMBREE  // pmlab-cache-kernel: built without Embree for valgrind
       {"embree", "Embree 3 BVH over the points, rtcPointQuery (exact)", make_embree_points},
 #endif
+      {"ann", "ANN kd- or bd-tree; eps > 0 approximate; searches serialized (global state)",
+       make_ann},
+      {"cgal", "CGAL Kd_tree, Orthogonal_k_neighbor_search; eps > 0 approximate", make_cgal},
       {"rtree", "Boost.Geometry R-tree, packed or inserted (exact)", make_rtree},
       {"grid", "uniform grid, k-NN by rings of cells with an exact stop (exact)", make_grid},
   };

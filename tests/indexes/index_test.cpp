@@ -36,7 +36,14 @@ const char* kVariants[] = {"jensen:record=28",
                            "grid:cell=1",
                            "grid:cell=3",     // coarse: about 320 points a cell
                            "grid:cell=0.01",  // far more cells than the cap: the cap decides
-                           "grid:kexp=1"};
+                           "grid:kexp=1",
+                           "ann:tree=bd,shrink=centroid",
+                           "ann:tree=bd,split=std,shrink=none,bucket=4",
+                           "ann:split=std,bucket=8",
+                           "ann:tree=bd,shrink=centroid,split=std",
+                           "cgal:bucket=1",
+                           "cgal:split=sliding_fair,bucket=3",
+                           "cgal:split=sliding_fair"};
 
 std::vector<std::string> exact_specs() {
   std::vector<std::string> specs;

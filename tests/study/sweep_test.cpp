@@ -56,7 +56,7 @@ TEST(Sweep, IndexKindColumnsAreStable) {
             "queries,query_data,spread,k,max_dist,radius_cap,balance_median_s,balance_min_s,"
             "balance_max_s,balance_reps_s,query_median_s,query_min_s,query_max_s,query_reps_s,"
             "recall,nodes,distances,memory_bytes,resident_bytes,payload_bytes,radius,"
-            "gathered_power,gathered_facing,cpu,l1d,l2,l3,cache_source,caches,compiler,flags,"
+            "gathered_power,gathered_facing,serialized,cpu,l1d,l2,l3,cache_source,caches,compiler,flags,"
             "libraries,git,date");
 }
 
