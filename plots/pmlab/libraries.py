@@ -49,7 +49,8 @@ def pareto(points):
 
 
 def ranking(rs):
-    return [backend(r) for r in rs]
+    """The specs of rows already in order."""
+    return [r["index"] for r in rs]
 
 
 def kendall_tau(a, b):

@@ -73,7 +73,8 @@ def data_set_table(rs):
     body = []
     for ds, g in lib.by(rs, lambda r: r["data_set"]).items():
         r = g[0]
-        body.append([ds, f"{int(r['points']):,}", r.get("scene") or "–", r.get("data"),
+        scene = os.path.basename(str(r.get("scene") or "–")).removesuffix(".toml")
+        body.append([ds, f"{int(r['points']):,}", scene, r.get("data"),
                      f"{int(r['queries']):,} {r.get('query_data')}"])
     return table(["data set", "points", "scene", "points are", "queries"], body)
 
@@ -170,22 +171,22 @@ def ranking_table(rs, stats):
     return table(["data set", "k", "order (fastest first)", "runner-up against the fastest"], body)
 
 
-def build_memory_table(rs):
+def build_memory_table(rs, k):
     g = [r for r in rs if r["part"] == "exact" and int(r["threads"]) == 1 and lib.cap(r) == "none"]
     body = []
     for (ds, index), x in sorted(lib.by(g, lambda r: (r["data_set"], r["index"])).items()):
         r = x[0]
-        dist = [y.get("distances") for y in x if int(y["k"]) == 50]
+        dist = [y.get("distances") for y in x if int(y["k"]) == k]
         body.append([ds, index, f"{1e3 * r['balance_median_s']:.3g}",
                      f"{r['memory_bytes']:.3g}" if r.get("memory_bytes") is not None else "–",
                      f"{r['resident_bytes']:.3g}" if r.get("resident_bytes") is not None else "–",
                      f"{dist[0]:.0f}" if dist and dist[0] is not None else "hidden"])
     return table(["data set", "back end", "build (ms)", "own count (B/point)",
-                  "resident (B/point)", "distances per 50-NN query"], body)
+                  "resident (B/point)", f"distances per {k}-NN query"], body)
 
 
-def threads_table(rs):
-    g = [r for r in rs if r["part"] == "exact" and lib.cap(r) == "none" and int(r["k"]) == 50]
+def threads_table(rs, k):
+    g = [r for r in rs if r["part"] == "exact" and lib.cap(r) == "none" and int(r["k"]) == k]
     body = []
     for (ds, index), x in sorted(lib.by(g, lambda r: (r["data_set"], r["index"])).items()):
         one = [r for r in x if int(r["threads"]) == 1]
@@ -246,6 +247,7 @@ def libraries_section(d):
     rs = rows(d)
     stats = stats_of(d)
     ks = sorted({int(r["k"]) for r in rs if r["part"] == "exact"})
+    middle = min(ks, key=lambda k: abs(k - 50)) if ks else 50
     out = ["## The data sets\n", data_set_table(rs)]
     for k in [k for k in (50, 500) if k in ks] or ks[-1:]:
         out += [f"## Headline: {k}-NN, exact back ends, one thread, no radius cap\n",
@@ -259,8 +261,12 @@ def libraries_section(d):
             "the build leaves (`/proc/self/smaps_rollup` after `malloc_trim`, docs/indexes.md); "
             "the back end's own count is shown beside it where its library has one. Distances "
             "are the points examined per query, where the library lets them be counted.\n",
-            build_memory_table(rs),
-            "## Two threads\n", threads_table(rs)]
+            build_memory_table(rs, middle)]
+    if any(int(r["threads"]) > 1 for r in rs):
+        out += [f"## Two threads ({middle}-NN, no cap)\n",
+                "Query throughput is threads over the latency of a query timed alone; a "
+                "serialized back end (ANN, whose search state is global) cannot gain.\n",
+                threads_table(rs, middle)]
     out += tuning_section(d, rs)
     if any(r["part"] == "recall" for r in rs):
         out += ["## Approximate searches: recall against speed\n",

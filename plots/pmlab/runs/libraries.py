@@ -124,9 +124,9 @@ def libraries(ctx):
     os.makedirs(tmp, exist_ok=True)
     runs = []  # (config name, data set, part)
 
-    def sweep(part, ds, fixed, build, query):
+    def sweep(part, ds, fixed, build, query, repetitions=reps):
         name = f"libraries_{part}_{ds}".replace("-", "_").replace(".", "_")
-        write_config(tmp / f"{name}.toml", name, reps, fixed, build, query)
+        write_config(tmp / f"{name}.toml", name, repetitions, fixed, build, query)
         print(f"experiments/run: libraries: {part} on {ds}", file=sys.stderr, flush=True)
         ctx.sweep(name, config=tmp / f"{name}.toml")
         runs.append((name, ds, part))
@@ -134,7 +134,8 @@ def libraries(ctx):
     tuning = tuning_specs(study)
     for ds, data in sets:
         sweep("tuning", ds, dict(data, queries=queries, threads=1, k=study["tuning"]["k"]),
-              {"index": [s for specs in tuning.values() for s in specs]}, {})
+              {"index": [s for specs in tuning.values() for s in specs]}, {},
+              study["tuning"].get("repetitions", reps))
     tuned = fastest_settings([r for name, _, part in runs if part == "tuning"
                               for r in read(str(ctx.out / f"{name}.csv"))], tuning)
     comparisons = []
@@ -148,7 +149,7 @@ def libraries(ctx):
             if not isinstance(knobs, dict):
                 continue
             (key, values), = knobs["query"].items()
-            sweep(f"recall_{b}", ds, dict(data, queries=queries, threads=1, radius_cap="none"),
+            sweep(f"recall_{b}", ds, dict(data, queries=queries, threads=1, radius_cap="max_dist"),
                   {"index": knobs["build"]},
                   {"index_query": [f"{b}:{key}={v}" for v in values], "k": study["recall"]["k"]})
     join(ctx.out, runs)
