@@ -82,7 +82,7 @@ pmlab_layer(pmlab_embree_device SOURCES src/base/embree_device.cpp PUBLIC embree
 # indexes: the index interface, the registry and one back end per file.
 file(GLOB PMLAB_INDEX_SOURCES CONFIGURE_DEPENDS indexes/*.cpp)
 set(PMLAB_INDEX_LIBRARIES nanoflann::nanoflann flann::flann_cpp_s PkgConfig::LZ4)
-pmlab_layer(pmlab_indexes SOURCES ${PMLAB_INDEX_SOURCES} PUBLIC pmlab_base
+pmlab_layer(pmlab_indexes SOURCES ${PMLAB_INDEX_SOURCES} PUBLIC pmlab_base ${CMAKE_DL_LIBS}
   PRIVATE pmlab_embree_device ${PMLAB_INDEX_LIBRARIES})
 
 # The cache study's kernel, run under valgrind's cachegrind
@@ -101,9 +101,28 @@ if(PMLAB_SANITIZE)
   set(PMLAB_KERNEL_BASE pmlab_base_unsanitized)
 endif()
 pmlab_layer(pmlab_indexes_v3 SOURCES ${PMLAB_INDEX_V3_SOURCES} PUBLIC ${PMLAB_KERNEL_BASE}
-  PRIVATE ${PMLAB_INDEX_LIBRARIES})
+  ${CMAKE_DL_LIBS} PRIVATE ${PMLAB_INDEX_LIBRARIES})
 target_compile_definitions(pmlab_indexes_v3 PRIVATE PMLAB_NO_EMBREE)
 target_compile_options(pmlab_indexes_v3 PRIVATE -march=x86-64-v3)
+
+# Index plugins (indexes/plugin_abi.h, loaded by indexes/plugin.cpp) are built
+# as a user builds one: a MODULE against the headers alone, linking nothing of
+# pmlab (--no-undefined shows it; sanitized builds leave their runtime to the
+# executable), into the build directory's top (or `DIR`), never into pmlab.
+function(pmlab_plugin target source)
+  cmake_parse_arguments(PARSE_ARGV 2 P "" "DIR" "")
+  if(NOT P_DIR)
+    set(P_DIR ${CMAKE_BINARY_DIR})
+  endif()
+  add_library(${target} MODULE ${source})
+  target_include_directories(${target} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR})
+  set_target_properties(${target} PROPERTIES PREFIX "" OUTPUT_NAME ${target}
+                        LIBRARY_OUTPUT_DIRECTORY ${P_DIR})
+  if(NOT PMLAB_SANITIZE AND NOT PMLAB_FUZZ)
+    target_link_options(${target} PRIVATE -Wl,--no-undefined)
+  endif()
+endfunction()
+pmlab_plugin(pmlab-plugin-example indexes/plugins/brute_soa.cpp)
 
 # scene: polygons, meshes, loaders, built-in scenes, cameras, the Embree BVH.
 file(GLOB PMLAB_SCENE_SOURCES CONFIGURE_DEPENDS src/scene/*.cpp)
@@ -188,7 +207,17 @@ if(PMLAB_TESTS)
     PMLAB_BINARY="$<TARGET_FILE:pmlab>"
     PMLAB_SHARED_DIR="${CMAKE_CURRENT_SOURCE_DIR}/../shared"
     PMLAB_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
-    PMLAB_CACHE_KERNEL_BINARY="$<TARGET_FILE:pmlab-cache-kernel>")
+    PMLAB_CACHE_KERNEL_BINARY="$<TARGET_FILE:pmlab-cache-kernel>"
+    PMLAB_PLUGIN_EXAMPLE="$<TARGET_FILE:pmlab-plugin-example>"
+    PMLAB_TEST_PLUGIN_DIR="${CMAKE_BINARY_DIR}/test-plugins")
+  # Plugins broken on purpose, one per failure mode (test-plugins/, not the product).
+  set(PMLAB_BROKEN_PLUGINS no_destroy abi factory_throws factory_null search_throws)
+  foreach(mode ${PMLAB_BROKEN_PLUGINS})
+    pmlab_plugin(pmlab-plugin-broken-${mode} tests/indexes/broken_plugin.cpp
+                 DIR ${CMAKE_BINARY_DIR}/test-plugins)
+    target_compile_definitions(pmlab-plugin-broken-${mode} PRIVATE PMLAB_BROKEN_${mode})
+    list(APPEND PMLAB_TEST_PLUGINS pmlab-plugin-broken-${mode})
+  endforeach()
   # One test program per layer, linked to that layer alone (and so to the
   # ones below it): a test that needs a higher layer does not link.
   foreach(layer base indexes scene photon accuracy study cli)
@@ -200,7 +229,8 @@ if(PMLAB_TESTS)
     add_executable(pmlab_tests_${layer} ${sources})
     target_link_libraries(pmlab_tests_${layer} PRIVATE ${lib} pmlab_test_util GTest::gtest_main
                           nlohmann_json::nlohmann_json)
-    add_dependencies(pmlab_tests_${layer} pmlab pmlab-cache-kernel)
+    add_dependencies(pmlab_tests_${layer} pmlab pmlab-cache-kernel pmlab-plugin-example
+                     ${PMLAB_TEST_PLUGINS})
     gtest_discover_tests(pmlab_tests_${layer} DISCOVERY_TIMEOUT 60)
   endforeach()
 endif()

@@ -13,6 +13,7 @@ std::unique_ptr<PointIndex> make_nanoflann(SpecReader& params);
 std::unique_ptr<PointIndex> make_flann_single(SpecReader& params);
 std::unique_ptr<PointIndex> make_flann_kdtree(SpecReader& params);
 std::unique_ptr<PointIndex> make_embree_points(SpecReader& params);
+std::unique_ptr<PointIndex> make_plugin(SpecReader& params);
 
 const std::vector<IndexBackend>& index_backends() {
   static const std::vector<IndexBackend> backends = {
@@ -26,6 +27,8 @@ const std::vector<IndexBackend>& index_backends() {
 #ifndef PMLAB_NO_EMBREE  // pmlab-cache-kernel: built without Embree for valgrind
       {"embree", "Embree 3 BVH over the points, rtcPointQuery (exact)", make_embree_points},
 #endif
+      {"plugin", "a back end you build as a shared library: plugin:path=/abs/x.so[,key=value...]",
+       make_plugin, /*needs_params=*/true},
   };
   return backends;
 }
@@ -68,6 +71,7 @@ BackendDescription describe_backend(const std::string& text) {
 std::string index_libraries() {
   std::vector<std::string> seen;
   for (const IndexBackend& b : index_backends()) {
+    if (b.needs_params) continue;  // a plugin's library is its own spec's
     const std::string library = make_index(b.name)->library();
     if (library != "pmlab" && std::find(seen.begin(), seen.end(), library) == seen.end())
       seen.push_back(library);
