@@ -196,7 +196,8 @@ int main(int argc, char** argv) {
   }
   argc = kept;
   if (specs.empty())
-    for (const IndexBackend& b : index_backends()) specs.push_back(b.name);
+    for (const IndexBackend& b : index_backends())
+      if (!b.needs_params) specs.push_back(b.name);  // a plugin is benchmarked by its spec
 
   for (const std::string& spec : specs) {
     std::unique_ptr<PointIndex> probe;

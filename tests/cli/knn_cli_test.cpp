@@ -303,6 +303,7 @@ TEST(KnnCli, ExactBackEndsWriteBrutesAnswer) {
   std::string out = (fs::path(test::fresh_dir("knn-exact")) / "n.csv").string();
   for (const IndexBackend& b : index_backends()) {
     if (b.name == "flann-kdtree") continue;  // approximate
+    if (b.needs_params) continue;            // a plugin: tests/cli/plugin_cli_test.cpp
     RunResult r = run_pmlab(knn_args(b.name, files.points, files.queries, "9") +
                             std::vector<std::string>{"--out", out, "--json"});
     ASSERT_EQ(r.exit_code, 0) << b.name << ": " << r.err;

@@ -23,14 +23,21 @@ using test::uniform_points;
 
 // Every registered exact back end at its defaults (brute is the oracle), so
 // a new back end is covered by registering it, plus the record layouts and
-// leaf sizes worth covering.
-const char* kVariants[] = {"jensen:record=28", "jensen:record=40", "jensen:record=soa",
-                           "nanoflann:leaf=1"};
+// leaf sizes worth covering, and the example plugin (a back end that needs
+// parameters, a plugin's path, is not made by name).
+const std::string kPlugin = std::string("plugin:path=") + PMLAB_PLUGIN_EXAMPLE;
+const std::string kVariants[] = {"jensen:record=28",
+                                 "jensen:record=40",
+                                 "jensen:record=soa",
+                                 "nanoflann:leaf=1",
+                                 kPlugin,
+                                 kPlugin + ",axis=y,partial=0"};
 
 std::vector<std::string> exact_specs() {
   std::vector<std::string> specs;
   for (const IndexBackend& b : index_backends())
-    if (b.name != "brute" && make_index(b.name)->exact()) specs.push_back(b.name);
+    if (b.name != "brute" && !b.needs_params && make_index(b.name)->exact())
+      specs.push_back(b.name);
   specs.insert(specs.end(), std::begin(kVariants), std::end(kVariants));
   return specs;
 }
@@ -204,6 +211,9 @@ TEST_P(ExactIndex, ParallelBuildsAnswerLikeSerialOnes) {
 INSTANTIATE_TEST_SUITE_P(Backends, ExactIndex, ::testing::ValuesIn(exact_specs()),
                          [](const auto& info) {
                            std::string s = info.param;
+                           // Not the build directory's path.
+                           if (s.rfind(kPlugin, 0) == 0)
+                             s = "plugin_example" + s.substr(kPlugin.size());
                            for (char& ch : s)
                              if (!std::isalnum(static_cast<unsigned char>(ch))) ch = '_';
                            return s;
