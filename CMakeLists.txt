@@ -211,7 +211,8 @@ if(PMLAB_TESTS)
     PMLAB_PLUGIN_EXAMPLE="$<TARGET_FILE:pmlab-plugin-example>"
     PMLAB_TEST_PLUGIN_DIR="${CMAKE_BINARY_DIR}/test-plugins")
   # Plugins broken on purpose, one per failure mode (test-plugins/, not the product).
-  set(PMLAB_BROKEN_PLUGINS no_destroy abi factory_throws factory_null search_throws)
+  # serial: not thread-safe, and says so (concurrent() false), so pmlab serializes it.
+  set(PMLAB_BROKEN_PLUGINS no_destroy abi factory_throws factory_null search_throws serial)
   foreach(mode ${PMLAB_BROKEN_PLUGINS})
     pmlab_plugin(pmlab-plugin-broken-${mode} tests/indexes/broken_plugin.cpp
                  DIR ${CMAKE_BINARY_DIR}/test-plugins)

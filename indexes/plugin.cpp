@@ -226,7 +226,8 @@ class PluginIndex final : public PointIndex {
     return guarded(who_, "memory_bytes()", [&] { return index_->memory_bytes(); });
   }
   bool exact() const override { return exact_; }
-  bool concurrent() const override { return true; }  // serialized here when the plugin is not
+  // False: its searches are serialized here, and measurements say so.
+  bool concurrent() const override { return concurrent_; }
   std::string library() const override { return library_name_; }
   bool counts_nodes() const override { return counts_nodes_; }
   bool counts_distances() const override { return counts_distances_; }

@@ -2,7 +2,10 @@
 // without crashing (tests/indexes/plugin_test.cpp, tests/cli/plugin_cli_test.cpp).
 // Built as test-plugins/pmlab-plugin-broken-<mode>.so with PMLAB_BROKEN_<mode>
 // defined; not part of the product.
+#include <atomic>
+#include <chrono>
 #include <stdexcept>
+#include <thread>
 
 #include "indexes/plugin_abi.h"
 
@@ -25,7 +28,21 @@ class Broken final : public pmlab::plugin::Index {
 #ifdef PMLAB_BROKEN_search_throws
     throw std::runtime_error("knn is broken on purpose");
 #endif
+#ifdef PMLAB_BROKEN_serial
+    // Not thread-safe (as ANN is not): a second search inside this one fails.
+    if (inside_.fetch_add(1) != 0) {
+      --inside_;
+      throw std::runtime_error("two searches at once");
+    }
+    std::this_thread::sleep_for(std::chrono::microseconds(500));  // room for another
+    --inside_;
+#endif
   }
+#ifdef PMLAB_BROKEN_serial
+  bool concurrent() const override {
+    return false;
+  }
+#endif
   void radius(const pmlab::Vec3f&, float, std::vector<pmlab::Neighbor>& out,
               pmlab::QueryStats&) const override {
     out.clear();
@@ -42,6 +59,7 @@ class Broken final : public pmlab::plugin::Index {
 
  private:
   size_t n_ = 0;
+  mutable std::atomic<int> inside_{0};
 };
 
 }  // namespace

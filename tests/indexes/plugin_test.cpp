@@ -6,8 +6,10 @@
 #include <dlfcn.h>
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <cmath>
 #include <string>
+#include <thread>
 
 #include "base/error.h"
 #include "index_checks.h"
@@ -163,6 +165,26 @@ TEST(Plugin, StaysLoadedWhileAnIndexFromItLives) {
   // A refused plugin is not left loaded either.
   EXPECT_THROW(make_index("plugin:path=" + broken("factory_null")), InputError);
   EXPECT_FALSE(loaded(broken("factory_null")));
+}
+
+TEST(Plugin, SearchesOfAPluginThatIsNotConcurrentRunOneAtATime) {
+  std::unique_ptr<PointIndex> index = make_index("plugin:path=" + broken("serial"));
+  EXPECT_FALSE(index->concurrent());  // measurements on more threads say "serialized"
+  const std::vector<Vec3f> p = uniform_points(10, 1);
+  index->build(p.data(), p.size());
+  std::atomic<int> failed{0};
+  auto search = [&] {
+    std::vector<Neighbor> out;
+    QueryStats stats;
+    for (int i = 0; i < 100; ++i) try {
+        index->knn(p[0], 3, INFINITY, out, stats);
+      } catch (const InputError&) {
+        ++failed;
+      }
+  };
+  std::thread a(search), b(search);
+  a.join(), b.join();
+  EXPECT_EQ(failed, 0);  // the plugin throws when two searches overlap
 }
 
 TEST(Plugin, UnsortedSweepAnswersLikeBrute) {
