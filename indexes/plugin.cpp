@@ -190,7 +190,7 @@ class PluginIndex final : public PointIndex {
                     [](const auto& kv) { return kv.first == "path"; })) {
       const std::string path = params.string("path", "", kPathDoc);
       if (path != library_->path())
-        throw UsageError("query parameters '" + path + "': for another plugin than " +
+        throw UsageError("query parameters for plugin " + path + ", not this index's plugin, " +
                          library_->path());
     }
     HostParams host(params);

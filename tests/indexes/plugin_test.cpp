@@ -70,7 +70,7 @@ TEST(Plugin, SpecNamesEveryParameterAndRoundTrips) {
         }
         return std::string("nothing thrown");
       }(),
-      "another plugin");
+      "query parameters for plugin /elsewhere.so, not this index's");
   EXPECT_THROW(set_query_params(*index, "plugin:axis=x"), UsageError);  // a build parameter
 }
 
