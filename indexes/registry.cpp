@@ -17,6 +17,7 @@ std::unique_ptr<PointIndex> make_ann(SpecReader& params);
 std::unique_ptr<PointIndex> make_cgal(SpecReader& params);
 std::unique_ptr<PointIndex> make_rtree(SpecReader& params);
 std::unique_ptr<PointIndex> make_grid(SpecReader& params);
+std::unique_ptr<PointIndex> make_plugin(SpecReader& params);
 
 const std::vector<IndexBackend>& index_backends() {
   static const std::vector<IndexBackend> backends = {
@@ -35,6 +36,8 @@ const std::vector<IndexBackend>& index_backends() {
       {"cgal", "CGAL Kd_tree, Orthogonal_k_neighbor_search; eps > 0 approximate", make_cgal},
       {"rtree", "Boost.Geometry R-tree, packed or inserted (exact)", make_rtree},
       {"grid", "uniform grid, k-NN by rings of cells with an exact stop (exact)", make_grid},
+      {"plugin", "a back end you build as a shared library: plugin:path=/abs/x.so[,key=value...]",
+       make_plugin, /*needs_params=*/true},
   };
   return backends;
 }
@@ -79,6 +82,7 @@ BackendDescription describe_backend(const std::string& text) {
 std::string index_libraries() {
   std::vector<std::string> seen;
   for (const IndexBackend& b : index_backends()) {
+    if (b.needs_params) continue;  // a plugin's library is its own spec's
     const std::string library = make_index(b.name)->library();
     if (library != "pmlab" && std::find(seen.begin(), seen.end(), library) == seen.end())
       seen.push_back(library);
