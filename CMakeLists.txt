@@ -244,6 +244,8 @@ if(PMLAB_TESTS)
                           nlohmann_json::nlohmann_json)
     add_dependencies(pmlab_tests_${layer} pmlab pmlab-cache-kernel pmlab-plugin-example
                      ${PMLAB_TEST_PLUGINS})
-    gtest_discover_tests(pmlab_tests_${layer} DISCOVERY_TIMEOUT 60)
+    # Caches the tests fill (ground truths, references) go to the build tree, not ~/.cache.
+    gtest_discover_tests(pmlab_tests_${layer} DISCOVERY_TIMEOUT 60
+                         PROPERTIES ENVIRONMENT "XDG_CACHE_HOME=${CMAKE_BINARY_DIR}/test-cache")
   endforeach()
 endif()

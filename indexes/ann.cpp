@@ -37,6 +37,7 @@
 #include <vector>
 
 #include "base/error.h"
+#include "base/shortest_text.h"
 #include "indexes/index.h"
 #include "indexes/stacked_points.h"
 
@@ -174,20 +175,21 @@ class AnnIndex final : public PointIndex {
         tree_->annkSearch(query, kk, ids.data(), dists.data(), eps_);
         stats.distances += uint64_t(ANNptsVisited);
       } else {
-        // annkFRSearch keeps dist <= sqRad (its leaves break on dist > sqRad),
-        // on ANN's double distance; the next float up, with the filter below
-        // on the distance as reported (rounded to float), keeps what rounds to
-        // <= r2max, as the interface asks.
-        tree_->annkFRSearch(query, double(std::nextafter(r2max, INFINITY)), kk, ids.data(),
-                            dists.data(), eps_);
+        // annkFRSearch keeps dist <= sqRad on ANN's double distance, which
+        // can differ from the float distance every other back end (and the
+        // ground truth) computes by an ulp or two: it searches a little
+        // wider, and the filter below keeps what is <= r2max in float.
+        tree_->annkFRSearch(query, widened(r2max), kk, ids.data(), dists.data(), eps_);
         stats.distances += uint64_t(ANNkdFRPtsVisited);
       }
     }
     out.reserve(size_t(kk));
     // Fewer than k within the radius: the rest are ANN_NULL_IDX at ANN_DIST_INF.
-    for (int i = 0; i < kk; ++i)
-      if (ids[size_t(i)] != ANN_NULL_IDX && float(dists[size_t(i)]) <= r2max)
-        out.push_back({uint32_t(ids[size_t(i)]), float(dists[size_t(i)])});
+    for (int i = 0; i < kk; ++i) {
+      if (ids[size_t(i)] == ANN_NULL_IDX) continue;
+      const float d2 = dist2(ids[size_t(i)], q);
+      if (d2 <= r2max) out.push_back({uint32_t(ids[size_t(i)]), d2});
+    }
   }
 
   // ANN's way to every point in a ball: annkFRSearch with k = 0 counts them,
@@ -200,23 +202,39 @@ class AnnIndex final : public PointIndex {
     thread_local std::vector<ANNidx> ids;
     thread_local std::vector<ANNdist> dists;
     ANNcoord query[3] = {q.x, q.y, q.z};
-    const double sq_rad = double(std::nextafter(r2max, INFINITY));  // as in knn
+    const double sq_rad = widened(r2max);  // as in knn
     int found = 0;
     {
+      // eps 0 whatever the query parameter: radius() promises every point.
       std::lock_guard<std::mutex> lock(ann_mutex());
-      found = tree_->annkFRSearch(query, sq_rad, 0, nullptr, nullptr, eps_);
+      found = tree_->annkFRSearch(query, sq_rad, 0, nullptr, nullptr, 0.0);
       stats.distances += uint64_t(ANNkdFRPtsVisited);
       if (found > 0) {
         ids.resize(size_t(found));
         dists.resize(size_t(found));
-        tree_->annkFRSearch(query, sq_rad, found, ids.data(), dists.data(), eps_);
+        tree_->annkFRSearch(query, sq_rad, found, ids.data(), dists.data(), 0.0);
         stats.distances += uint64_t(ANNkdFRPtsVisited);
       }
     }
     out.reserve(size_t(found));
-    for (int i = 0; i < found; ++i)
-      if (ids[size_t(i)] != ANN_NULL_IDX && float(dists[size_t(i)]) <= r2max)
-        out.push_back({uint32_t(ids[size_t(i)]), float(dists[size_t(i)])});
+    for (int i = 0; i < found; ++i) {
+      if (ids[size_t(i)] == ANN_NULL_IDX) continue;
+      const float d2 = dist2(ids[size_t(i)], q);
+      if (d2 <= r2max) out.push_back({uint32_t(ids[size_t(i)]), d2});
+    }
+  }
+
+  // A squared radius a little beyond r2max (relative 1e-5, far above the
+  // float rounding of a distance), so that ANN's double distances cannot
+  // drop a point whose float distance is <= r2max.
+  static double widened(float r2max) {
+    return double(std::nextafter(r2max, INFINITY)) * (1 + 1e-5) + 1e-30;
+  }
+  // The float distance the interface reports, from the stored coordinates
+  // (exact copies of the caller's floats).
+  float dist2(ANNidx id, const Vec3f& q) const {
+    const double* c = &coords_[3 * size_t(id)];
+    return length_squared(Vec3f(float(c[0]), float(c[1]), float(c[2])) - q);
   }
 
   size_t memory_bytes() const override { return memory_; }
@@ -228,7 +246,7 @@ class AnnIndex final : public PointIndex {
   std::string spec() const override {
     return std::string("ann:tree=") + (bd_ ? "bd" : "kd") + ",split=" + split_ +
            (bd_ ? ",shrink=" + shrink_ : "") + ",bucket=" + std::to_string(bucket_) +
-           ",eps=" + format_eps();
+           ",eps=" + shortest_text(eps_);
   }
 
  private:
@@ -255,10 +273,6 @@ class AnnIndex final : public PointIndex {
   }
 
   // The shortest text that reads back as eps_ ("0", "0.5", "1e-09").
-  std::string format_eps() const {
-    char text[32];
-    return std::string(text, std::to_chars(text, text + sizeof text, eps_).ptr);
-  }
 
   // Our copy of the points, exactly; the tree from ANN's own node counts
   // (getStats: leaves, trivial leaves, splitting and shrinking nodes) times
@@ -266,7 +280,7 @@ class AnnIndex final : public PointIndex {
   // its index array and bounding box. getStats does not say how many
   // half-spaces (1 to 6) a shrinking node's list holds: 3 are counted, about
   // the mean of ANN's own Dump() of 1e5 uniform points (3.1 with the simple
-  // rule, 2.3 with the centroid one). tests/indexes/eps_search_test.cpp checks
+  // rule, 2.3 with the centroid one). tests/indexes/ann_cgal_test.cpp checks
   // the estimate against what malloc gave the build.
   size_t estimate_memory() const {
     ANNkdStats st;

@@ -42,6 +42,7 @@
 #include <vector>
 
 #include "base/error.h"
+#include "base/shortest_text.h"
 #include "indexes/index.h"
 
 namespace pmlab {
@@ -82,11 +83,6 @@ struct CountingSphere {
   }
 };
 
-// The shortest text that reads back as v ("0", "0.5", "1e-09").
-std::string shortest(double v) {
-  char text[32];
-  return std::string(text, std::to_chars(text, text + sizeof text, v).ptr);
-}
 
 template <class Splitter>
 class CgalIndex final : public PointIndex {
@@ -165,7 +161,7 @@ class CgalIndex final : public PointIndex {
   std::string library() const override { return "CGAL " CGAL_VERSION_STR; }
   std::string name() const override { return "cgal"; }
   std::string spec() const override {
-    return "cgal:split=" + split_ + ",bucket=" + std::to_string(bucket_) + ",eps=" + shortest(eps_);
+    return "cgal:split=" + split_ + ",bucket=" + std::to_string(bucket_) + ",eps=" + shortest_text(eps_);
   }
 
  private:

@@ -37,6 +37,7 @@
 #include <vector>
 
 #include "base/error.h"
+#include "base/shortest_text.h"
 #include "indexes/knn_heap.h"
 
 namespace pmlab {
@@ -93,15 +94,10 @@ class GridIndex final : public PointIndex {
   }
   std::string name() const override { return "grid"; }
   std::string spec() const override {
-    return "grid:cell=" + format(cell_) + ",kexp=" + format(kexp_);
+    return "grid:cell=" + shortest_text(cell_) + ",kexp=" + shortest_text(kexp_);
   }
 
  private:
-  // The shortest form that reads back the same, so the spec round-trips.
-  static std::string format(double v) {
-    char buf[32];
-    return std::string(buf, std::to_chars(buf, buf + sizeof buf, v).ptr);
-  }
 
   // The cell of coordinate v on axis a, clamped into the grid (NaN: 0).
   int64_t cell_of(int a, double v) const {
@@ -146,6 +142,13 @@ void GridIndex::build(const Vec3f* points, size_t n) {
   start_.shrink_to_fit();
   for (int a = 0; a < 3; ++a) dims_[a] = 1;
   if (n == 0) return;
+  // Ids, offsets and cell numbers are 32-bit (the cap below keeps the cell
+  // count under 2^32 too).
+  if (n > size_t(UINT32_MAX) / 16) {
+    n_ = 0;
+    throw InputError("grid: at most " + std::to_string(UINT32_MAX / 16) + " points, got " +
+                     std::to_string(n));
+  }
   for (int a = 0; a < 3; ++a) box_lo_[a] = box_hi_[a] = points[0][a];
   for (size_t i = 0; i < n; ++i)
     for (int a = 0; a < 3; ++a) {

@@ -207,14 +207,14 @@ class PluginIndex final : public PointIndex {
 
   void knn(const Vec3f& q, size_t k, float r2max, std::vector<Neighbor>& out,
            QueryStats& stats) const override {
-    std::unique_lock<std::mutex> lock(mutex_, std::defer_lock);
+    std::unique_lock<std::mutex> lock(serial_mutex(), std::defer_lock);
     if (!concurrent_) lock.lock();
     guarded(who_, "knn", [&] { index_->knn(q, k, r2max, out, stats); });
   }
 
   void radius(const Vec3f& q, float r2max, std::vector<Neighbor>& out,
               QueryStats& stats) const override {
-    std::unique_lock<std::mutex> lock(mutex_, std::defer_lock);
+    std::unique_lock<std::mutex> lock(serial_mutex(), std::defer_lock);
     if (!concurrent_) lock.lock();
     guarded(who_, "radius", [&] { index_->radius(q, r2max, out, stats); });
   }
@@ -248,7 +248,14 @@ class PluginIndex final : public PointIndex {
   std::vector<std::pair<std::string, std::string>> build_values_, query_values_;
   bool exact_ = true, concurrent_ = true, counts_nodes_ = true, counts_distances_ = true;
   std::string library_name_;
-  mutable std::mutex mutex_;  // the searches of a plugin that is not concurrent
+
+  // One for the process, not one an index: a plugin that is not concurrent
+  // keeps its search state in globals, which every index from it (and from
+  // another load of the same file) shares; as ANN's searches do.
+  static std::mutex& serial_mutex() {
+    static std::mutex m;
+    return m;
+  }
 };
 
 }  // namespace

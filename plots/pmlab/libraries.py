@@ -34,10 +34,6 @@ def qps(r):
     return 1.0 / r["query_median_s"]
 
 
-def is_exact(r):
-    return r.get("recall") in (None, "")
-
-
 def pareto(points):
     """The (recall, qps) points no other beats in both, by recall falling."""
     front, best = [], -math.inf

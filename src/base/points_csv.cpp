@@ -81,15 +81,4 @@ std::optional<RandomSource> parse_random_source(const std::string& source) {
   return parse_counted_source(source, "random");
 }
 
-std::vector<Vec3f> load_points(const std::string& source, uint64_t default_seed) {
-  const std::optional<RandomSource> r = parse_random_source(source);
-  if (!r) return read_points_csv(source);
-  return random_points(r->n, r->seed.value_or(default_seed));
-}
-
-size_t random_points_count(const std::string& source) {
-  const std::optional<RandomSource> r = parse_random_source(source);
-  return r ? r->n : 0;
-}
-
 }  // namespace pmlab

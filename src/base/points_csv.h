@@ -25,16 +25,6 @@ std::vector<Vec3f> random_points(size_t n, uint64_t seed);
 // points): tens of GB of points and their index.
 constexpr size_t kMaxPoints = 1000000000;
 
-// A --points or --queries argument: "random:N[:seed]" (1 <= N <= 1e9, N and
-// seed decimal integers, seed default_seed when absent), else a CSV path
-// (./random:5 names a file). UsageError for a bad N or seed.
-std::vector<Vec3f> load_points(const std::string& source, uint64_t default_seed);
-
-// The N of a random:N[:seed] source, before its points are made (so that
-// their memory can be checked first); 0 for a CSV path, whose count is
-// known once read. UsageError for a bad N, as load_points.
-size_t random_points_count(const std::string& source);
-
 // "random:N[:seed]" read: N in 1..kMaxPoints, the seed when given.
 struct RandomSource {
   size_t n = 0;
@@ -42,7 +32,7 @@ struct RandomSource {
 };
 // nullopt for a source that does not start with "random:" (a CSV path);
 // UsageError naming the source for a bad N or seed. The one reader of the
-// form: load_points, random_points_count and a sweep's "random:N" values.
+// form: the point sources of study/dataset.h and a sweep's "random:N" values.
 std::optional<RandomSource> parse_random_source(const std::string& source);
 
 // The same form for another scheme: "SCHEME:N[:seed]" (photons:N, surface:N:

@@ -5,10 +5,10 @@
 #include <climits>
 #include <cmath>
 #include <cstdlib>
-#include <sstream>
 
 #include "base/error.h"
 #include "base/parse_integer.h"
+#include "base/shortest_text.h"
 
 namespace pmlab {
 
@@ -38,16 +38,6 @@ Spec parse_spec(const std::string& text) {
   return spec;
 }
 
-namespace {
-
-std::string number_text(double d) {
-  std::ostringstream s;
-  s << d;
-  return s.str();
-}
-
-}  // namespace
-
 const std::string* SpecReader::find(const std::string& key, const char* type,
                                     const std::string& fallback, const std::string& doc) {
   auto same = [&](const SpecParam& p) { return p.key == key; };
@@ -59,7 +49,7 @@ const std::string* SpecReader::find(const std::string& key, const char* type,
 }
 
 double SpecReader::number(const std::string& key, double fallback, const std::string& doc) {
-  const std::string* v = find(key, "number", number_text(fallback), doc);
+  const std::string* v = find(key, "number", shortest_text(fallback), doc);
   if (!v) return fallback;
   errno = 0;
   char* end = nullptr;

@@ -144,11 +144,16 @@ SampleComparison compare_samples(const std::vector<double>& a, const std::vector
   c.median_b = median(b);
   c.ratio = bootstrap_median_ratio(a, b, resamples);
   c.u = mann_whitney_u(a, b);
+  // The interval must exclude 1; where it is undefined (a median of a is 0,
+  // or a resample's), the medians give the direction.
+  const bool defined = std::isfinite(c.ratio.low) && std::isfinite(c.ratio.high);
+  const bool below = defined ? c.ratio.high < 1 : c.median_b < c.median_a;
+  const bool above = defined ? c.ratio.low > 1 : c.median_b > c.median_a;
   if (c.n_a < kMinRepetitions || c.n_b < kMinRepetitions)
     c.verdict = Verdict::too_few;
-  else if (c.u.p < alpha && c.ratio.high < 1)
+  else if (c.u.p < alpha && below)
     c.verdict = Verdict::faster;
-  else if (c.u.p < alpha && c.ratio.low > 1)
+  else if (c.u.p < alpha && above)
     c.verdict = Verdict::slower;
   else
     c.verdict = Verdict::same;

@@ -328,7 +328,10 @@ void run(const KnnArgs& a, const OutputArgs& out) {
   ThreadLimit limit(out.threads);
   validate(a);
   const PointSource point_source = parse_point_source(a.points);
-  const PointSource query_source = parse_point_source(a.queries);
+  PointSource query_source = parse_point_source(a.queries);
+  // Photons traced with the points' seed would be the points themselves.
+  if (query_source.kind == SourceKind::photons && !query_source.seed)
+    query_source.seed = kQueriesSeed;
   for (const auto& [flag, source] :
        {std::pair{"--points", &point_source}, std::pair{"--queries", &query_source}})
     if (source->needs_scene() && a.scene.scene.empty())
@@ -434,7 +437,8 @@ void add_knn_command(CLI::App& app) {
                   "surface:N[:seed] (points on --scene's surfaces drawn as the scene sweep's "
                   "queries, seed 7 by default); scene points are in its recentred mesh frame");
   cmd->add_option("--queries", args->queries,
-                  "Query points: as --points (random seed 2 by default)");
+                  "Query points: as --points (random: and photons: seed 2 by default, so that "
+                  "queries are not the points)");
   add_integer_option(*cmd, "--k", args->k, "Neighbours per query (at least 1)");
   cmd->add_flag("--list", args->list,
                 "List the back ends (and each --index given, e.g. a plugin): exact or not, "

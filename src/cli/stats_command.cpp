@@ -44,9 +44,12 @@ struct Pair {
   SampleComparison result;
 };
 
+// A point's parameters as one key, without `skip` and without repetitions
+// (every kind's first parameter: how many samples, not what was measured,
+// so that a run of 9 matches one of 5).
 std::string key_of(const std::vector<std::string>& params, size_t skip = size_t(-1)) {
   std::string k;
-  for (size_t i = 0; i < params.size(); ++i)
+  for (size_t i = 1; i < params.size(); ++i)
     if (i != skip) k += params[i] + '\x1f';
   return k;
 }

@@ -152,21 +152,25 @@ TEST(PointsCsv, RandomPointsAreDeterministicAndInTheUnitCube) {
   EXPECT_NEAR(mean / double(a.size()), 0.5, 0.01);
 }
 
-TEST(PointsCsv, LoadPointsTakesRandomSpecsAndFiles) {
-  EXPECT_EQ(load_points("random:5", 1), random_points(5, 1));
-  EXPECT_EQ(load_points("random:5", 2), random_points(5, 2));
-  EXPECT_EQ(load_points("random:5:9", 2), random_points(5, 9));
-  std::string path = write_file("points/two.csv", "x,y,z\n1,2,3\n4,5,6\n");
-  EXPECT_EQ(load_points(path, 1).size(), 2u);
+TEST(PointsCsv, RandomSourcesReadTheirCountAndSeed) {
+  auto read = [](const std::string& text) {
+    const std::optional<RandomSource> r = parse_random_source(text);
+    EXPECT_TRUE(r.has_value()) << text;
+    return r ? std::pair{r->n, r->seed} : std::pair{size_t(0), std::optional<uint64_t>()};
+  };
+  EXPECT_EQ(read("random:5"), (std::pair{size_t(5), std::optional<uint64_t>()}));
+  EXPECT_EQ(read("random:5:9"), (std::pair{size_t(5), std::optional<uint64_t>(9)}));
+  EXPECT_FALSE(parse_random_source(write_file("points/two.csv", "x,y,z\n1,2,3\n")));
+  EXPECT_FALSE(parse_random_source("./random:5"));  // a file
   // N and seed read as every integer of pmlab (base/parse_integer.h).
-  EXPECT_EQ(load_points("random:1e3", 1), random_points(1000, 1));
-  EXPECT_EQ(load_points("random:+5:1.8e1", 1), random_points(5, 18));
-  EXPECT_EQ(load_points("random:5:18446744073709551615", 1), random_points(5, UINT64_MAX));
+  EXPECT_EQ(read("random:1e3").first, 1000u);
+  EXPECT_EQ(read("random:+5:1.8e1"), (std::pair{size_t(5), std::optional<uint64_t>(18)}));
+  EXPECT_EQ(read("random:5:18446744073709551615").second, UINT64_MAX);
   for (const char* bad : {"random:", "random:-1", "random:0", "random:1.5", "random:abc",
                           "random:0x10", "random:1e10", "random:1000000001",
                           "random:5:", "random:5:x", "random:5:-1", "random:5:1:2", "random:5:0x1",
                           "random:5:18446744073709551616", "random:5:1e20", "random:5:2.5"})
-    EXPECT_THROW(load_points(bad, 1), UsageError) << bad;
+    EXPECT_THROW(parse_random_source(bad), UsageError) << bad;
 }
 
 TEST(AtomicFile, CommitWritesTheWholeFile) {

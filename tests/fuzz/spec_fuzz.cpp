@@ -98,8 +98,9 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   }
   if (text.rfind("random:", 0) == 0 && std::strtod(text.c_str() + 7, nullptr) <= 1e4)
     fuzz::refused_or_ran([&] {
-      for (const Vec3f& v : load_points(text, 1))
-        if (!isfinite(v)) fuzz::fail("a random point is not finite");
+      if (const auto r = parse_random_source(text))
+        for (const Vec3f& v : random_points(r->n, r->seed.value_or(1)))
+          if (!isfinite(v)) fuzz::fail("a random point is not finite");
     });
   fuzz::refused_or_ran([&] { parse_emitter(text); });
   fuzz::refused_or_ran([&] {

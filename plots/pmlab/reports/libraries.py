@@ -45,8 +45,25 @@ def verdict(stats, ds, r, fastest):
     if not c:
         return "–"
     v = c["verdict"]
-    lo, hi = c["ratio_low"], c["ratio_high"]
-    return f"{v} ({c['ratio']:.2f} x [{lo:.2f}, {hi:.2f}], p = {c['p']:.2g})"
+    if None in (c.get("ratio"), c.get("ratio_low"), c.get("ratio_high")):
+        return f"{v} (p = {c['p']:.2g}; the ratio is undefined)"
+    return f"{v} ({c['ratio']:.2f} x [{c['ratio_low']:.2f}, {c['ratio_high']:.2f}], p = {c['p']:.2g})"
+
+
+def same_within_noise(stats, ds, a, b):
+    """Whether pmlab stats found b no different from a (or did not compare them)."""
+    c = stats.get((ds, a["index"], b["index"], int(a["k"]), str(a.get("radius_cap")),
+                   int(a["threads"])))
+    return c is None or c["verdict"] not in ("faster", "slower")
+
+
+def order_text(stats, ds, g):
+    """The specs fastest first, joined by < where pmlab stats says the next
+    is slower and by ~ where the two are the same within noise."""
+    out = g[0]["index"]
+    for prev, r in zip(g, g[1:]):
+        out += (" ~ " if same_within_noise(stats, ds, prev, r) else " < ") + r["index"]
+    return out
 
 
 @head(GROUP)
@@ -63,9 +80,11 @@ def opening(d):
             r = rs[0]
             out.append(f"Machine: {r.get('cpu')}; {r.get('compiler')} {r.get('flags')}; revision "
                        f"{r.get('git')}; {r.get('date')}.\n")
-            out.append(f"Libraries measured: {r.get('libraries')}. nanoflann is Debian 12's "
-                       "1.4.3 package (its header says 1.4.2); newer releases add a concurrent "
-                       "build and a radius-capped k-NN search, not measured here.\n")
+            libs = str(r.get("libraries"))
+            out.append(f"Libraries measured, as their headers report them: {libs}." +
+                       (" Debian 12 packages nanoflann as 1.4.3, whose header still says "
+                        "1.4.2; newer releases add a concurrent build and a radius-capped k-NN "
+                        "search, not measured here." if "nanoflann 1.4.2" in libs else "") + "\n")
     return out
 
 
@@ -80,8 +99,9 @@ def data_set_table(rs):
 
 
 def headline(rs, k):
-    """Exact back ends at their defaults, one thread, no cap: median query
-    time at k per data set, and the rank."""
+    """Exact back ends at their defaults and at their tuned settings (the
+    specs with parameters), one thread, no cap: median query time at k per
+    data set, and the rank."""
     exact = [r for r in rs if r["part"] == "exact" and int(r["threads"]) == 1
              and lib.cap(r) == "none" and int(r["k"]) == k]
     sets = list(lib.by(exact, lambda r: r["data_set"]))
@@ -102,10 +122,18 @@ def headline(rs, k):
     return table(["back end"] + [f"{ds}: us (rank)" for ds in sets], body)
 
 
-def where_ranking_changes(rs):
-    """Sentences: the winners per workload, and Kendall's tau of the orders
-    between uniform and photon data, small and large k, with and without
-    the cap."""
+def leader(stats, ds, g):
+    """The fastest of a workload, with the runner-up when pmlab stats cannot
+    tell them apart."""
+    if len(g) > 1 and same_within_noise(stats, ds, g[0], g[1]):
+        return f"{g[0]['index']} (~ {g[1]['index']}, within noise)"
+    return g[0]["index"]
+
+
+def where_ranking_changes(rs, stats):
+    """Sentences: the fastest per workload, and Kendall's tau of the orders
+    of the medians between uniform and photon data, small and large k, with
+    and without the cap."""
     w = {}
     for r in rs:
         if r["part"] != "exact":
@@ -127,18 +155,20 @@ def where_ranking_changes(rs):
                 if a and b:
                     taus.append(lib.kendall_tau(lib.ranking(a), lib.ranking(b)))
                     if a[0]["index"] != b[0]["index"]:
-                        changed.append(f"k = {k}: {a[0]['index']} on {u}, {b[0]['index']} here")
+                        changed.append(f"k = {k}: {leader(stats, u, a)} on {u}, "
+                                       f"{leader(stats, s, b)} here")
             if taus:
                 lines.append(f"- **{u} against {s}** (1 thread, no cap): Kendall's tau of the "
                              f"orders {min(taus):.2f} to {max(taus):.2f}; "
                              + ("the fastest changes at " + "; ".join(changed) if changed
                                 else "the same back end is fastest at every k") + ".")
-    for s in sets:
+    for s in sets if len(ks) > 1 else []:
         small, large = w.get((s, ks[0], "none", 1)), w.get((s, ks[-1], "none", 1))
         if small and large:
             tau = lib.kendall_tau(lib.ranking(small), lib.ranking(large))
             lines.append(f"- **k = {ks[0]} against k = {ks[-1]} on {s}**: fastest "
-                         f"{small[0]['index']} and {large[0]['index']}; tau {tau:.2f}.")
+                         f"{leader(stats, s, small)} and {leader(stats, s, large)}; "
+                         f"tau {tau:.2f}.")
     for s in sets:
         taus, changed = [], []
         for k in ks:
@@ -146,7 +176,7 @@ def where_ranking_changes(rs):
             if a and b:
                 taus.append(lib.kendall_tau(lib.ranking(a), lib.ranking(b)))
                 if a[0]["index"] != b[0]["index"]:
-                    changed.append(f"k = {k} ({a[0]['index']} -> {b[0]['index']})")
+                    changed.append(f"k = {k} ({leader(stats, s, a)} -> {leader(stats, s, b)})")
         if taus:
             lines.append(f"- **the radius cap on {s}**: tau {min(taus):.2f} to {max(taus):.2f}; "
                          + ("the fastest changes at " + ", ".join(changed) if changed
@@ -167,8 +197,9 @@ def ranking_table(rs, stats):
         if not g:
             continue
         second = verdict(stats, ds, g[1], g[0]) if len(g) > 1 else "–"
-        body.append([ds, k, " < ".join(r["index"] for r in g), second])
-    return table(["data set", "k", "order (fastest first)", "runner-up against the fastest"], body)
+        body.append([ds, k, order_text(stats, ds, g), second])
+    return table(["data set", "k", "order (fastest first; ~: the same within noise)",
+                  "runner-up against the fastest"], body)
 
 
 def build_memory_table(rs, k):
@@ -255,7 +286,10 @@ def libraries_section(d):
                 headline(rs, k)]
     out += ["![exact back ends: time against k](libraries.png)\n",
             "## The ranking per workload\n", ranking_table(rs, stats),
-            "## Where the ranking changes\n"] + where_ranking_changes(rs)
+            "## Where the ranking changes\n",
+            "Kendall's tau compares the orders of the medians (1: the same order, -1: "
+            "reversed); a fastest back end whose lead pmlab stats cannot tell from noise is "
+            "named with its runner-up.\n"] + where_ranking_changes(rs, stats)
     out += ["## Build time, memory and work per query\n",
             "Memory is measured the same way for every back end: the resident anonymous memory "
             "the build leaves (`/proc/self/smaps_rollup` after `malloc_trim`, docs/indexes.md); "

@@ -5,8 +5,9 @@ import json
 import os
 import shutil
 import subprocess
+import sys
 
-from ..context import environment
+from ..context import Failed, environment
 from ..csvio import read
 from ..reports.cache import SPLIT_STATS
 from ..experiments import before_report, experiment, sweep_environment
@@ -48,7 +49,12 @@ def split_time_stats(ctx):
     maps = sorted({r["maps"] for r in read(str(csv), numbers=False)}, key=float)
     if not maps:
         return
-    j = ctx.pmlab_json("stats", csv, "--by", "maps", "--baseline", maps[0], "--json")
+    try:
+        j = ctx.pmlab_json("stats", csv, "--by", "maps", "--baseline", maps[0], "--json")
+    except Failed as e:  # a CSV from before the raw repetitions: the report says "not tested"
+        print(f"experiments/run: cache_split_time: {e}", file=sys.stderr)
+        out.unlink(missing_ok=True)
+        return
     tmp = ctx.tmp / SPLIT_STATS
     tmp.write_text(json.dumps(j, indent=1) + "\n")
     os.replace(tmp, out)

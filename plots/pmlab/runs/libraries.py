@@ -11,6 +11,7 @@ import os
 import statistics
 import sys
 
+from .. import describe
 from ..csvio import read, write_dicts
 from ..experiments import ROOT, experiment
 from ..figures import plot
@@ -47,7 +48,11 @@ def data_sets(ctx, study):
     return out
 
 
-def write_config(path, name, repetitions, fixed, build, query):
+def write_config(path, name, repetitions, fixed, axes, build_params):
+    """A sweep config of kind index: the axes of a build parameter (by pmlab
+    sweep --describe's roles) go to [build], the others to [query]."""
+    build = {k: v for k, v in axes.items() if k in build_params}
+    query = {k: v for k, v in axes.items() if k not in build_params}
     text = [f'name = "{name}"', 'kind = "index"', f"repetitions = {repetitions}",
             f'description = "index libraries: {name}"', "", "[fixed]"]
     text += [f"{k} = {toml_value(v)}" for k, v in fixed.items()]
@@ -76,7 +81,9 @@ def fastest_settings(rows, specs):
     for b, candidates in specs.items():
         def score(spec):
             times = [r["query_median_s"] for r in rows if r["index"] == spec]
-            return math.exp(statistics.fmean(math.log(t) for t in times)) if times else math.inf
+            if not times or min(times) <= 0:
+                return math.inf
+            return statistics.geometric_mean(times)
         best = min(candidates, key=score)
         if score(best) < math.inf and not is_default(best):
             out.append(best)
@@ -124,9 +131,11 @@ def libraries(ctx):
     os.makedirs(tmp, exist_ok=True)
     runs = []  # (config name, data set, part)
 
-    def sweep(part, ds, fixed, build, query, repetitions=reps):
+    build_params = describe.build_params(describe.load(ctx.pmlab), "index")
+
+    def sweep(part, ds, fixed, axes, repetitions=reps):
         name = f"libraries_{part}_{ds}".replace("-", "_").replace(".", "_")
-        write_config(tmp / f"{name}.toml", name, repetitions, fixed, build, query)
+        write_config(tmp / f"{name}.toml", name, repetitions, fixed, axes, build_params)
         print(f"experiments/run: libraries: {part} on {ds}", file=sys.stderr, flush=True)
         ctx.sweep(name, config=tmp / f"{name}.toml")
         runs.append((name, ds, part))
@@ -134,15 +143,16 @@ def libraries(ctx):
     tuning = tuning_specs(study)
     for ds, data in sets:
         sweep("tuning", ds, dict(data, queries=queries, threads=1, k=study["tuning"]["k"]),
-              {"index": [s for specs in tuning.values() for s in specs]}, {},
+              {"index": [s for specs in tuning.values() for s in specs]},
               study["tuning"].get("repetitions", reps))
     tuned = fastest_settings([r for name, _, part in runs if part == "tuning"
                               for r in read(str(ctx.out / f"{name}.csv"))], tuning)
     comparisons = []
     for ds, data in sets:
         specs = exact_specs(study) + tuned
-        sweep("exact", ds, dict(data, queries=queries), {"index": specs, "threads": study["threads"]},
-              {"k": study["k"], "radius_cap": study["radius_cap"]})
+        sweep("exact", ds, dict(data, queries=queries),
+              {"index": specs, "threads": study["threads"], "k": study["k"],
+               "radius_cap": study["radius_cap"]})
         comparisons += compare(ctx, ctx.out / f"{runs[-1][0]}.csv", ds, specs)
     for ds, data in sets:
         for b, knobs in study["recall"].items():
@@ -150,8 +160,9 @@ def libraries(ctx):
                 continue
             (key, values), = knobs["query"].items()
             sweep(f"recall_{b}", ds, dict(data, queries=queries, threads=1, radius_cap="max_dist"),
-                  {"index": knobs["build"]},
-                  {"index_query": [f"{b}:{key}={v}" for v in values], "k": study["recall"]["k"]})
+                  {"index": knobs["build"], "index_query": [f"{b}:{key}={v}" for v in values],
+                   # largest first: the ground truth cached for it serves the smaller k
+                   "k": sorted(study["recall"]["k"], reverse=True)})
     join(ctx.out, runs)
     for figure in ("libraries", "libraries_recall"):
         plot(figure, ctx.out / "libraries.csv", ctx.out / f"{figure}.png")

@@ -314,8 +314,9 @@ class IndexSweepBuild : public IndexKind::Build {
     const std::optional<double> radius = radius_of(p);
     const float r2max = radius ? float(*radius * *radius) : std::numeric_limits<float>::infinity();
     const bool all = p.spread == "all";
-    if (p.index_query)
-      for (auto& index : indexes_) set_query_params(*index, *p.index_query);
+    // Every point sets its query parameters, to their defaults without
+    // index_query: an earlier point's must not carry over.
+    for (auto& index : indexes_) set_query_params(*index, p.index_query.value_or(index->name()));
     const std::vector<Vec3f>& queries = queries_of(p);
     auto map_of = [&](size_t q) { return all ? q % maps : 0; };
 
