@@ -1,19 +1,14 @@
 #include "accuracy/reference_cache.h"
 
-#include <cinttypes>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
-#include <fstream>
 #include <iostream>
-#include <iterator>
-#include <map>
-#include <sstream>
 
 #include "accuracy/reference_file.h"
-#include "base/atomic_file.h"
 #include "base/cache_dir.h"
+#include "base/cache_file.h"
 #include "base/enum_names.h"
 #include "base/error.h"
 #include "base/fnv1a.h"
@@ -25,14 +20,8 @@ namespace pmlab {
 
 namespace {
 
-constexpr const char* kMagicLine = "# pmlab-reference ";
-constexpr size_t kFloatsPerValue = 6;  // value r, g, b, then se r, g, b
-
-std::string hex(uint64_t v) {
-  char buf[17];
-  std::snprintf(buf, sizeof buf, "%016" PRIx64, v);
-  return buf;
-}
+constexpr const char* kKind = "reference";  // the first line's "# pmlab-reference"
+constexpr size_t kFloatsPerValue = 6;       // value r, g, b, then se r, g, b
 
 std::string exact(double v) {
   char buf[32];
@@ -103,71 +92,29 @@ std::string payload(const ReferenceResult& r) {
   return bytes;
 }
 
-uint64_t payload_hash(const std::string& bytes) {
-  Fnv1a h;
-  h.add(bytes.data(), bytes.size());
-  return h.value();
-}
-
-// "name=value" fields of a line after "# ".
-std::map<std::string, std::string> fields(const std::string& line) {
-  std::map<std::string, std::string> out;
-  std::istringstream s(line.substr(line.rfind('#', 0) == 0 ? 1 : 0));
-  std::string word;
-  while (s >> word) {
-    size_t eq = word.find('=');
-    if (eq != std::string::npos) out[word.substr(0, eq)] = word.substr(eq + 1);
-  }
-  return out;
-}
-
-bool parse_u64(const std::string& text, uint64_t& v) {
-  if (text.empty() || text[0] == '-') return false;
-  char* end = nullptr;
-  errno = 0;
-  v = std::strtoull(text.c_str(), &end, 10);
-  return errno == 0 && *end == 0;
-}
-
-// The entry parsed from the file's bytes, or the reason it is not valid.
-std::optional<ReferenceResult> parse(const std::string& data, const ReferenceKey& key,
-                                     std::string& why) {
-  const size_t eol1 = data.find('\n');
-  if (eol1 == std::string::npos || data.compare(0, eol1, kMagicLine + key.summary) != 0) {
-    why = eol1 == std::string::npos || data.rfind(kMagicLine, 0) != 0 ? "not a reference cache file"
-                                                                      : "its key line differs";
-    return std::nullopt;
-  }
-  const size_t eol2 = data.find('\n', eol1 + 1);
-  if (eol2 == std::string::npos) {
-    why = "truncated header";
-    return std::nullopt;
-  }
-  auto f = fields(data.substr(eol1 + 1, eol2 - eol1 - 1));
+// The entry's figures and values, or why they are not what the key asks for
+// (the container, its size and hash, are checked by read_cache_file).
+std::optional<ReferenceResult> decode(CacheEntry& e, const ReferenceKey& key, std::string& why) {
+  auto& f = e.figures;
   ReferenceResult r;
-  uint64_t count = 0, bytes = 0;
+  uint64_t count = 0;
   char* end = nullptr;
   const double seconds = f.count("seconds") ? std::strtod(f["seconds"].c_str(), &end) : -1;
   if (!parse_u64(f["count"], count) || !parse_u64(f["rays"], r.stats.rays) ||
-      !parse_u64(f["depth_capped"], r.stats.depth_capped) ||
-      !parse_u64(f["payload_bytes"], bytes) || !(seconds >= 0) || !end || *end != 0) {
+      !parse_u64(f["depth_capped"], r.stats.depth_capped) || !(seconds >= 0) || !end || *end != 0) {
     why = "unparsable figures line";
     return std::nullopt;
   }
   r.stats.seconds = seconds;
-  const std::string body = data.substr(eol2 + 1);
+  const std::string& body = e.payload;
   if (count != key.count) {
     why =
         "it holds " + std::to_string(count) + " values, " + std::to_string(key.count) + " expected";
     return std::nullopt;
   }
-  if (bytes != count * kFloatsPerValue * 4 || body.size() != bytes) {
+  if (body.size() != count * kFloatsPerValue * 4) {
     why = "truncated or oversized: " + std::to_string(body.size()) + " payload bytes, " +
           std::to_string(count * kFloatsPerValue * 4) + " expected";
-    return std::nullopt;
-  }
-  if (f["payload_fnv"] != hex(payload_hash(body))) {
-    why = "the payload's hash differs (tampered with?)";
     return std::nullopt;
   }
   r.value.resize(count);
@@ -237,28 +184,16 @@ std::optional<ReferenceResult> ReferenceCache::load(const ReferenceKey& key,
   status = CacheStatus::off;
   if (!enabled()) return std::nullopt;
   const std::string file = path(key);
-  // A directory opens as a stream, and reading it throws libstdc++'s
-  // "basic_filebuf::underflow" message: say what is at the path instead.
-  std::error_code ec;
-  const std::filesystem::file_status st = std::filesystem::status(file, ec);
-  if (std::filesystem::exists(st) && !std::filesystem::is_regular_file(st))
-    throw InputError(file + ": the reference cache entry is " +
-                     (std::filesystem::is_directory(st) ? "a directory" : "not a regular file") +
-                     ", not a file (remove it, or run with --no-cache or another --cache-dir)");
-  std::ifstream in(file, std::ios::binary);
-  if (!in) {
+  CacheFileState state;
+  std::string why;
+  std::optional<CacheEntry> entry = read_cache_file(file, kKind, key.summary, state, why);
+  if (state == CacheFileState::not_a_file) throw InputError(file + ": " + why);
+  if (state == CacheFileState::missing) {
     status = CacheStatus::miss;
     return std::nullopt;
   }
-  std::string data;
-  std::string why = "read error";
-  try {
-    data.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-  } catch (const std::exception&) {
-    in.setstate(std::ios::badbit);  // as a failed read
-  }
   std::optional<ReferenceResult> r;
-  if (!in.bad()) r = parse(data, key, why);
+  if (entry) r = decode(*entry, key, why);
   if (r) {
     status = CacheStatus::hit;
     return r;
@@ -272,16 +207,12 @@ std::optional<ReferenceResult> ReferenceCache::load(const ReferenceKey& key,
 void ReferenceCache::store(const ReferenceKey& key, const ReferenceResult& result) const {
   if (!enabled()) return;
   try {
-    std::error_code ec;
-    std::filesystem::create_directories(dir_, ec);  // AtomicFile reports a failure
-    const std::string body = payload(result);
-    AtomicFile file(path(key));
-    file.stream() << kMagicLine << key.summary << "\n# count=" << result.value.size()
-                  << " rays=" << result.stats.rays << " depth_capped=" << result.stats.depth_capped
-                  << " seconds=" << exact(result.stats.seconds) << " payload_bytes=" << body.size()
-                  << " payload_fnv=" << hex(payload_hash(body)) << "\n";
-    file.stream().write(body.data(), std::streamsize(body.size()));
-    file.commit();
+    write_cache_file(path(key), kKind, key.summary,
+                     {{"count", std::to_string(result.value.size())},
+                      {"rays", std::to_string(result.stats.rays)},
+                      {"depth_capped", std::to_string(result.stats.depth_capped)},
+                      {"seconds", exact(result.stats.seconds)}},
+                     payload(result));
   } catch (const std::exception& e) {
     std::cerr << "reference cache: not stored (" << e.what() << ")\n";
   }

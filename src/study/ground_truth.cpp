@@ -3,24 +3,17 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
-#include <cerrno>
-#include <cinttypes>
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
 #include <cstring>
 #include <filesystem>
-#include <fstream>
 #include <iostream>
-#include <iterator>
 #include <limits>
-#include <map>
 #include <optional>
-#include <sstream>
 #include <stdexcept>
 
-#include "base/atomic_file.h"
 #include "base/cache_dir.h"
+#include "base/cache_file.h"
 #include "base/error.h"
 #include "base/fnv1a.h"
 #include "base/points_csv.h"
@@ -29,14 +22,8 @@ namespace pmlab {
 
 namespace {
 
-constexpr const char* kMagicLine = "# pmlab-ground-truth ";
+constexpr const char* kKind = "ground-truth";  // the first line's "# pmlab-ground-truth"
 static_assert(sizeof(Vec3f) == 12, "points are hashed as packed float triples");
-
-std::string hex(uint64_t v) {
-  char buf[17];
-  std::snprintf(buf, sizeof buf, "%016" PRIx64, v);
-  return buf;
-}
 
 // (dist2, id) order: ties at equal distance go to the lower id.
 bool before(const Neighbor& a, const Neighbor& b) {
@@ -155,71 +142,25 @@ std::string payload(const std::vector<std::vector<Neighbor>>& answers) {
   return bytes;
 }
 
-uint64_t bytes_hash(const std::string& bytes) {
-  Fnv1a h;
-  h.add(bytes.data(), bytes.size());
-  return h.value();
-}
-
-std::map<std::string, std::string> fields(const std::string& line) {
-  std::map<std::string, std::string> out;
-  std::istringstream s(line.substr(line.rfind('#', 0) == 0 ? 1 : 0));
-  std::string word;
-  while (s >> word) {
-    const size_t eq = word.find('=');
-    if (eq != std::string::npos) out[word.substr(0, eq)] = word.substr(eq + 1);
-  }
-  return out;
-}
-
-bool parse_u64(const std::string& text, uint64_t& v) {
-  if (text.empty() || text[0] < '0' || text[0] > '9') return false;
-  char* end = nullptr;
-  errno = 0;
-  v = std::strtoull(text.c_str(), &end, 10);
-  return errno == 0 && *end == 0;
-}
-
 struct Entry {
   size_t k = 0;
   std::vector<std::vector<Neighbor>> answers;
 };
 
-// The entry in `data`, or why it is not a valid one for this request.
-std::optional<Entry> parse(const std::string& data, const Key& key, const TruthRequest& r,
-                           std::string& why) {
-  const size_t eol1 = data.find('\n');
-  if (eol1 == std::string::npos || data.compare(0, eol1, kMagicLine + key.summary) != 0) {
-    why = eol1 == std::string::npos || data.rfind(kMagicLine, 0) != 0
-              ? "not a ground-truth cache file"
-              : "its key line differs";
-    return std::nullopt;
-  }
-  const size_t eol2 = data.find('\n', eol1 + 1);
-  if (eol2 == std::string::npos) {
-    why = "truncated header";
-    return std::nullopt;
-  }
-  auto f = fields(data.substr(eol1 + 1, eol2 - eol1 - 1));
-  uint64_t k = 0, queries = 0, bytes = 0;
-  if (!parse_u64(f["k"], k) || k == 0 || !parse_u64(f["queries"], queries) ||
-      !parse_u64(f["payload_bytes"], bytes)) {
+// The entry's figures and answers, or why they are not a valid truth for
+// this request (the container, its size and hash, are checked by
+// read_cache_file).
+std::optional<Entry> decode(CacheEntry& c, const TruthRequest& r, std::string& why) {
+  auto& f = c.figures;
+  uint64_t k = 0, queries = 0;
+  if (!parse_u64(f["k"], k) || k == 0 || !parse_u64(f["queries"], queries)) {
     why = "unparsable figures line";
     return std::nullopt;
   }
-  const std::string body = data.substr(eol2 + 1);
+  const std::string& body = c.payload;
   if (queries != r.queries->size()) {
     why = "it holds " + std::to_string(queries) + " queries, " + std::to_string(r.queries->size()) +
           " expected";
-    return std::nullopt;
-  }
-  if (body.size() != bytes) {
-    why = "truncated or oversized: " + std::to_string(body.size()) + " payload bytes, " +
-          std::to_string(bytes) + " expected";
-    return std::nullopt;
-  }
-  if (f["payload_fnv"] != hex(bytes_hash(body))) {
-    why = "the payload's hash differs (tampered with?)";
     return std::nullopt;
   }
   // The hash matched; the structure is checked all the same, so that an
@@ -258,18 +199,12 @@ std::optional<Entry> parse(const std::string& data, const Key& key, const TruthR
   return e;
 }
 
-void store(const std::string& dir, const std::string& path, const Key& key, size_t k,
+void store(const std::string& path, const Key& key, size_t k,
            const std::vector<std::vector<Neighbor>>& answers) {
   try {
-    std::error_code ec;
-    std::filesystem::create_directories(dir, ec);  // AtomicFile reports a failure
-    const std::string body = payload(answers);
-    AtomicFile file(path);
-    file.stream() << kMagicLine << key.summary << "\n# k=" << k << " queries=" << answers.size()
-                  << " payload_bytes=" << body.size() << " payload_fnv=" << hex(bytes_hash(body))
-                  << "\n";
-    file.stream().write(body.data(), std::streamsize(body.size()));
-    file.commit();
+    write_cache_file(path, kKind, key.summary,
+                     {{"k", std::to_string(k)}, {"queries", std::to_string(answers.size())}},
+                     payload(answers));
   } catch (const std::exception& e) {
     std::cerr << "ground-truth cache: not stored (" << e.what() << ")\n";
   }
@@ -300,23 +235,14 @@ GroundTruth ground_truth(const TruthRequest& r, const std::string& cache_dir) {
   }
   const Key key = make_key(r);
   t.path = (std::filesystem::path(cache_dir) / (key.hex + ".gt")).string();
-  std::error_code ec;
-  const std::filesystem::file_status st = std::filesystem::status(t.path, ec);
-  if (std::filesystem::exists(st) && !std::filesystem::is_regular_file(st))
-    throw InputError(t.path + ": the ground-truth cache entry is " +
-                     (std::filesystem::is_directory(st) ? "a directory" : "not a regular file") +
-                     ", not a file (remove it, or run with --no-cache or another --cache-dir)");
-  std::ifstream in(t.path, std::ios::binary);
+  CacheFileState state;
+  std::string why;
+  std::optional<CacheEntry> entry = read_cache_file(t.path, kKind, key.summary, state, why);
+  if (state == CacheFileState::not_a_file) throw InputError(t.path + ": " + why);
   t.status = CacheStatus::miss;
-  if (in) {
-    std::string data, why = "read error";
-    try {
-      data.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-    } catch (const std::exception&) {
-      in.setstate(std::ios::badbit);
-    }
+  if (state != CacheFileState::missing) {
     std::optional<Entry> e;
-    if (!in.bad()) e = parse(data, key, r, why);
+    if (entry) e = decode(*entry, r, why);
     if (e && e->k >= r.k) {
       t.status = CacheStatus::hit;
       t.cached_k = e->k;
@@ -336,7 +262,7 @@ GroundTruth ground_truth(const TruthRequest& r, const std::string& cache_dir) {
   }
   t.answers = compute_ground_truth(r);
   t.cached_k = r.k;
-  store(cache_dir, t.path, key, r.k, t.answers);
+  store(t.path, key, r.k, t.answers);
   return t;
 }
 
