@@ -333,7 +333,8 @@ void run(const KnnArgs& a, const OutputArgs& out) {
   if (query_source.kind == SourceKind::photons && !query_source.seed)
     query_source.seed = kQueriesSeed;
   for (const auto& [flag, source] :
-       {std::pair{"--points", &point_source}, std::pair{"--queries", &query_source}})
+       {std::pair{"--points", &point_source},
+        std::pair{"--queries", static_cast<const PointSource*>(&query_source)}})
     if (source->needs_scene() && a.scene.scene.empty())
       throw UsageError(std::string(flag) + " " + source->text + " needs --scene (the scene its " +
                        (source->kind == SourceKind::photons ? "photons are traced in"

@@ -29,14 +29,16 @@ def test_every_experiment_is_a_toml_file_or_a_registered_function():
 
 def test_the_groups_and_their_order():
     exps = all_experiments()
-    assert experiments.groups(exps.values()) == ["paper", "cache", "accuracy"]
-    by_group = {g: [e.name for e in experiments.in_group(exps, g)] for g in ("paper", "cache", "accuracy")}
+    groups = ["paper", "cache", "accuracy", "libraries"]
+    assert experiments.groups(exps.values()) == groups
+    by_group = {g: [e.name for e in experiments.in_group(exps, g)] for g in groups}
     assert by_group == {
         "paper": ["fig3_4", "fig5", "fig6", "fig7", "fig8", "fig9_10", "backends", "threads",
                   "rebuild"],
         "cache": ["cache_knee", "cache_locality", "cache_sim", "cache_split", "cache_split_time",
                   "cache_perf"],
-        "accuracy": ["accuracy_scenes", "accuracy_checks"]}
+        "accuracy": ["accuracy_scenes", "accuracy_checks"],
+        "libraries": ["libraries"]}
 
 
 def test_every_figure_and_section_is_named_after_an_experiment_of_its_group():
@@ -51,7 +53,7 @@ def test_every_figure_and_section_is_named_after_an_experiment_of_its_group():
 
 
 def test_sweep_experiments_without_a_group_are_not_listed():
-    # The example configs and the accuracy study's own file are not experiments.
+    # The example configs and the accuracy and libraries studies' own files are not experiments.
     names = all_experiments()
     for path in (ROOT / "experiments").glob("*.toml"):
         config = tomllib.loads(path.read_text())
@@ -66,7 +68,7 @@ def test_help_lists_every_group_and_experiment():
     r = driver("--help")
     assert r.returncode == 0, r.stderr
     assert "usage: experiments/run" in r.stdout and "--quick" in r.stdout
-    for group in ("paper (the default):", "cache:", "accuracy:"):
+    for group in ("paper (the default):", "cache:", "accuracy:", "libraries:"):
         assert group in r.stdout
     for name in all_experiments():
         assert re.search(rf"^  {name} ", r.stdout, re.M), name
@@ -75,8 +77,9 @@ def test_help_lists_every_group_and_experiment():
 def test_an_unknown_experiment_exits_2_with_the_known_list():
     r = driver("--quick", "nope")
     assert r.returncode == 2
-    assert "experiments/run: unknown experiment 'nope' (known: paper cache accuracy fig3_4" in r.stderr
-    assert "accuracy_checks)" in r.stderr
+    assert ("experiments/run: unknown experiment 'nope' (known: paper cache accuracy libraries "
+            "fig3_4") in r.stderr
+    assert "accuracy_checks libraries)" in r.stderr
     r = driver("--nope")
     assert r.returncode == 2
 

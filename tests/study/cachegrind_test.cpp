@@ -187,8 +187,13 @@ std::string cachesim_config(const std::string& build) {
 
 TEST(CachesimSweep, SmallerCachesMissMore) {
   PMLAB_REQUIRE_VALGRIND();
-  const std::string cfg =
-      test::write_file("cachesim/cs.toml", cachesim_config("llc = [262144, 16777216]\n"));
+  // 20,000 records of 40 bytes (800 KB): beyond the small cache, inside the
+  // large one. (At 2,000 both hold every record, and the per-query
+  // difference of the kernel and setup runs is a miss or two of noise,
+  // either sign.)
+  std::string config = cachesim_config("llc = [262144, 16777216]\n");
+  config.replace(config.find("points = 2000"), 13, "points = 20000");
+  const std::string cfg = test::write_file("cachesim/cs.toml", config);
   const std::string out = test::fresh_dir("cachesim_out");
   const test::RunResult r = test::run_pmlab({"sweep", cfg, "--out", out, "--threads", "2"});
   ASSERT_EQ(r.exit_code, 0) << r.err;

@@ -234,19 +234,27 @@ def threads_table(rs, k):
 
 def recall_table(rs):
     """Per data set and k: each approximate back end's fastest setting that
-    reaches recall 0.9 and 0.99, in queries per second."""
+    reaches recall 0.9 and 0.99, in queries per second, beside the fastest
+    exact back end's (one thread, no cap): what approximation buys."""
     g = [r for r in rs if r["part"] == "recall" and int(r["threads"]) == 1]
+    exact = {}
+    for r in rs:
+        if r["part"] == "exact" and int(r["threads"]) == 1 and lib.cap(r) == "none":
+            key = (r["data_set"], int(r["k"]))
+            if key not in exact or lib.qps(r) > lib.qps(exact[key]):
+                exact[key] = r
     body = []
     for (ds, k, b), x in sorted(lib.by(g, lambda r: (r["data_set"], int(r["k"]),
                                                        lib.backend(r))).items()):
-        cells = []
+        best_exact = exact.get((ds, k))
+        cells = [f"{lib.qps(best_exact):,.0f} ({best_exact['index']})" if best_exact else "–"]
         for target in (0.9, 0.99):
             ok = [r for r in x if r.get("recall") is not None and r["recall"] >= target]
             best = max(ok, key=lib.qps) if ok else None
             cells.append(f"{lib.qps(best):,.0f} ({lib.variant(best)})" if best else "not reached")
         body.append([ds, k, b] + cells)
-    return table(["data set", "k", "back end", "q/s at recall >= 0.9", "q/s at recall >= 0.99"],
-                 body)
+    return table(["data set", "k", "back end", "fastest exact: q/s", "q/s at recall >= 0.9",
+                  "q/s at recall >= 0.99"], body)
 
 
 def tuning_section(d, rs):
