@@ -44,6 +44,7 @@
 #include "base/error.h"
 #include "base/shortest_text.h"
 #include "indexes/index.h"
+#include "indexes/stacked_points.h"
 
 namespace pmlab {
 
@@ -83,6 +84,8 @@ struct CountingSphere {
   }
 };
 
+// The most coincident points the sliding_midpoint build is given.
+constexpr size_t kMaxStacked = 2000;
 
 template <class Splitter>
 class CgalIndex final : public PointIndex {
@@ -97,7 +100,18 @@ class CgalIndex final : public PointIndex {
     n_ = n;
     memory_ = 0;
     if (n == 0) return;  // answers nothing: CGAL asserts a tree has points
-    if (n > size_t(UINT32_MAX)) throw InputError("cgal: ids are 32-bit: at most 2^32-1 points");
+    if (n > size_t(UINT32_MAX) - 1) throw InputError("cgal: ids are 32-bit: at most 2^32-2 points");
+    // CGAL 5.5's sliding_midpoint splits a cell of coincident points by
+    // cutting one point off a level: 1e5 points at one position overflowed
+    // the stack (measured), and a cluster of m costs m^2. Refused beyond a
+    // depth that is safe and quick (sliding_fair built 1e5 of them in 28 ms).
+    if (split_ == "sliding_midpoint") {
+      const Stacked most = most_stacked(points, n);
+      if (most.count > kMaxStacked)
+        throw InputError("cgal: " + describe_stacked(most) + ", more than " +
+                         std::to_string(kMaxStacked) + ": CGAL's sliding_midpoint build " +
+                         "recurses once a coincident point; use split=sliding_fair");
+    }
     std::vector<PointAndId> items;
     items.reserve(n);
     for (size_t i = 0; i < n; ++i)
@@ -161,7 +175,8 @@ class CgalIndex final : public PointIndex {
   std::string library() const override { return "CGAL " CGAL_VERSION_STR; }
   std::string name() const override { return "cgal"; }
   std::string spec() const override {
-    return "cgal:split=" + split_ + ",bucket=" + std::to_string(bucket_) + ",eps=" + shortest_text(eps_);
+    return "cgal:split=" + split_ + ",bucket=" + std::to_string(bucket_) +
+           ",eps=" + shortest_text(eps_);
   }
 
  private:

@@ -98,7 +98,6 @@ class GridIndex final : public PointIndex {
   }
 
  private:
-
   // The cell of coordinate v on axis a, clamped into the grid (NaN: 0).
   int64_t cell_of(int a, double v) const {
     const double t = (v - lo_[a]) * inv_h_;

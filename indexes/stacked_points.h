@@ -1,11 +1,14 @@
 // The most points sharing one position, for a back end whose library never
 // finishes a build over more coincident points than a leaf holds with some
-// rules (ANN's midpt and simple shrinking: indexes/ann.cpp). It refuses such
-// input with a message instead of overflowing the stack.
+// rules (ANN's midpt and simple shrinking: indexes/ann.cpp; CGAL's sliding
+// splitters recurse once a point: indexes/cgal.cpp). It refuses such input
+// with a message instead of overflowing the stack. At most 2^32 - 2 points.
 #pragma once
 
 #include <algorithm>
 #include <cstddef>
+#include <cstdint>
+#include <cstring>
 #include <string>
 #include <vector>
 
@@ -18,17 +21,31 @@ struct Stacked {
   Vec3f where;
 };
 
-// O(n log n): sorts a copy.
+// O(n): counts positions in an open-addressing table of 8 bytes a slot, two
+// slots a point (a sort costs several times as much, and the check runs in
+// every build of the back ends that need it).
 inline Stacked most_stacked(const Vec3f* points, size_t n) {
-  std::vector<Vec3f> sorted(points, points + n);
-  std::sort(sorted.begin(), sorted.end(), [](const Vec3f& a, const Vec3f& b) {
-    return a.x < b.x || (a.x == b.x && (a.y < b.y || (a.y == b.y && a.z < b.z)));
-  });
   Stacked most;
-  size_t run = 0;
+  if (n == 0) return most;
+  size_t cap = 16;
+  while (cap < 2 * n) cap <<= 1;
+  std::vector<uint32_t> first(cap, 0);  // 1 + the first point at the slot's position
+  std::vector<uint32_t> count(cap, 0);
+  auto bits = [](float v) {
+    v += 0.0f;  // -0 as +0: they compare equal, so they must hash alike
+    uint32_t u;
+    std::memcpy(&u, &v, sizeof u);
+    return uint64_t(u);
+  };
   for (size_t i = 0; i < n; ++i) {
-    run = i > 0 && sorted[i] == sorted[i - 1] ? run + 1 : 1;
-    if (run > most.count) most = {run, sorted[i]};
+    const Vec3f& p = points[i];
+    uint64_t h = (bits(p.x) * 0x9E3779B97F4A7C15ull) ^ (bits(p.y) * 0xC2B2AE3D27D4EB4Full) ^
+                 (bits(p.z) * 0x165667B19E3779F9ull);
+    h ^= h >> 29;
+    size_t s = size_t(h) & (cap - 1);
+    while (first[s] != 0 && !(points[first[s] - 1] == p)) s = (s + 1) & (cap - 1);
+    if (first[s] == 0) first[s] = uint32_t(i + 1);
+    if (++count[s] > most.count) most = {count[s], p};
   }
   return most;
 }

@@ -8,6 +8,7 @@
 #include <malloc.h>
 #include <tbb/parallel_for.h>
 
+#include <algorithm>
 #include <cmath>
 #include <memory>
 #include <string>
@@ -193,6 +194,69 @@ TEST(AnnCgal, MemoryEstimateMatchesWhatMallocGave) {
     EXPECT_LT(estimate, 1.1 * held) << spec << ": estimate " << estimate << ", malloc " << held;
   }
 #endif
+}
+
+// A point exactly at the cap, by the float distance the interface (and brute)
+// computes, is kept: ANN's own distance is a double and may lie an ulp or two
+// beyond it. And radius() is exact whatever eps.
+TEST(AnnIndex, RadiusCapIsDecidedOnTheFloatDistance) {
+  const std::vector<Vec3f> points = uniform_points(2000, 5);
+  const std::vector<Vec3f> queries = uniform_points(50, 6);
+  for (const char* spec : {"ann", "ann:eps=0.5"}) {
+    std::unique_ptr<PointIndex> index = make_index(spec);
+    index->build(points.data(), points.size());
+    std::vector<Neighbor> out;
+    QueryStats stats;
+    size_t kept = 0;
+    for (const Vec3f& q : queries)
+      for (size_t i = 0; i < points.size(); i += 97) {
+        const float r2 = length_squared(points[i] - q);
+        index->radius(q, r2, out, stats);
+        bool found = false;
+        for (const Neighbor& n : out) {
+          EXPECT_LE(n.dist2, r2) << spec;
+          found = found || n.id == i;
+        }
+        EXPECT_TRUE(found) << spec << ": point " << i << " at exactly the radius";
+        kept += found;
+      }
+    EXPECT_EQ(kept, queries.size() * ((points.size() + 96) / 97)) << spec;
+  }
+  std::unique_ptr<PointIndex> exact = make_index("ann");
+  exact->build(points.data(), points.size());
+  std::vector<Neighbor> out;
+  QueryStats stats;
+  for (const Vec3f& q : queries) {
+    std::vector<float> d2;
+    for (const Vec3f& p : points) d2.push_back(length_squared(p - q));
+    std::sort(d2.begin(), d2.end());
+    exact->knn(q, 10, d2[9], out, stats);  // the cap at the 10th distance: all 10 within it
+    EXPECT_EQ(out.size(), 10u);
+  }
+}
+
+// CGAL's sliding_midpoint build recurses once a coincident point: a large
+// cluster at one position is refused with a message instead of a crash;
+// sliding_fair builds it.
+TEST(CgalIndex, ManyCoincidentPointsAreRefusedNotACrash) {
+  const std::vector<Vec3f> same(5000, Vec3f(0.5f, 0.25f, 0.125f));
+  std::unique_ptr<PointIndex> index = make_index("cgal");
+  try {
+    index->build(same.data(), same.size());
+    ADD_FAILURE() << "built";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("5000 points at"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("split=sliding_fair"), std::string::npos) << e.what();
+  }
+  std::unique_ptr<PointIndex> fair = make_index("cgal:split=sliding_fair");
+  fair->build(same.data(), same.size());
+  std::vector<Neighbor> out;
+  QueryStats stats;
+  fair->knn(Vec3f(0, 0, 0), 7, INFINITY, out, stats);
+  EXPECT_EQ(out.size(), 7u);
+  // Below the limit the default builds as before (the conformance suite's 500).
+  const std::vector<Vec3f> some(1500, Vec3f(0.5f, 0.25f, 0.125f));
+  EXPECT_NO_THROW(index->build(some.data(), some.size()));
 }
 
 }  // namespace

@@ -59,7 +59,8 @@ class Broken final : public pmlab::plugin::Index {
 
  private:
   size_t n_ = 0;
-  mutable std::atomic<int> inside_{0};
+  // Process-wide, as the state of a library that is not thread-safe is (ANN's).
+  static inline std::atomic<int> inside_{0};
 };
 
 }  // namespace

@@ -8,6 +8,7 @@
 
 #include <atomic>
 #include <cmath>
+#include <functional>
 #include <string>
 #include <thread>
 
@@ -167,23 +168,27 @@ TEST(Plugin, StaysLoadedWhileAnIndexFromItLives) {
   EXPECT_FALSE(loaded(broken("factory_null")));
 }
 
+// Its state is the library's, not an index's: two indexes from it (two maps)
+// must not search at once either.
 TEST(Plugin, SearchesOfAPluginThatIsNotConcurrentRunOneAtATime) {
-  std::unique_ptr<PointIndex> index = make_index("plugin:path=" + broken("serial"));
-  EXPECT_FALSE(index->concurrent());  // measurements on more threads say "serialized"
+  std::unique_ptr<PointIndex> one = make_index("plugin:path=" + broken("serial"));
+  std::unique_ptr<PointIndex> two = make_index("plugin:path=" + broken("serial"));
+  EXPECT_FALSE(one->concurrent());  // measurements on more threads say "serialized"
   const std::vector<Vec3f> p = uniform_points(10, 1);
-  index->build(p.data(), p.size());
+  one->build(p.data(), p.size());
+  two->build(p.data(), p.size());
   std::atomic<int> failed{0};
-  auto search = [&] {
+  auto search = [&](const PointIndex& index) {
     std::vector<Neighbor> out;
     QueryStats stats;
     for (int i = 0; i < 100; ++i) try {
-        index->knn(p[0], 3, INFINITY, out, stats);
+        index.knn(p[0], 3, INFINITY, out, stats);
       } catch (const InputError&) {
         ++failed;
       }
   };
-  std::thread a(search), b(search);
-  a.join(), b.join();
+  std::thread a(search, std::cref(*one)), b(search, std::cref(*one)), c(search, std::cref(*two));
+  a.join(), b.join(), c.join();
   EXPECT_EQ(failed, 0);  // the plugin throws when two searches overlap
 }
 

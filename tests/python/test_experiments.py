@@ -38,7 +38,7 @@ def test_the_groups_and_their_order():
         "cache": ["cache_knee", "cache_locality", "cache_sim", "cache_split", "cache_split_time",
                   "cache_perf"],
         "accuracy": ["accuracy_scenes", "accuracy_checks"],
-        "libraries": ["libraries"]}
+        "libraries": ["libraries_exact", "libraries_recall"]}
 
 
 def test_every_figure_and_section_is_named_after_an_experiment_of_its_group():
@@ -79,7 +79,7 @@ def test_an_unknown_experiment_exits_2_with_the_known_list():
     assert r.returncode == 2
     assert ("experiments/run: unknown experiment 'nope' (known: paper cache accuracy libraries "
             "fig3_4") in r.stderr
-    assert "accuracy_checks libraries)" in r.stderr
+    assert "accuracy_checks libraries_exact libraries_recall)" in r.stderr
     r = driver("--nope")
     assert r.returncode == 2
 

@@ -90,10 +90,11 @@ query = { checks = [8, 64] }
     ctx.tmp.mkdir()
     ctx.out = tmp_path / "out"
     ctx.out.mkdir()
-    runner.libraries(ctx)
+    runner.libraries_exact(ctx)
+    runner.libraries_recall(ctx)
 
     from pmlab.csvio import read
-    rows = read(str(ctx.out / "libraries.csv"))
+    rows = read(str(ctx.out / "libraries_exact.csv")) + read(str(ctx.out / "libraries_recall.csv"))
     assert {r["data_set"] for r in rows} == {"uniform-4k", "cornell-photons-4k",
                                             "terrain-photons-4k"}
     assert {r["part"] for r in rows} == {"tuning", "exact", "recall"}
@@ -114,7 +115,7 @@ query = { checks = [8, 64] }
     assert verdicts <= {"faster", "slower", "same within noise"}, verdicts
     assert {tuple(c["key"][:3]) for c in comparisons} >= {("uniform-4k", "jensen", "grid"),
                                                          ("uniform-4k", "grid", "jensen")}
-    for name in ("libraries", "libraries_recall"):
+    for name in ("libraries_exact", "libraries_recall"):
         assert is_png(ctx.out / f"{name}.png"), name
 
     reports.write("libraries", str(ctx.out))

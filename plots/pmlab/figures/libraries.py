@@ -1,6 +1,8 @@
 """The libraries group's figures: exact back ends as query time against k,
 one panel per data set; approximate ones as recall against queries per
 second with their Pareto fronts, ann-benchmarks style."""
+import os
+
 from .. import libraries as lib
 from ..csvio import read
 from . import figure, plt, save
@@ -16,9 +18,9 @@ def _panels(n):
     return fig, flat
 
 
-@figure("libraries")
-def libraries(csv, png):
-    """libraries: median query time against k per exact back end, one panel
+@figure("libraries_exact")
+def libraries_exact(csv, png):
+    """libraries_exact: median query time against k per exact back end, one panel
     per data set, one thread, no radius cap; solid at the back end's
     defaults, dotted at the setting the tuning found fastest."""
     rows = [r for r in read(csv) if r["part"] == "exact" and int(r["threads"]) == 1
@@ -86,6 +88,12 @@ def recall_figure(rows, png, title):
 @figure("libraries_recall")
 def libraries_recall(csv, png):
     """libraries_recall: the approximate back ends' knobs as recall against
-    queries per second with each one's Pareto front (up and right is better)."""
-    recall_figure(read(csv), png, "approximate searches: recall against speed (up and right is "
+    queries per second with each one's Pareto front (up and right is
+    better), the exact back ends of libraries_exact.csv beside the CSV, when
+    it is there, at recall 1."""
+    rows = read(csv)
+    exact = os.path.join(os.path.dirname(str(csv)), "libraries_exact.csv")
+    if os.path.exists(exact):
+        rows += read(exact)
+    recall_figure(rows, png, "approximate searches: recall against speed (up and right is "
                   "better; lines: each back end's Pareto front)")

@@ -20,7 +20,13 @@ GROUP = "libraries"
 
 
 def rows(d):
-    return read(os.path.join(d, "libraries.csv"))
+    """The rows of libraries_exact.csv and libraries_recall.csv, those there."""
+    out = []
+    for name in ("libraries_exact.csv", "libraries_recall.csv"):
+        path = os.path.join(d, name)
+        if os.path.exists(path):
+            out += read(path)
+    return out
 
 
 def us(s):
@@ -68,23 +74,22 @@ def order_text(stats, ds, g):
 
 @head(GROUP)
 def opening(d):
-    path = os.path.join(d, "libraries.csv")
     out = ["# pmlab: index libraries compared on photon-shaped data\n",
            "Written by `experiments/run libraries` from the study in "
            "`experiments/libraries.toml`. Times are medians over the repetitions; every "
            "\"faster\" or \"slower\" below is `pmlab stats`' verdict (Mann-Whitney U, p < 0.05, "
            "and a 95 % bootstrap interval of the ratio of medians that excludes 1).\n"]
-    if os.path.exists(path):
-        rs = rows(d)
-        if rs:
-            r = rs[0]
-            out.append(f"Machine: {r.get('cpu')}; {r.get('compiler')} {r.get('flags')}; revision "
-                       f"{r.get('git')}; {r.get('date')}.\n")
-            libs = str(r.get("libraries"))
-            out.append(f"Libraries measured, as their headers report them: {libs}." +
-                       (" Debian 12 packages nanoflann as 1.4.3, whose header still says "
-                        "1.4.2; newer releases add a concurrent build and a radius-capped k-NN "
-                        "search, not measured here." if "nanoflann 1.4.2" in libs else "") + "\n")
+    rs = rows(d)
+    if rs:
+        r = rs[0]
+        out.append(f"Machine: {r.get('cpu')}; {r.get('compiler')} {r.get('flags')}; revision "
+                   f"{r.get('git')}; {r.get('date')}.\n")
+        libs = str(r.get("libraries"))
+        out.append(f"Libraries measured, as their headers report them: {libs}." +
+                   (" Debian 12 packages nanoflann as 1.4.3, whose header still says "
+                    "1.4.2; newer releases add a concurrent build and a radius-capped k-NN "
+                    "search, not measured here." if "nanoflann 1.4.2" in libs else "") + "\n")
+        out += ["## The data sets\n", data_set_table(rs)]
     return out
 
 
@@ -281,18 +286,18 @@ def tuning_section(d, rs):
             table(["back end", "setting: us", "chosen"], body)]
 
 
-@section(GROUP, "libraries")
-def libraries_section(d):
+@section(GROUP, "libraries_exact")
+def exact_section(d):
     rs = rows(d)
     stats = stats_of(d)
     ks = sorted({int(r["k"]) for r in rs if r["part"] == "exact"})
     middle = min(ks, key=lambda k: abs(k - 50)) if ks else 50
-    out = ["## The data sets\n", data_set_table(rs)]
+    out = []
     for k in [k for k in (50, 500) if k in ks] or ks[-1:]:
         out += [f"## Headline: {k}-NN, exact back ends, one thread, no radius cap\n",
                 "Median query time in microseconds and the rank on each data set.\n",
                 headline(rs, k)]
-    out += ["![exact back ends: time against k](libraries.png)\n",
+    out += ["![exact back ends: time against k](libraries_exact.png)\n",
             "## The ranking per workload\n", ranking_table(rs, stats),
             "## Where the ranking changes\n",
             "Kendall's tau compares the orders of the medians (1: the same order, -1: "
@@ -310,8 +315,11 @@ def libraries_section(d):
                 "serialized back end (ANN, whose search state is global) cannot gain.\n",
                 threads_table(rs, middle)]
     out += tuning_section(d, rs)
-    if any(r["part"] == "recall" for r in rs):
-        out += ["## Approximate searches: recall against speed\n",
-                "![recall against queries per second](libraries_recall.png)\n",
-                recall_table(rs)]
     return "\n".join(out)
+
+
+@section(GROUP, "libraries_recall")
+def recall_section(d):
+    return "\n".join(["## Approximate searches: recall against speed\n",
+                      "![recall against queries per second](libraries_recall.png)\n",
+                      recall_table(rows(d))])

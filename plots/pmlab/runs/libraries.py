@@ -1,10 +1,11 @@
 """The libraries group (the study of experiments/libraries.toml): every
 index back end on uniform and photon-shaped data sets. The study is
-expanded into sweeps of kind `index`, one per data set and part (tuning,
-exact, recall, in that order: the tuning's fastest setting of each back end
-joins the exact part beside its default), joined into
-results/libraries/libraries.csv with `data_set` and `part` columns, drawn,
-and compared by `pmlab stats` (libraries_stats.json) for the report."""
+expanded into sweeps of kind `index`, one per data set and part: tuning
+and exact (libraries_exact: the tuning's fastest setting of each back end
+joins the exact part beside its default; every pair compared by `pmlab
+stats`, libraries_stats.json) and recall (libraries_recall), each joined
+into results/libraries/NAME.csv with `data_set` and `part` columns and
+drawn."""
 import json
 import math
 import os
@@ -116,58 +117,76 @@ def exact_specs(study):
     return list(study["exact"]["index"])
 
 
+class Sweeps:
+    """The study's sweeps of one experiment: configs written to the run's
+    temporary directory, run through ctx.sweep, remembered for the join."""
+
+    def __init__(self, ctx, study):
+        self.ctx, self.study = ctx, study
+        self.tmp = ctx.tmp / "libraries"
+        os.makedirs(self.tmp, exist_ok=True)
+        self.build_params = describe.build_params(describe.load(ctx.pmlab), "index")
+        self.runs = []  # (config name, data set, part)
+
+    def run(self, part, ds, fixed, axes, repetitions=None):
+        name = f"libraries_{part}_{ds}".replace("-", "_").replace(".", "_")
+        write_config(self.tmp / f"{name}.toml", name, repetitions or self.study["repetitions"],
+                     dict(fixed, queries=self.study["queries"]), axes, self.build_params)
+        print(f"experiments/run: libraries: {part} on {ds}", file=sys.stderr, flush=True)
+        self.ctx.sweep(name, config=self.tmp / f"{name}.toml")
+        self.runs.append((name, ds, part))
+        return self.ctx.out / f"{name}.csv"
+
+
 @experiment("libraries")
-def libraries(ctx):
-    """Every index back end on uniform and photon-shaped data sets (1e6
-    points; 1e5 with --quick): each one's size knob tuned, then build and
-    query time, memory, points examined and recall against k, the radius
-    cap and threads, and the approximate ones' knobs as recall against
-    speed (experiments/libraries.toml)."""
+def libraries_exact(ctx):
+    """The exact back ends on uniform and photon-shaped data sets (1e6
+    points; 1e5 with --quick; experiments/libraries.toml): each one's size
+    knob tuned, then build and query time, memory and points examined
+    against k, the radius cap and threads, every pair compared by pmlab
+    stats."""
     study = load(PATH, ctx.quick)
     load_defaults(ctx)
+    sweeps = Sweeps(ctx, study)
     sets = data_sets(ctx, study)
-    reps, queries = study["repetitions"], study["queries"]
-    tmp = ctx.tmp / "libraries"
-    os.makedirs(tmp, exist_ok=True)
-    runs = []  # (config name, data set, part)
-
-    build_params = describe.build_params(describe.load(ctx.pmlab), "index")
-
-    def sweep(part, ds, fixed, axes, repetitions=reps):
-        name = f"libraries_{part}_{ds}".replace("-", "_").replace(".", "_")
-        write_config(tmp / f"{name}.toml", name, repetitions, fixed, axes, build_params)
-        print(f"experiments/run: libraries: {part} on {ds}", file=sys.stderr, flush=True)
-        ctx.sweep(name, config=tmp / f"{name}.toml")
-        runs.append((name, ds, part))
-
     tuning = tuning_specs(study)
+    tuning_rows = []
     for ds, data in sets:
-        sweep("tuning", ds, dict(data, queries=queries, threads=1, k=study["tuning"]["k"]),
-              {"index": [s for specs in tuning.values() for s in specs]},
-              study["tuning"].get("repetitions", reps))
-    tuned = fastest_settings([r for name, _, part in runs if part == "tuning"
-                              for r in read(str(ctx.out / f"{name}.csv"))], tuning)
+        csv = sweeps.run("tuning", ds, dict(data, threads=1, k=study["tuning"]["k"]),
+                         {"index": [s for specs in tuning.values() for s in specs]},
+                         study["tuning"].get("repetitions"))
+        tuning_rows += read(str(csv))
+    tuned = fastest_settings(tuning_rows, tuning)
     comparisons = []
     for ds, data in sets:
         specs = exact_specs(study) + tuned
-        sweep("exact", ds, dict(data, queries=queries),
-              {"index": specs, "threads": study["threads"], "k": study["k"],
-               "radius_cap": study["radius_cap"]})
-        comparisons += compare(ctx, ctx.out / f"{runs[-1][0]}.csv", ds, specs)
-    for ds, data in sets:
+        csv = sweeps.run("exact", ds, data, {"index": specs, "threads": study["threads"],
+                                             "k": study["k"], "radius_cap": study["radius_cap"]})
+        comparisons += compare(ctx, csv, ds, specs)
+    join(ctx.out, "libraries_exact", sweeps.runs)
+    write_json(ctx.out / "libraries_tuned.json", {"tuned": tuned, "tuning": tuning})
+    write_json(ctx.out / "libraries_stats.json", comparisons)
+    plot("libraries_exact", ctx.out / "libraries_exact.csv", ctx.out / "libraries_exact.png")
+
+
+@experiment("libraries")
+def libraries_recall(ctx):
+    """The approximate back ends' knobs (FLANN's trees and checks, ANN's and
+    CGAL's eps) on the same data sets, one thread: recall against queries
+    per second, with each one's Pareto front (experiments/libraries.toml)."""
+    study = load(PATH, ctx.quick)
+    sweeps = Sweeps(ctx, study)
+    for ds, data in data_sets(ctx, study):
         for b, knobs in study["recall"].items():
             if not isinstance(knobs, dict):
                 continue
             (key, values), = knobs["query"].items()
-            sweep(f"recall_{b}", ds, dict(data, queries=queries, threads=1, radius_cap="max_dist"),
-                  {"index": knobs["build"], "index_query": [f"{b}:{key}={v}" for v in values],
-                   # largest first: the ground truth cached for it serves the smaller k
-                   "k": sorted(study["recall"]["k"], reverse=True)})
-    join(ctx.out, runs)
-    for figure in ("libraries", "libraries_recall"):
-        plot(figure, ctx.out / "libraries.csv", ctx.out / f"{figure}.png")
-    write_json(ctx.out / "libraries_tuned.json", {"tuned": tuned, "tuning": tuning})
-    write_json(ctx.out / "libraries_stats.json", comparisons)
+            sweeps.run(f"recall_{b}", ds, dict(data, threads=1, radius_cap="max_dist"),
+                       {"index": knobs["build"], "index_query": [f"{b}:{key}={v}" for v in values],
+                        # largest first: the ground truth cached for it serves the smaller k
+                        "k": sorted(study["recall"]["k"], reverse=True)})
+    join(ctx.out, "libraries_recall", sweeps.runs)
+    plot("libraries_recall", ctx.out / "libraries_recall.csv", ctx.out / "libraries_recall.png")
 
 
 def write_json(path, value):
@@ -192,21 +211,21 @@ def compare(ctx, csv, ds, specs):
     return out
 
 
-def join(d, runs):
-    """D/libraries.csv: every run's rows with its data set and part, the
-    sweeps' CSVs and configs removed (the configs are kept in one JSON)."""
+def join(d, name, runs):
+    """D/NAME.csv: every run's rows with its data set and part, the sweeps'
+    CSVs and configs removed (the configs are kept in D/NAME.json)."""
     fields, rows, configs = None, [], {}
-    for name, ds, part in runs:
-        for row in read(str(d / f"{name}.csv"), numbers=False):
+    for sweep, ds, part in runs:
+        for row in read(str(d / f"{sweep}.csv"), numbers=False):
             if fields is None:
                 fields = ["data_set", "part"] + list(row)
             rows.append(dict(row, data_set=ds, part=part.split("_")[0]))
-        with open(d / f"{name}.json") as f:
-            configs[name] = json.load(f)
-        os.remove(d / f"{name}.csv")
-        os.remove(d / f"{name}.json")
-        png = d / f"{name}.png"
+        with open(d / f"{sweep}.json") as f:
+            configs[sweep] = json.load(f)
+        os.remove(d / f"{sweep}.csv")
+        os.remove(d / f"{sweep}.json")
+        png = d / f"{sweep}.png"
         if png.exists():
             os.remove(png)
-    write_dicts(str(d / "libraries.csv"), fields or [], rows)
-    write_json(d / "libraries.json", configs)
+    write_dicts(str(d / f"{name}.csv"), fields or [], rows)
+    write_json(d / f"{name}.json", configs)
