@@ -38,6 +38,7 @@
 
 #include "base/error.h"
 #include "base/shortest_text.h"
+#include "indexes/eps_param.h"
 #include "indexes/index.h"
 #include "indexes/stacked_points.h"
 
@@ -147,16 +148,7 @@ class AnnIndex final : public PointIndex {
     memory_ = estimate_memory();
   }
 
-  // Read on every call, with its default when absent, so the setting is what
-  // the last spec says.
-  void set_query_params(SpecReader& params) override {
-    const double eps = params.number(
-        "eps", 0,
-        "approximation: each reported distance within (1+eps) of the true one (0: exact)");
-    if (!(eps >= 0) || !std::isfinite(eps))
-      throw UsageError("ann: eps = " + std::to_string(eps) + ": must be finite and >= 0");
-    eps_ = eps;
-  }
+  void set_query_params(SpecReader& params) override { eps_ = read_eps(params, "ann"); }
 
   void knn(const Vec3f& q, size_t k, float r2max, std::vector<Neighbor>& out,
            QueryStats& stats) const override {

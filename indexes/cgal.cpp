@@ -43,6 +43,7 @@
 
 #include "base/error.h"
 #include "base/shortest_text.h"
+#include "indexes/eps_param.h"
 #include "indexes/index.h"
 #include "indexes/stacked_points.h"
 
@@ -121,15 +122,7 @@ class CgalIndex final : public PointIndex {
     memory_ = estimate_memory();
   }
 
-  // Read on every call, with its default when absent.
-  void set_query_params(SpecReader& params) override {
-    const double eps = params.number(
-        "eps", 0,
-        "approximation: each reported distance within (1+eps) of the true one (0: exact)");
-    if (!(eps >= 0) || !std::isfinite(eps))
-      throw UsageError("cgal: eps = " + std::to_string(eps) + ": must be finite and >= 0");
-    eps_ = eps;
-  }
+  void set_query_params(SpecReader& params) override { eps_ = read_eps(params, "cgal"); }
 
   void knn(const Vec3f& q, size_t k, float r2max, std::vector<Neighbor>& out,
            QueryStats& stats) const override {

@@ -63,3 +63,19 @@ def scene_spec(ctx, name):
     text = (scenes / f"{name}.toml").read_text().replace("@SHARED@", str(shared))
     (ctx.out / "scenes" / f"{name}.toml").write_text(text)
     return str(ctx.out / "scenes" / f"{name}.toml")
+
+
+def write_sweep_config(path, name, kind, repetitions, description, fixed, axes, build_params):
+    """PATH: a pmlab sweep config of KIND. An axis of a build parameter
+    (build_params: the kind's, from pmlab sweep --describe's roles) goes to
+    [build], any other to [query]."""
+    build = {k: v for k, v in axes.items() if k in build_params}
+    query = {k: v for k, v in axes.items() if k not in build_params}
+    text = [f'name = "{name}"', f'kind = "{kind}"', f"repetitions = {repetitions}",
+            f"description = {toml_value(description)}", "", "[fixed]"]
+    text += [f"{k} = {toml_value(v)}" for k, v in fixed.items()]
+    for table, entries in (("build", build), ("query", query)):
+        if entries:
+            text += ["", f"[{table}]"] + [f"{k} = {toml_value(v)}" for k, v in entries.items()]
+    with open(path, "w") as f:
+        f.write("\n".join(text) + "\n")

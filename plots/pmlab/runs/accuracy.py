@@ -18,7 +18,7 @@ from ..context import Failed
 from ..csvio import read, write_dicts
 from ..experiments import experiment
 from ..figures import plot
-from ..study_files import load, scene_spec, toml_value
+from ..study_files import load, scene_spec, write_sweep_config
 
 DEVNULL = subprocess.DEVNULL
 
@@ -48,17 +48,9 @@ def configs(study, name, scene, reference, out_dir, build_params):
             fixed.pop(key, None)
         fixed.update(scene=scene, reference=reference)
         repetitions = fixed.pop("repetitions")
-        build = {k: v for k, v in axes.items() if k in build_params}
-        query = {k: v for k, v in axes.items() if k not in build_params}
         config = f"accuracy_{name}_{sname}"
-        text = [f'name = "{config}"', 'kind = "scene"', f"repetitions = {repetitions}",
-                f'description = "speed against error on {name}: {sname}"', "", "[fixed]"]
-        text += [f"{k} = {toml_value(v)}" for k, v in fixed.items()]
-        for table, entries in (("build", build), ("query", query)):
-            if entries:
-                text += ["", f"[{table}]"] + [f"{k} = {toml_value(v)}" for k, v in entries.items()]
-        with open(os.path.join(out_dir, config + ".toml"), "w") as f:
-            f.write("\n".join(text) + "\n")
+        write_sweep_config(os.path.join(out_dir, config + ".toml"), config, "scene", repetitions,
+                           f"speed against error on {name}: {sname}", fixed, axes, build_params)
         names.append(config)
     return names
 

@@ -16,7 +16,7 @@ from .. import describe
 from ..csvio import read, write_dicts
 from ..experiments import ROOT, experiment
 from ..figures import plot
-from ..study_files import load, scene_spec, toml_value
+from ..study_files import load, scene_spec, write_sweep_config
 
 PATH = ROOT / "experiments" / "libraries.toml"
 
@@ -47,21 +47,6 @@ def data_sets(ctx, study):
         out.append((f"{name}-{size_label(n)}",
                     {"data": "photons", "scene": spec, "query_data": "surface", "points": n}))
     return out
-
-
-def write_config(path, name, repetitions, fixed, axes, build_params):
-    """A sweep config of kind index: the axes of a build parameter (by pmlab
-    sweep --describe's roles) go to [build], the others to [query]."""
-    build = {k: v for k, v in axes.items() if k in build_params}
-    query = {k: v for k, v in axes.items() if k not in build_params}
-    text = [f'name = "{name}"', 'kind = "index"', f"repetitions = {repetitions}",
-            f'description = "index libraries: {name}"', "", "[fixed]"]
-    text += [f"{k} = {toml_value(v)}" for k, v in fixed.items()]
-    for table, entries in (("build", build), ("query", query)):
-        if entries:
-            text += ["", f"[{table}]"] + [f"{k} = {toml_value(v)}" for k, v in entries.items()]
-    with open(path, "w") as f:
-        f.write("\n".join(text) + "\n")
 
 
 def tuning_specs(study):
@@ -130,8 +115,9 @@ class Sweeps:
 
     def run(self, part, ds, fixed, axes, repetitions=None):
         name = f"libraries_{part}_{ds}".replace("-", "_").replace(".", "_")
-        write_config(self.tmp / f"{name}.toml", name, repetitions or self.study["repetitions"],
-                     dict(fixed, queries=self.study["queries"]), axes, self.build_params)
+        write_sweep_config(self.tmp / f"{name}.toml", name, "index",
+                           repetitions or self.study["repetitions"], f"index libraries: {name}",
+                           dict(fixed, queries=self.study["queries"]), axes, self.build_params)
         print(f"experiments/run: libraries: {part} on {ds}", file=sys.stderr, flush=True)
         self.ctx.sweep(name, config=self.tmp / f"{name}.toml")
         self.runs.append((name, ds, part))
