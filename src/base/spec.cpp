@@ -86,9 +86,10 @@ std::string SpecReader::string(const std::string& key, const std::string& fallba
 
 std::vector<std::pair<std::string, std::string>> SpecReader::unasked() const {
   std::vector<std::pair<std::string, std::string>> rest;
-  for (auto& [k, v] : spec_.params)
-    if (std::none_of(asked_.begin(), asked_.end(), [&](const SpecParam& p) { return p.key == k; }))
-      rest.emplace_back(k, v);
+  for (const auto& kv : spec_.params)  // not a structured binding: clang 14 cannot capture one
+    if (std::none_of(asked_.begin(), asked_.end(),
+                     [&](const SpecParam& p) { return p.key == kv.first; }))
+      rest.push_back(kv);
   return rest;
 }
 
