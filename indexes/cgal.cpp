@@ -105,13 +105,14 @@ class CgalIndex final : public PointIndex {
     // CGAL 5.5's sliding_midpoint splits a cell of coincident points by
     // cutting one point off a level: 1e5 points at one position overflowed
     // the stack (measured), and a cluster of m costs m^2. Refused beyond a
-    // depth that is safe and quick (sliding_fair built 1e5 of them in 28 ms).
+    // depth that is safe and quick.
     if (split_ == "sliding_midpoint") {
       const Stacked most = most_stacked(points, n);
       if (most.count > kMaxStacked)
         throw InputError("cgal: " + describe_stacked(most) + ", more than " +
                          std::to_string(kMaxStacked) + ": CGAL's sliding_midpoint build " +
-                         "recurses once a coincident point; use split=sliding_fair");
+                         "recurses once a coincident point (remove the duplicates, or use "
+                         "another back end)");
     }
     std::vector<PointAndId> items;
     items.reserve(n);
@@ -216,22 +217,22 @@ std::unique_ptr<PointIndex> make(const std::string& split, unsigned bucket) {
 std::unique_ptr<PointIndex> make_cgal(SpecReader& params) {
   const std::string split = params.string(
       "split", "sliding_midpoint",
-      "splitter: sliding_midpoint, sliding_fair (bucket >= 3; CGAL's median and midpoint ones "
-      "refused: their builds overflow the stack on duplicates)");
+      "splitter: sliding_midpoint (CGAL's others refused: their builds overflow the stack or "
+      "read out of bounds on duplicate points)");
   const long bucket = params.integer("bucket", 10, "points per leaf at most");
   if (bucket < 1 || bucket > long(UINT32_MAX))
     throw UsageError("cgal: bucket = " + std::to_string(bucket) + ": must be at least 1");
   const unsigned b = unsigned(bucket);
   if (split == "sliding_midpoint") return make<CGAL::Sliding_midpoint<Traits>>(split, b);
-  if (split == "sliding_fair") {
-    // Crashed (stack overflow) on the conformance suite at bucket = 1; passed
-    // it at 3 and 10.
-    if (b < 3)
-      throw UsageError("cgal: split = sliding_fair with bucket = " + std::to_string(b) +
-                       ": refused, CGAL 5.5's build overflows the stack with it below "
-                       "bucket = 3 on duplicate points");
-    return make<CGAL::Sliding_fair<Traits>>(split, b);
-  }
+  // CGAL 5.5's sliding_fair reads a coordinate at index -1 when every point
+  // of a cell coincides (Point_container.h, balanced_sliding_fair: the
+  // widest axis of a cell of zero extent is -1), found by UBSan on the
+  // conformance suite's duplicate sets; below bucket 3 it also overflowed
+  // the stack there.
+  if (split == "sliding_fair")
+    throw UsageError(
+        "cgal: split = sliding_fair: refused, CGAL 5.5's build reads out of bounds "
+        "on coincident points; use sliding_midpoint");
   // CGAL 5.5's build recurses without end (stack overflow) with these on
   // inputs of the conformance suite (tests/indexes/index_test.cpp): each
   // crashed on its hard cases at bucket = 1, median_of_rectangle only there,
@@ -243,8 +244,8 @@ std::unique_ptr<PointIndex> make_cgal(SpecReader& params) {
     if (split == broken)
       throw UsageError("cgal: split = " + split +
                        ": refused, CGAL 5.5's build overflows the stack with it on duplicate "
-                       "points; use sliding_midpoint or sliding_fair");
-  throw UsageError("cgal: split = '" + split + "': must be sliding_midpoint or sliding_fair");
+                       "points; use sliding_midpoint");
+  throw UsageError("cgal: split = '" + split + "': must be sliding_midpoint");
 }
 
 }  // namespace pmlab

@@ -24,7 +24,20 @@ TEST(ResidentMemory, ReadsTheAnonymousFigureOfARecordedFile) {
   EXPECT_EQ(resident_anonymous_bytes(test::temp_dir() + "/smaps/missing"), std::nullopt);
 }
 
+// Not under AddressSanitizer: its allocator keeps freed memory in quarantine
+// (resident) and malloc_trim does not reach it.
+#if defined(__SANITIZE_ADDRESS__)
+#define PMLAB_ASAN_ALLOCATOR 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define PMLAB_ASAN_ALLOCATOR 1
+#endif
+#endif
+
 TEST(ResidentMemory, ATouchedAllocationIsMeasuredAndAFreedOneIsNot) {
+#ifdef PMLAB_ASAN_ALLOCATOR
+  GTEST_SKIP() << "AddressSanitizer's allocator quarantines what is freed";
+#endif
   if (!trimmed_resident_anonymous_bytes()) GTEST_SKIP() << "no /proc/self/smaps_rollup here";
   constexpr size_t kBytes = size_t(64) << 20;
   std::unique_ptr<char[]> kept;

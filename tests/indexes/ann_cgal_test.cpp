@@ -89,8 +89,7 @@ TEST_P(EpsSearch, EpsMakesItApproximateWithHighRecall) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Backends, EpsSearch,
-                         ::testing::Values("ann", "ann:tree=bd", "cgal",
-                                           "cgal:split=sliding_fair,bucket=3"),
+                         ::testing::Values("ann", "ann:tree=bd", "cgal", "cgal:bucket=3"),
                          [](const auto& info) {
                            std::string s = info.param;
                            for (char& ch : s)
@@ -184,7 +183,7 @@ TEST(AnnCgal, MemoryEstimateMatchesWhatMallocGave) {
 #else
   const std::vector<Vec3f> points = uniform_points(100000, 51);
   for (const char* spec : {"ann", "ann:bucket=8", "ann:tree=bd", "ann:tree=bd,shrink=centroid",
-                           "ann:split=std", "cgal", "cgal:bucket=1", "cgal:split=sliding_fair"}) {
+                           "ann:split=std", "cgal", "cgal:bucket=1"}) {
     std::unique_ptr<PointIndex> index = make_index(spec);
     const size_t before = malloc_held();
     index->build(points.data(), points.size());
@@ -236,8 +235,7 @@ TEST(AnnIndex, RadiusCapIsDecidedOnTheFloatDistance) {
 }
 
 // CGAL's sliding_midpoint build recurses once a coincident point: a large
-// cluster at one position is refused with a message instead of a crash;
-// sliding_fair builds it.
+// cluster at one position is refused with a message instead of a crash.
 TEST(CgalIndex, ManyCoincidentPointsAreRefusedNotACrash) {
   const std::vector<Vec3f> same(5000, Vec3f(0.5f, 0.25f, 0.125f));
   std::unique_ptr<PointIndex> index = make_index("cgal");
@@ -246,17 +244,16 @@ TEST(CgalIndex, ManyCoincidentPointsAreRefusedNotACrash) {
     ADD_FAILURE() << "built";
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("5000 points at"), std::string::npos) << e.what();
-    EXPECT_NE(std::string(e.what()).find("split=sliding_fair"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("more than 2000"), std::string::npos) << e.what();
   }
-  std::unique_ptr<PointIndex> fair = make_index("cgal:split=sliding_fair");
-  fair->build(same.data(), same.size());
+  // Below the limit it builds and answers (the conformance suite's 500 too).
+  const std::vector<Vec3f> some(1500, Vec3f(0.5f, 0.25f, 0.125f));
+  index->build(some.data(), some.size());
   std::vector<Neighbor> out;
   QueryStats stats;
-  fair->knn(Vec3f(0, 0, 0), 7, INFINITY, out, stats);
+  index->knn(Vec3f(0, 0, 0), 7, INFINITY, out, stats);
   EXPECT_EQ(out.size(), 7u);
-  // Below the limit the default builds as before (the conformance suite's 500).
-  const std::vector<Vec3f> some(1500, Vec3f(0.5f, 0.25f, 0.125f));
-  EXPECT_NO_THROW(index->build(some.data(), some.size()));
+  EXPECT_THROW(make_index("cgal:split=sliding_fair"), UsageError);
 }
 
 }  // namespace

@@ -44,8 +44,7 @@ const std::string kVariants[] = {"jensen:record=28",
                                  "ann:split=std,bucket=8",
                                  "ann:tree=bd,shrink=centroid,split=std",
                                  "cgal:bucket=1",
-                                 "cgal:split=sliding_fair,bucket=3",
-                                 "cgal:split=sliding_fair",
+                                 "cgal:bucket=3",
                                  kPlugin,
                                  kPlugin + ",axis=y,partial=0"};
 

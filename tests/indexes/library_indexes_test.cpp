@@ -217,7 +217,7 @@ TEST(LibraryIndexes, BadParametersNameTheKey) {
       {"cgal:split=median_of_max_spread", "split"},
       {"cgal:split=fair", "split"},
       {"cgal:split=median_of_rectangle", "split"},
-      {"cgal:split=sliding_fair,bucket=2", "bucket"},
+      {"cgal:split=sliding_fair", "split"},
       {"cgal:split=midpoint_of_max_spread", "split"},
       {"cgal:split=midpoint_of_rectangle", "split"},
       {"cgal:bucket=0", "bucket"},
