@@ -59,10 +59,10 @@ def tuning_specs(study):
     return out
 
 
-def fastest_settings(rows, specs):
+def fastest_settings(rows, specs, defaults):
     """Per back end, the setting whose median query time, as a geometric mean
     over the data sets, is lowest; only those not the default (which `exact`
-    has anyway)."""
+    has anyway). defaults: backend_defaults()."""
     out = []
     for b, candidates in specs.items():
         def score(spec):
@@ -71,31 +71,23 @@ def fastest_settings(rows, specs):
                 return math.inf
             return statistics.geometric_mean(times)
         best = min(candidates, key=score)
-        if score(best) < math.inf and not is_default(best):
+        if score(best) < math.inf and not is_default(best, defaults):
             out.append(best)
     return out
 
 
-def is_default(spec):
-    """Whether the spec's parameters are the back end's defaults (pmlab knn
-    --list's figures, read once)."""
+def is_default(spec, defaults):
+    """Whether the spec's parameters are its back end's defaults."""
     name, _, params = spec.partition(":")
-    defaults = _defaults().get(name, {})
-    return all(defaults.get(k) == v for k, v in (p.split("=", 1) for p in params.split(",") if p))
+    mine = defaults.get(name, {})
+    return all(mine.get(k) == v for k, v in (p.split("=", 1) for p in params.split(",") if p))
 
 
-_DEFAULTS = {}
-
-
-def _defaults():
-    return _DEFAULTS
-
-
-def load_defaults(ctx):
+def backend_defaults(ctx):
+    """{back end: {parameter: default}}, from pmlab knn --list."""
     j = ctx.pmlab_json("knn", "--list", "--json")
-    _DEFAULTS.clear()
-    for b in j["backends"]:
-        _DEFAULTS[b["name"]] = {p["key"]: p["default"] for p in b["build"] + b["query"]}
+    return {b["name"]: {p["key"]: p["default"] for p in b["build"] + b["query"]}
+            for b in j["backends"]}
 
 
 def exact_specs(study):
@@ -132,7 +124,7 @@ def libraries_exact(ctx):
     against k, the radius cap and threads, every pair compared by pmlab
     stats."""
     study = load(PATH, ctx.quick)
-    load_defaults(ctx)
+    defaults = backend_defaults(ctx)
     sweeps = Sweeps(ctx, study)
     sets = data_sets(ctx, study)
     tuning = tuning_specs(study)
@@ -142,7 +134,7 @@ def libraries_exact(ctx):
                          {"index": [s for specs in tuning.values() for s in specs]},
                          study["tuning"].get("repetitions"))
         tuning_rows += read(str(csv))
-    tuned = fastest_settings(tuning_rows, tuning)
+    tuned = fastest_settings(tuning_rows, tuning, defaults)
     comparisons = []
     for ds, data in sets:
         specs = exact_specs(study) + tuned
