@@ -45,6 +45,7 @@
 #include "base/shortest_text.h"
 #include "indexes/eps_param.h"
 #include "indexes/index.h"
+#include "indexes/stacked_points.h"
 
 namespace pmlab {
 
@@ -84,36 +85,8 @@ struct CountingSphere {
   }
 };
 
-// CGAL 5.5's sliding_midpoint splits a cell of coincident points by cutting
-// one point off a level: 1e5 points at one position overflowed the stack
-// (measured), and a cluster of m costs m^2. The splitter refuses a cell of
-// more coincident points than this, at the node where CGAL meets it: a check
-// per node, where counting the input's duplicates first cost 59 ms a build
-// of 1e6 points (a third of the build).
+// The most coincident points the sliding_midpoint build is given.
 constexpr size_t kMaxStacked = 2000;
-
-template <class Base>
-class Guarded : public Base {
- public:
-  using Base::Base;
-  template <class Separator, class Container>
-  void operator()(Separator& sep, Container& c0, Container& c1) const {
-    if (c0.size() > kMaxStacked) {
-      const auto& box = c0.tight_bounding_box();
-      bool point = true;
-      for (int d = 0; d < 3; ++d) point = point && box.min_coord(d) == box.max_coord(d);
-      if (point)
-        throw InputError(
-            "cgal: " + std::to_string(c0.size()) + " points at (" +
-            std::to_string(box.min_coord(0)) + ", " + std::to_string(box.min_coord(1)) + ", " +
-            std::to_string(box.min_coord(2)) + "), more than " + std::to_string(kMaxStacked) +
-            ": CGAL's sliding_midpoint build recurses "
-            "once a coincident point (remove the duplicates, or use another back "
-            "end)");
-    }
-    Base::operator()(sep, c0, c1);
-  }
-};
 
 template <class Splitter>
 class CgalIndex final : public PointIndex {
@@ -129,6 +102,21 @@ class CgalIndex final : public PointIndex {
     memory_ = 0;
     if (n == 0) return;  // answers nothing: CGAL asserts a tree has points
     if (n > size_t(UINT32_MAX) - 1) throw InputError("cgal: ids are 32-bit: at most 2^32-2 points");
+    // CGAL 5.5's sliding_midpoint splits a cell of coincident points by
+    // cutting one point off a level: 1e5 points at one position overflowed
+    // the stack (measured), and a cluster of m costs m^2. Refused beyond a
+    // depth that is safe and quick. Counted here, before the build (59 ms of
+    // a 1e6-point build, about a sixth), not by a guard on CGAL's splitter at
+    // the node that meets the cluster: an exception thrown there leaks the
+    // tree's bounding box (Kd_tree deletes it only once built).
+    if (split_ == "sliding_midpoint") {
+      const Stacked most = most_stacked(points, n);
+      if (most.count > kMaxStacked)
+        throw InputError("cgal: " + describe_stacked(most) + ", more than " +
+                         std::to_string(kMaxStacked) + ": CGAL's sliding_midpoint build " +
+                         "recurses once a coincident point (remove the duplicates, or use "
+                         "another back end)");
+    }
     std::vector<PointAndId> items;
     items.reserve(n);
     for (size_t i = 0; i < n; ++i)
@@ -238,7 +226,7 @@ std::unique_ptr<PointIndex> make_cgal(SpecReader& params) {
   if (bucket < 1 || bucket > long(UINT32_MAX))
     throw UsageError("cgal: bucket = " + std::to_string(bucket) + ": must be at least 1");
   const unsigned b = unsigned(bucket);
-  if (split == "sliding_midpoint") return make<Guarded<CGAL::Sliding_midpoint<Traits>>>(split, b);
+  if (split == "sliding_midpoint") return make<CGAL::Sliding_midpoint<Traits>>(split, b);
   // CGAL 5.5's sliding_fair reads a coordinate at index -1 when every point
   // of a cell coincides (Point_container.h, balanced_sliding_fair: the
   // widest axis of a cell of zero extent is -1), found by UBSan on the

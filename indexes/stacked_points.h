@@ -1,8 +1,8 @@
 // The most points sharing one position, for a back end whose library never
 // finishes a build over more coincident points than a leaf holds with some
-// rules (ANN's midpt and simple shrinking: indexes/ann.cpp). It refuses such
-// input with a message instead of overflowing the stack. At most 2^32 - 2
-// points.
+// rules (ANN's midpt and simple shrinking: indexes/ann.cpp; CGAL's sliding
+// splitters recurse once a point: indexes/cgal.cpp). It refuses such input
+// with a message instead of overflowing the stack. At most 2^32 - 2 points.
 #pragma once
 
 #include <algorithm>
@@ -22,7 +22,8 @@ struct Stacked {
 };
 
 // O(n): counts positions in an open-addressing table of 8 bytes a slot, two
-// slots a point (a sort costs several times as much).
+// slots a point (a sort costs several times as much, and the check runs in
+// every build of the back ends that need it).
 inline Stacked most_stacked(const Vec3f* points, size_t n) {
   Stacked most;
   if (n == 0) return most;
