@@ -13,6 +13,7 @@
 
 #include "base/csv.h"
 #include "base/error.h"
+#include "base/resident_memory.h"
 #include "study/environment.h"
 #include "study/sweep.h"
 #include "test_util.h"
@@ -422,8 +423,11 @@ TEST(Sweep, RadiusCapOfTheEstimateAndResidentMemory) {
     if (estimate) {
       EXPECT_NEAR(csv.number(csv.column("radius")), 0.05 * std::sqrt(3.0), 1e-9);
     }
-    // 200,000 points: their index holds megabytes, far above the page granularity.
-    if (!csv.text(csv.column("resident_bytes")).empty()) {
+    // 200,000 points: their index holds megabytes, far above the page
+    // granularity. Empty only where smaps_rollup cannot be read.
+    const bool readable = resident_anonymous_bytes().has_value();
+    EXPECT_EQ(csv.text(csv.column("resident_bytes")).empty(), !readable);
+    if (readable) {
       EXPECT_GT(csv.number(csv.column("resident_bytes")), 4.0);
       EXPECT_LT(csv.number(csv.column("resident_bytes")), 200.0);
     }
