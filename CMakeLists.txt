@@ -94,6 +94,14 @@ pmlab_layer(pmlab_embree_device SOURCES src/base/embree_device.cpp PUBLIC embree
 file(GLOB PMLAB_INDEX_SOURCES CONFIGURE_DEPENDS indexes/*.cpp)
 set(PMLAB_INDEX_LIBRARIES nanoflann::nanoflann flann::flann_cpp_s PkgConfig::LZ4 ANN::ANN
   pmlab_cgal_headers)
+# The bucketkd kernels, one per SIMD level, chosen at run time
+# (base/simd_level.h): the rest of the build stays x86-64 baseline. No FMA
+# contraction, so that every level computes the same distances.
+set_source_files_properties(indexes/bucketkd_scalar.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
+set_source_files_properties(indexes/bucketkd_avx2.cpp PROPERTIES
+  COMPILE_OPTIONS "-mavx2;-mfma;-ffp-contract=off")
+set_source_files_properties(indexes/bucketkd_avx512.cpp PROPERTIES
+  COMPILE_OPTIONS "-mavx512f;-mavx512vl;-mavx2;-mfma;-ffp-contract=off")
 pmlab_layer(pmlab_indexes SOURCES ${PMLAB_INDEX_SOURCES} PUBLIC pmlab_base ${CMAKE_DL_LIBS}
   PRIVATE pmlab_embree_device ${PMLAB_INDEX_LIBRARIES})
 

@@ -22,11 +22,17 @@
 
 #include "base/huge_pages.h"
 #include "indexes/index.h"
+#include "indexes/kd_select.h"
 #include "indexes/photon_records.h"
 
 namespace pmlab {
 
 namespace jensen_detail {
+
+using kd::Item;
+using kd::item_id;
+using kd::largest_axis;
+using kd::select;
 
 // The size of the left subtree of a left-balanced (complete) tree of m nodes:
 // photonmap.cc's median computation, relative to the segment's start.
@@ -34,66 +40,6 @@ inline uint32_t left_size(uint32_t m) {
   uint32_t median = 1;
   while (4 * median <= m) median += median;
   return 3 * median <= m ? 2 * median - 1 : m - median;
-}
-
-// The axis of the box's largest extent, ties as in photonmap.cc.
-inline int largest_axis(const float lo[3], const float hi[3]) {
-  float e0 = hi[0] - lo[0], e1 = hi[1] - lo[1], e2 = hi[2] - lo[2];
-  if (e0 > e1 && e0 > e2) return 0;
-  return e1 > e2 ? 1 : 2;
-}
-
-// A point during the build: x, y, z and the bits of its input row, as one
-// 16-byte vector (a GCC/Clang extension) so that every move is one load and
-// one store. A struct copy gets split into pieces, and a 16-byte load of
-// pieces just stored cannot be forwarded: that stall halved the build speed.
-typedef float Item __attribute__((vector_size(16)));
-
-inline uint32_t item_id(const Item& item) {
-  float f = item[3];
-  uint32_t id;
-  std::memcpy(&id, &f, sizeof id);
-  return id;
-}
-
-// Floyd and Rivest's SELECT (CACM 1975): moves the item of rank k in
-// a[left..right] by coordinate A to a[k], no larger ones before it, no
-// smaller after. The pivot is picked recursively from a sample around k,
-// so one selection costs about 1.5 partition passes instead of
-// quickselect's 3. The partition is branchless Lomuto (a coin-flip branch
-// per item costs more than moving every item); items equal to the pivot go
-// left when the item before the range equals it too (pdqsort's rule), so
-// runs of equal coordinates end in one pass. `start` is where the segment
-// begins: a[left - 1] bounds the range from below only after it.
-template <int A>
-void select(Item* a, ptrdiff_t start, ptrdiff_t left, ptrdiff_t right, ptrdiff_t k) {
-  while (right > left) {
-    if (right - left > 600) {
-      double n = double(right - left + 1), i = double(k - left + 1), z = std::log(n);
-      double s = 0.5 * std::exp(2 * z / 3);
-      double sd = 0.5 * std::sqrt(z * s * (n - s) / n) * (i < n / 2 ? -1 : 1);
-      ptrdiff_t sample_left = std::max(left, ptrdiff_t(double(k) - i * s / n + sd));
-      ptrdiff_t sample_right = std::min(right, ptrdiff_t(double(k) + (n - i) * s / n + sd));
-      select<A>(a, sample_left, sample_left, sample_right, k);
-    }
-    const float t = a[k][A];
-    std::swap(a[k], a[right]);
-    const bool equal_left = left > start && !(a[left - 1][A] < t);
-    ptrdiff_t p = left;
-    for (ptrdiff_t i = left; i < right; ++i) {
-      Item x = a[i];
-      bool before = equal_left ? x[A] <= t : x[A] < t;
-      a[i] = a[p];
-      a[p] = x;
-      p += before;
-    }
-    std::swap(a[p], a[right]);
-    if (p == k || (equal_left && k < p)) return;
-    if (p < k)
-      left = p + 1;
-    else
-      right = p - 1;
-  }
 }
 
 inline float dist2(const float a[3], const float b[3]) {

@@ -9,6 +9,7 @@ namespace pmlab {
 // Each defined in indexes/<name>.cpp.
 std::unique_ptr<PointIndex> make_brute(SpecReader& params);
 std::unique_ptr<PointIndex> make_jensen(SpecReader& params);
+std::unique_ptr<PointIndex> make_bucketkd(SpecReader& params);
 std::unique_ptr<PointIndex> make_nanoflann(SpecReader& params);
 std::unique_ptr<PointIndex> make_flann_single(SpecReader& params);
 std::unique_ptr<PointIndex> make_flann_kdtree(SpecReader& params);
@@ -23,6 +24,8 @@ const std::vector<IndexBackend>& index_backends() {
   static const std::vector<IndexBackend> backends = {
       {"brute", "every distance: the oracle", make_brute},
       {"jensen", "Jensen's left-balanced kd-tree as an implicit heap (exact)", make_jensen},
+      {"bucketkd", "kd-tree of leaf buckets, SIMD distances, selection without a heap (exact)",
+       make_bucketkd},
       {"nanoflann", "nanoflann KDTreeSingleIndexAdaptor, no copy of the points (exact)",
        make_nanoflann},
       {"flann-single", "FLANN KDTreeSingleIndex (exact)", make_flann_single},

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "base/error.h"
+#include "base/simd_level.h"
 #include "index_checks.h"
 #include "indexes/build_indexes.h"
 #include "indexes/registry.h"
@@ -26,7 +27,10 @@ using test::uniform_points;
 // leaf sizes worth covering, and the example plugin (a back end that needs
 // parameters, a plugin's path, is not made by name).
 const std::string kPlugin = std::string("plugin:path=") + PMLAB_PLUGIN_EXAMPLE;
-const std::string kVariants[] = {"jensen:record=28",
+const std::string kVariants[] = {"bucketkd:leaf=8",
+                                 "bucketkd:leaf=24",
+                                 "bucketkd:leaf=64",
+                                 "jensen:record=28",
                                  "jensen:record=40",
                                  "jensen:record=soa",
                                  "nanoflann:leaf=1",
@@ -54,6 +58,10 @@ std::vector<std::string> exact_specs() {
     if (b.name != "brute" && !b.needs_params && make_index(b.name)->exact())
       specs.push_back(b.name);
   specs.insert(specs.end(), std::begin(kVariants), std::end(kVariants));
+  // Every SIMD level this CPU has (the default is the widest): the kernels
+  // must give the same answers.
+  for (SimdLevel level : cpu_simd_levels())
+    specs.push_back(std::string("bucketkd:simd=") + simd_level_name(level));
   return specs;
 }
 
