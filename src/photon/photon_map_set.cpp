@@ -7,6 +7,7 @@
 
 #include "base/enum_names.h"
 #include "base/error.h"
+#include "base/morton.h"
 #include "indexes/build_indexes.h"
 #include "indexes/registry.h"
 
@@ -123,9 +124,10 @@ PhotonMapSet::PhotonMapSet(const std::vector<Photon>& photons,
 
 void PhotonMapSet::gather(const std::vector<Photon>& photons, const std::vector<uint8_t>& wanted) {
   // A parallel counting sort, chunk by chunk: count each chunk's photons per
-  // map, give each (chunk, map) its range in chunk order, scatter. Every map
-  // keeps the tracer's order, whatever the chunks. Few chunks when there are
-  // many maps, so that the count table stays small.
+  // map, give each (chunk, map) its range in chunk order, scatter their
+  // tracer indices. Every map gets its photons in the tracer's order,
+  // whatever the chunks. Few chunks when there are many maps, so that the
+  // count table stays small.
   const size_t n = photons.size(), maps = maps_.size();
   const size_t chunks = std::max<size_t>(
       1, std::min({n / 65536, size_t(64), (size_t(1) << 22) / std::max<size_t>(maps, 1)}));
@@ -140,6 +142,7 @@ void PhotonMapSet::gather(const std::vector<Photon>& photons, const std::vector<
     for (size_t i = chunk_begin(c); i < chunk_begin(c + 1); ++i)
       if (int m = map_of(photons[i]); m >= 0) ++count[m];
   });
+  std::vector<uint32_t> which;
   for (size_t m = 0; m < maps; ++m) {
     if (!wanted[m]) continue;
     uint32_t total = 0;
@@ -150,23 +153,41 @@ void PhotonMapSet::gather(const std::vector<Photon>& photons, const std::vector<
     }
     PhotonMap& map = maps_[m];
     map.index.reset();  // it may reference the positions about to be replaced
-    map.positions.resize(total), map.power.resize(total), map.direction.resize(total);
-    map.photon.resize(total), map.polygon.resize(total);
+    map.photon.resize(total);
+    which.push_back(uint32_t(m));
   }
   tbb::parallel_for(size_t(0), chunks, [&](size_t c) {
     uint32_t* row = next.data() + c * maps;
-    for (size_t i = chunk_begin(c); i < chunk_begin(c + 1); ++i) {
+    for (size_t i = chunk_begin(c); i < chunk_begin(c + 1); ++i)
+      if (int m = map_of(photons[i]); m >= 0) maps_[size_t(m)].photon[row[m]++] = uint32_t(i);
+  });
+
+  // Then each map in Morton order of its positions (ties in tracer order): an
+  // estimate reads the payload of its neighbours by row, and in tracer order
+  // rows are spatially random, about one cache miss a neighbour; in Morton
+  // order neighbours in space are mostly neighbours in memory. The order
+  // depends on the map's photons alone, so a map rebuilt by update() is the
+  // one built from scratch.
+  tbb::parallel_for(size_t(0), which.size(), [&](size_t w) {
+    PhotonMap& map = maps_[which[w]];
+    const size_t count = map.photon.size();
+    map.positions.resize(count);
+    tbb::parallel_for(size_t(0), count,
+                      [&](size_t r) { map.positions[r] = photons[map.photon[r]].position; });
+    const std::vector<uint32_t> order = morton_order(map.positions.data(), count);
+    std::vector<uint32_t> tracer_order;
+    tracer_order.swap(map.photon);
+    map.photon.resize(count), map.power.resize(count), map.direction.resize(count);
+    map.polygon.resize(count);
+    tbb::parallel_for(size_t(0), count, [&](size_t r) {
+      const uint32_t i = tracer_order[order[r]];
       const Photon& p = photons[i];
-      int m = map_of(p);
-      if (m < 0) continue;
-      PhotonMap& map = maps_[size_t(m)];
-      const uint32_t r = row[m]++;
       map.positions[r] = p.position;
       map.power[r] = p.power;
       map.direction[r] = p.direction;
-      map.photon[r] = uint32_t(i);
+      map.photon[r] = i;
       map.polygon[r] = p.polygon;
-    }
+    });
   });
 }
 

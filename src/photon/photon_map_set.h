@@ -15,8 +15,7 @@
 namespace pmlab {
 
 enum class MapMode { single, topology, automatic };
-MapMode parse_map_mode(
-    const std::string& text);  // "single|topology|auto"; ParamError naming maps
+MapMode parse_map_mode(const std::string& text);  // "single|topology|auto"; ParamError naming maps
 const char* map_mode_name(MapMode mode);
 
 struct MapSetParams {
@@ -30,7 +29,8 @@ struct MapSetParams {
 };
 
 // One map: the photons' payload by local row (the index's build input, in
-// tracer order) and the index over their positions.
+// Morton order of the positions, ties in tracer order: photon_map_set.cpp)
+// and the index over their positions.
 struct PhotonMap {
   std::vector<Vec3f> positions;   // kept: back ends may reference them
   std::vector<Rgb> power;         // incident flux

@@ -4,9 +4,11 @@
 #include <tbb/global_control.h>
 
 #include <cmath>
+#include <numeric>
 #include <random>
 
 #include "base/error.h"
+#include "base/morton.h"
 #include "estimate_helpers.h"
 #include "indexes/registry.h"
 #include "photon/irradiance.h"
@@ -49,9 +51,27 @@ TEST(PhotonMapSet, ModesMakeTheMapsTheyPromise) {
     EXPECT_FALSE(topo.map(topo.map_of(f)).shared);
     EXPECT_EQ(topo.map(topo.map_of(f)).size(), 20000u);
   }
-  // Tracer order is kept inside every map.
-  for (size_t m = 0; m < topo.maps(); ++m)
-    EXPECT_TRUE(std::is_sorted(topo.map(m).photon.begin(), topo.map(m).photon.end()));
+  // Every map holds its photons in Morton order of their positions, ties in
+  // tracer order (a sorted map is its own Morton order), each row the photon
+  // its tracer index names.
+  for (const PhotonMapSet* set : {&single, &topo})
+    for (size_t m = 0; m < set->maps(); ++m) {
+      const PhotonMap& map = set->map(m);
+      std::vector<uint32_t> identity(map.size());
+      std::iota(identity.begin(), identity.end(), 0u);
+      EXPECT_EQ(morton_order(map.positions.data(), map.size()), identity) << "map " << m;
+      EXPECT_FALSE(std::is_sorted(map.photon.begin(), map.photon.end())) << "map " << m;
+      std::vector<uint8_t> seen(c.photons.size(), 0);
+      for (size_t r = 0; r < map.size(); ++r) {
+        const Photon& ph = c.photons[map.photon[r]];
+        ASSERT_FALSE(seen[map.photon[r]]++) << "map " << m << " row " << r;
+        ASSERT_EQ(set->map_of(ph.polygon), int(m));
+        ASSERT_EQ(map.positions[r], ph.position);
+        ASSERT_EQ(map.power[r], ph.power);
+        ASSERT_EQ(map.direction[r], ph.direction);
+        ASSERT_EQ(map.polygon[r], ph.polygon);
+      }
+    }
 }
 
 TEST(PhotonMapSet, AutoSharesSmallPartitionsAndSaysWhy) {
