@@ -6,7 +6,6 @@
 #include <algorithm>
 
 #include "base/error.h"
-#include "base/morton.h"
 #include "base/progress.h"
 #include "indexes/build_indexes.h"
 #include "indexes/registry.h"
@@ -39,26 +38,24 @@ PrecomputedIrradiance::PrecomputedIrradiance(const IrradianceEstimator& estimato
       r2max_(estimator.params().max_dist * estimator.params().max_dist),
       pre_(maps_.maps()) {
   validate(params_);
-  // Every stride-th photon of the tracer's order, as (map, row, slot), so
+  // Every stride-th photon of the tracer's list, as (map, row, slot), so
   // that one parallel loop spreads the estimates over the cores whatever the
-  // maps' sizes. The slots keep tracer order; the estimates run in Morton
-  // order, so that consecutive searches share the tree's cache lines.
+  // maps' sizes. The maps hold their photons in Morton order
+  // (photon_map_set.h), so in row order consecutive searches share the
+  // tree's cache lines, and the precomputed photons, in the same order, are
+  // near in memory when near in space.
   struct Task {
     uint32_t map, row, slot;
   };
   std::vector<Task> tasks;
   for (uint32_t m = 0; m < maps_.maps(); ++m) {
     const PhotonMap& map = maps_.map(m);
-    std::vector<uint32_t> rows;
-    std::vector<Vec3f> points;
+    uint32_t slots = 0;
     for (uint32_t row = 0; row < map.size(); ++row)
-      if (map.photon[row] % params_.stride == 0)
-        rows.push_back(row), points.push_back(map.positions[row]);
-    for (uint32_t slot : morton_order(points.data(), points.size()))
-      tasks.push_back({m, rows[slot], slot});
-    pre_[m].positions.resize(rows.size());
-    pre_[m].irradiance.resize(rows.size());
-    if (map.shared) pre_[m].normal.resize(rows.size());
+      if (map.photon[row] % params_.stride == 0) tasks.push_back({m, row, slots++});
+    pre_[m].positions.resize(slots);
+    pre_[m].irradiance.resize(slots);
+    if (map.shared) pre_[m].normal.resize(slots);
   }
 
   struct Local {
