@@ -24,6 +24,17 @@ constexpr double kPi = 3.14159265358979323846;
 // zero weight +0.4 % and -0.4 % (the disc: +2.2 % and -0.3 %).
 constexpr double kHullVertexWeight = 0;
 
+// The largest squared distance, in four independent lanes: a single running
+// maximum is a chain of k dependent instructions.
+float largest_dist2(const std::vector<Neighbor>& found) {
+  float m[4] = {0, 0, 0, 0};
+  size_t i = 0;
+  for (; i + 4 <= found.size(); i += 4)
+    for (int l = 0; l < 4; ++l) m[l] = std::max(m[l], found[i + l].dist2);
+  for (; i < found.size(); ++i) m[0] = std::max(m[0], found[i].dist2);
+  return std::max(std::max(m[0], m[1]), std::max(m[2], m[3]));
+}
+
 }  // namespace
 
 namespace {
@@ -105,34 +116,29 @@ Estimate IrradianceEstimator::estimate(const SurfaceQuery& q, EstimateScratch& s
   map.index->knn(q.position, params_.k, r2max, s.found, stats);
 
   // r is the k-th distance, or the maximum radius when fewer were found.
-  float r2 = r2max;
-  if (s.found.size() == params_.k) {
-    r2 = 0;
-    for (const Neighbor& nb : s.found) r2 = std::max(r2, nb.dist2);
-  }
+  float r2 = s.found.size() == params_.k ? largest_dist2(s.found) : r2max;
   r2 = std::max(r2, floor2);
   e.r2 = r2;
 
   // Filters, after the search (Jensen): the front side always, the disc in
-  // shared maps. Survivors are moved to the front of `found`.
+  // shared maps. Survivors are moved to the front of `found`, and their power
+  // summed in the same pass: each neighbour's payload is read once.
   const float disc2 =
       map.shared ? params_.disc * params_.disc * r2 : std::numeric_limits<float>::infinity();
   size_t n = 0;
+  double sum[3] = {0, 0, 0};
   for (const Neighbor& nb : s.found) {
     if (!(dot(map.direction[nb.id], q.normal) < 0)) continue;
     float h = dot(map.positions[nb.id] - q.position, q.normal);
     if (h * h > disc2) continue;
     s.found[n++] = nb;
+    const Rgb& p = map.power[nb.id];
+    sum[0] += p.r, sum[1] += p.g, sum[2] += p.b;
   }
   s.found.resize(n);
   e.n_found = uint32_t(n);
   if (n < params_.min_count) return e;
 
-  double sum[3] = {0, 0, 0};
-  for (const Neighbor& nb : s.found) {
-    const Rgb& p = map.power[nb.id];
-    sum[0] += p.r, sum[1] += p.g, sum[2] += p.b;
-  }
   double area = kPi * r2;
   if (params_.area == AreaMethod::hull) {
     Vec3f t, b;
