@@ -38,8 +38,15 @@ constexpr int kMaxBucketBits = 20;
 
 std::vector<uint32_t> morton_order(const Vec3f* points, size_t n) {
   if (n == 0) return {};
+  // The bounding box by comparisons: min() and max() of vec3.h call fmin
+  // and fmax, a function call per coordinate.
   Vec3f lo = points[0], hi = points[0];
-  for (size_t i = 0; i < n; ++i) lo = min(lo, points[i]), hi = max(hi, points[i]);
+  for (size_t i = 0; i < n; ++i)
+    for (int a = 0; a < 3; ++a) {
+      const float c = points[i][a];
+      if (c < lo[a]) lo[a] = c;
+      if (c > hi[a]) hi[a] = c;
+    }
   Vec3d scale;
   for (int a = 0; a < 3; ++a)
     scale[a] = hi[a] > lo[a] ? 2097151.0 / (double(hi[a]) - double(lo[a])) : 0.0;

@@ -125,9 +125,9 @@ PhotonMapSet::PhotonMapSet(const std::vector<Photon>& photons,
 void PhotonMapSet::gather(const std::vector<Photon>& photons, const std::vector<uint8_t>& wanted) {
   // A parallel counting sort, chunk by chunk: count each chunk's photons per
   // map, give each (chunk, map) its range in chunk order, scatter their
-  // tracer indices. Every map gets its photons in the tracer's order,
-  // whatever the chunks. Few chunks when there are many maps, so that the
-  // count table stays small.
+  // positions and tracer indices. Every map gets its photons in the tracer's
+  // order, whatever the chunks. Few chunks when there are many maps, so that
+  // the count table stays small.
   const size_t n = photons.size(), maps = maps_.size();
   const size_t chunks = std::max<size_t>(
       1, std::min({n / 65536, size_t(64), (size_t(1) << 22) / std::max<size_t>(maps, 1)}));
@@ -153,13 +153,20 @@ void PhotonMapSet::gather(const std::vector<Photon>& photons, const std::vector<
     }
     PhotonMap& map = maps_[m];
     map.index.reset();  // it may reference the positions about to be replaced
-    map.photon.resize(total);
+    map.positions.resize(total), map.photon.resize(total);
     which.push_back(uint32_t(m));
   }
   tbb::parallel_for(size_t(0), chunks, [&](size_t c) {
     uint32_t* row = next.data() + c * maps;
-    for (size_t i = chunk_begin(c); i < chunk_begin(c + 1); ++i)
-      if (int m = map_of(photons[i]); m >= 0) maps_[size_t(m)].photon[row[m]++] = uint32_t(i);
+    for (size_t i = chunk_begin(c); i < chunk_begin(c + 1); ++i) {
+      const Photon& p = photons[i];
+      int m = map_of(p);
+      if (m < 0) continue;
+      PhotonMap& map = maps_[size_t(m)];
+      const uint32_t r = row[m]++;
+      map.positions[r] = p.position;
+      map.photon[r] = uint32_t(i);
+    }
   });
 
   // Then each map in Morton order of its positions (ties in tracer order): an
@@ -170,24 +177,19 @@ void PhotonMapSet::gather(const std::vector<Photon>& photons, const std::vector<
   // one built from scratch.
   tbb::parallel_for(size_t(0), which.size(), [&](size_t w) {
     PhotonMap& map = maps_[which[w]];
-    const size_t count = map.photon.size();
-    map.positions.resize(count);
-    tbb::parallel_for(size_t(0), count,
-                      [&](size_t r) { map.positions[r] = photons[map.photon[r]].position; });
-    const std::vector<uint32_t> order = morton_order(map.positions.data(), count);
-    std::vector<uint32_t> tracer_order;
-    tracer_order.swap(map.photon);
-    map.photon.resize(count), map.power.resize(count), map.direction.resize(count);
-    map.polygon.resize(count);
+    const size_t count = map.size();
+    std::vector<uint32_t> order = morton_order(map.positions.data(), count);
+    map.power.resize(count), map.direction.resize(count), map.polygon.resize(count);
     tbb::parallel_for(size_t(0), count, [&](size_t r) {
-      const uint32_t i = tracer_order[order[r]];
+      const uint32_t i = map.photon[order[r]];  // the photon for row r, by its tracer index
       const Photon& p = photons[i];
+      order[r] = i;  // order becomes the photon column
       map.positions[r] = p.position;
       map.power[r] = p.power;
       map.direction[r] = p.direction;
-      map.photon[r] = i;
       map.polygon[r] = p.polygon;
     });
+    map.photon.swap(order);
   });
 }
 
