@@ -30,6 +30,9 @@ const char* map_mode_name(MapMode mode) {
 
 namespace {
 
+// Rows ahead whose photon the Morton fill prefetches (the reads are random).
+constexpr size_t kPrefetch = 16;
+
 std::string percent(double part, double whole) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%.1f %%", whole > 0 ? 100 * part / whole : 0.0);
@@ -180,15 +183,21 @@ void PhotonMapSet::gather(const std::vector<Photon>& photons, const std::vector<
     const size_t count = map.size();
     std::vector<uint32_t> order = morton_order(map.positions.data(), count);
     map.power.resize(count), map.direction.resize(count), map.polygon.resize(count);
-    tbb::parallel_for(size_t(0), count, [&](size_t r) {
-      const uint32_t i = map.photon[order[r]];  // the photon for row r, by its tracer index
-      const Photon& p = photons[i];
-      order[r] = i;  // order becomes the photon column
-      map.positions[r] = p.position;
-      map.power[r] = p.power;
-      map.direction[r] = p.direction;
-      map.polygon[r] = p.polygon;
-    });
+    tbb::parallel_for(
+        tbb::blocked_range<size_t>(0, count), [&](const tbb::blocked_range<size_t>& range) {
+          for (size_t r = range.begin(); r != range.end(); ++r) {
+            // The photons are read in a random order: ask for one kPrefetch rows ahead.
+            if (r + kPrefetch < range.end())
+              __builtin_prefetch(&photons[map.photon[order[r + kPrefetch]]]);
+            const uint32_t i = map.photon[order[r]];  // the photon for row r, by its tracer index
+            const Photon& p = photons[i];
+            order[r] = i;  // order becomes the photon column
+            map.positions[r] = p.position;
+            map.power[r] = p.power;
+            map.direction[r] = p.direction;
+            map.polygon[r] = p.polygon;
+          }
+        });
     map.photon.swap(order);
   });
 }
