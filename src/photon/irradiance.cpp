@@ -2,8 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
-#include <limits>
 #include <numeric>
+#include <type_traits>
 
 #include "base/enum_names.h"
 #include "base/error.h"
@@ -123,18 +123,26 @@ Estimate IrradianceEstimator::estimate(const SurfaceQuery& q, EstimateScratch& s
   // Filters, after the search (Jensen): the front side always, the disc in
   // shared maps. Survivors are moved to the front of `found`, and their power
   // summed in the same pass: each neighbour's payload is read once.
-  const float disc2 =
-      map.shared ? params_.disc * params_.disc * r2 : std::numeric_limits<float>::infinity();
+  // A map of one partition needs no disc: its loop reads no positions.
+  const float disc2 = params_.disc * params_.disc * r2;
   size_t n = 0;
   double sum[3] = {0, 0, 0};
-  for (const Neighbor& nb : s.found) {
-    if (!(dot(map.direction[nb.id], q.normal) < 0)) continue;
-    float h = dot(map.positions[nb.id] - q.position, q.normal);
-    if (h * h > disc2) continue;
-    s.found[n++] = nb;
-    const Rgb& p = map.power[nb.id];
-    sum[0] += p.r, sum[1] += p.g, sum[2] += p.b;
-  }
+  auto filter = [&](auto disc) {
+    for (const Neighbor& nb : s.found) {
+      if (!(dot(map.direction[nb.id], q.normal) < 0)) continue;
+      if constexpr (decltype(disc)::value) {
+        float h = dot(map.positions[nb.id] - q.position, q.normal);
+        if (h * h > disc2) continue;
+      }
+      s.found[n++] = nb;
+      const Rgb& p = map.power[nb.id];
+      sum[0] += p.r, sum[1] += p.g, sum[2] += p.b;
+    }
+  };
+  if (map.shared)
+    filter(std::true_type{});
+  else
+    filter(std::false_type{});
   s.found.resize(n);
   e.n_found = uint32_t(n);
   if (n < params_.min_count) return e;
