@@ -194,8 +194,8 @@ add_executable(pmlab ${PMLAB_CLI_SOURCES})
 target_link_libraries(pmlab PRIVATE pmlab_study CLI11::CLI11 tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json)
 
 find_package(benchmark REQUIRED)
-add_executable(pmlab-bench experiments/index_bench.cpp)
-target_link_libraries(pmlab-bench PRIVATE pmlab_indexes benchmark::benchmark ANN::ANN pmlab_cgal_headers)  # Stock*: the libraries called directly
+add_executable(pmlab-bench experiments/index_bench.cpp experiments/index_bench_ratios.cpp)
+target_link_libraries(pmlab-bench PRIVATE pmlab_study benchmark::benchmark ANN::ANN pmlab_cgal_headers)  # Stock*: the libraries called directly
 add_executable(pmlab-trace-bench experiments/trace_bench.cpp)
 target_link_libraries(pmlab-trace-bench PRIVATE pmlab_photon benchmark::benchmark)
 add_executable(pmlab-pipeline-bench experiments/pipeline_bench.cpp)

@@ -18,8 +18,10 @@
 //   CgalCap/<how>/n:N/k:K             CGAL's radius-capped k-NN two ways (k search then a
 //                                     filter, or the incremental search stopped at r), r
 //                                     holding about k/2 points: indexes/cgal.cpp keeps the faster
-// Flags besides Google Benchmark's: --index=SPEC (repeatable; default: every
-// back end with its defaults), --fine (a finer log grid of sizes, four per
+// Flags besides Google Benchmark's: --ratios (only issue 16's figures for
+// jensen, bucketkd and nanoflann, or the --index back ends, jensen first,
+// and their ratio table: index_bench_ratios.cpp), --index=SPEC (repeatable;
+// default: every back end with its defaults), --fine (a finer log grid of sizes, four per
 // decade), --max-n=N (largest size, default 1e6), --threads=T (for Build and
 // Query, default 1: Embree builds with TBB threads, the others with one).
 // GCC 12 sees Boost's static vectors as maybe uninitialized (a false
@@ -55,6 +57,7 @@
 #include <vector>
 
 #include "base/points_csv.h"
+#include "index_bench_ratios.h"
 #include "indexes/build_indexes.h"
 #include "indexes/registry.h"
 
@@ -328,13 +331,15 @@ std::vector<int64_t> sizes(bool fine, int64_t max_n) {
 
 int main(int argc, char** argv) {
   std::vector<std::string> specs;
-  bool fine = false;
+  bool fine = false, ratios = false;
   int64_t max_n = 1000000;
   // Take our flags out before Google Benchmark sees the rest.
   int kept = 1;
   for (int i = 1; i < argc; ++i) {
     if (std::strncmp(argv[i], "--index=", 8) == 0) {
       specs.push_back(argv[i] + 8);
+    } else if (std::strcmp(argv[i], "--ratios") == 0) {
+      ratios = true;
     } else if (std::strcmp(argv[i], "--fine") == 0) {
       fine = true;
     } else if (std::strncmp(argv[i], "--max-n=", 8) == 0) {
@@ -346,6 +351,24 @@ int main(int argc, char** argv) {
     }
   }
   argc = kept;
+  if (ratios) {
+    if (specs.empty()) specs = {"jensen", "bucketkd", "nanoflann"};
+    static std::string reps = "--benchmark_repetitions=5";
+    std::vector<char*> args(argv, argv + argc);
+    bool has_reps = false;
+    for (char* a : args) has_reps |= std::strncmp(a, "--benchmark_repetitions", 23) == 0;
+    if (!has_reps) args.push_back(reps.data());
+    int n = int(args.size());
+    try {
+      pmlab::bench::register_ratio_benchmarks(specs);
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "pmlab-bench: %s\n", e.what());
+      return 2;
+    }
+    benchmark::Initialize(&n, args.data());
+    if (benchmark::ReportUnrecognizedArguments(n, args.data())) return 2;
+    return pmlab::bench::run_and_print_ratios(specs);
+  }
   if (specs.empty())
     for (const IndexBackend& b : index_backends())
       if (!b.needs_params) specs.push_back(b.name);  // a plugin is benchmarked by its spec

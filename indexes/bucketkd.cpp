@@ -11,6 +11,7 @@
 // array from memory, the rest run in cache.
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_invoke.h>
+#include <tbb/task_arena.h>
 
 #include <algorithm>
 #include <cstring>
@@ -50,7 +51,9 @@ float bits_as_float(uint32_t u) {
   return f;
 }
 
-uint32_t round8(uint32_t m) { return (m + 7) / 8 * 8; }
+uint32_t round8(uint32_t m) {
+  return (m + 7) / 8 * 8;
+}
 
 using KnnKernel = uint32_t (*)(const bucketkd::TreeView&, const float*, uint32_t, float,
                                bucketkd::Candidates&, bucketkd::Counts&);
@@ -114,7 +117,8 @@ class BucketKd final : public PointIndex {
     Box box;
     uint32_t node, slot;
   };
-  std::unique_ptr<Top> split_top(Item* a, uint32_t m, const Box& box) const;
+  // Splits a[0..m), using spare[0..m) as the other half of a double buffer.
+  std::unique_ptr<Top> split_top(Item* a, Item* spare, uint32_t m, const Box& box) const;
   void lay_out(Top& t, uint32_t& node, uint32_t& slot, std::vector<Subtree>& subtrees,
                std::vector<std::pair<uint32_t, Top*>>& tops) const;
   void split_exact(Item* a, uint32_t m, Box box, uint32_t node, uint32_t slot);
@@ -123,9 +127,7 @@ class BucketKd final : public PointIndex {
   float* slot_fields(size_t s) const {
     return blocks_.get() + 4 * (s - s % bucketkd::kBlock) + s % bucketkd::kBlock;
   }
-  bucketkd::TreeView view() const {
-    return {blocks_.get(), nodes_.get(), n_};
-  }
+  bucketkd::TreeView view() const { return {blocks_.get(), nodes_.get(), n_}; }
 
   uint32_t leaf_;
   SimdLevel level_;
@@ -137,7 +139,53 @@ class BucketKd final : public PointIndex {
   AlignedBuffer<float> blocks_;  // bucketkd_kernel.h: x[8] y[8] z[8] rows[8]
 };
 
-std::unique_ptr<BucketKd::Top> BucketKd::split_top(Item* a, uint32_t m, const Box& box) const {
+namespace {
+
+// Moves src[0..m) into dst: the items whose coordinate `axis` is below t to
+// the front in their order, the others to the back in reverse order, and
+// returns how many are below. The arrangement is defined by the input
+// alone, so the parallel pass (chunks counted, then scattered) gives what
+// the serial one gives: the tree does not depend on the thread count.
+template <int A>
+size_t partition_into(const Item* src, Item* dst, size_t m, float t) {
+  // Returns where the front ended.
+  auto scatter = [&](size_t begin, size_t end, size_t front, size_t back) {
+    for (size_t i = begin; i < end; ++i) {
+      const Item x = src[i];
+      const bool below = x[A] < t;
+      dst[below ? front : back] = x;
+      front += below, back -= !below;
+    }
+    return front;
+  };
+  constexpr size_t kChunk = size_t(1) << 15;
+  if (m < 4 * kChunk || tbb::this_task_arena::max_concurrency() == 1)
+    return scatter(0, m, 0, m - 1);
+  const size_t chunks = (m + kChunk - 1) / kChunk;
+  std::vector<size_t> below(chunks + 1, 0);
+  tbb::parallel_for(size_t(0), chunks, [&](size_t c) {
+    size_t count = 0;
+    for (size_t i = c * kChunk; i < std::min(m, (c + 1) * kChunk); ++i) count += src[i][A] < t;
+    below[c + 1] = count;
+  });
+  for (size_t c = 0; c < chunks; ++c) below[c + 1] += below[c];
+  tbb::parallel_for(size_t(0), chunks, [&](size_t c) {
+    const size_t begin = c * kChunk, above_before = begin - below[c];
+    scatter(begin, std::min(m, begin + kChunk), below[c], m - 1 - above_before);
+  });
+  return below[chunks];
+}
+
+size_t partition_into(int axis, const Item* src, Item* dst, size_t m, float t) {
+  if (axis == 0) return partition_into<0>(src, dst, m, t);
+  if (axis == 1) return partition_into<1>(src, dst, m, t);
+  return partition_into<2>(src, dst, m, t);
+}
+
+}  // namespace
+
+std::unique_ptr<BucketKd::Top> BucketKd::split_top(Item* a, Item* spare, uint32_t m,
+                                                   const Box& box) const {
   auto t = std::make_unique<Top>();
   if (m < kApproximate) {
     t->a = a, t->m = m, t->box = box;
@@ -151,17 +199,18 @@ std::unique_ptr<BucketKd::Top> BucketKd::split_top(Item* a, uint32_t m, const Bo
   for (int j = 0; j < kSample; ++j) sample[j] = a[(uint64_t(2 * j + 1) * m) / (2 * kSample)][axis];
   std::nth_element(sample, sample + kSample / 2, sample + kSample);
   float split = sample[kSample / 2];
-  uint32_t left = uint32_t(kd::partition_axis(axis, a, m, split));
+  uint32_t left = uint32_t(partition_into(axis, a, spare, m, split));
   if (left < m / 4 || left > m - m / 4) {  // many equal coordinates: the exact median
     left = leaf_ * ((leaves_of(m) + 1) / 2);
-    kd::select_axis(axis, a, m, left);
-    split = a[left][axis];
+    kd::select_axis(axis, spare, m, left);
+    split = spare[left][axis];
   }
   t->axis = axis, t->split = split;
   Box lbox = box, rbox = box;
   lbox.hi[axis] = split, rbox.lo[axis] = split;
-  tbb::parallel_invoke([&] { t->left = split_top(a, left, lbox); },
-                       [&] { t->right = split_top(a + left, m - left, rbox); });
+  // The items are in `spare` now: the children split them back into `a`.
+  tbb::parallel_invoke([&] { t->left = split_top(spare, a, left, lbox); },
+                       [&] { t->right = split_top(spare + left, a + left, m - left, rbox); });
   return t;
 }
 
@@ -211,18 +260,30 @@ void BucketKd::build(const Vec3f* pts, size_t n) {
     n_ = 0, nodes_count_ = 0, slots_ = 0;
     return;
   }
-  auto items = allocate_aligned<Item>(n);
-  Box box;
-  for (int a = 0; a < 3; ++a) box.lo[a] = box.hi[a] = pts[0][a];
-  for (size_t i = 0; i < n; ++i) {
-    uint32_t id = uint32_t(i);
-    items[i] = Item{pts[i].x, pts[i].y, pts[i].z, bits_as_float(id)};
-    for (int a = 0; a < 3; ++a) {
-      box.lo[a] = std::min(box.lo[a], items[i][a]);
-      box.hi[a] = std::max(box.hi[a], items[i][a]);
+  auto items = allocate_aligned<Item>(n), spare = allocate_aligned<Item>(n);
+  // The points as items and their box, in parallel: in fixed chunks, so
+  // that the box is the same whatever the thread count (min and max are
+  // exact anyway).
+  constexpr size_t kChunk = size_t(1) << 16;
+  const size_t chunks = (n + kChunk - 1) / kChunk;
+  std::vector<Box> boxes(chunks);
+  tbb::parallel_for(size_t(0), chunks, [&](size_t c) {
+    Box& b = boxes[c];
+    const size_t begin = c * kChunk, end = std::min(n, begin + kChunk);
+    for (int a = 0; a < 3; ++a) b.lo[a] = b.hi[a] = pts[begin][a];
+    for (size_t i = begin; i < end; ++i) {
+      items[i] = Item{pts[i].x, pts[i].y, pts[i].z, bits_as_float(uint32_t(i))};
+      for (int a = 0; a < 3; ++a) {
+        b.lo[a] = std::min(b.lo[a], items[i][a]);
+        b.hi[a] = std::max(b.hi[a], items[i][a]);
+      }
     }
-  }
-  std::unique_ptr<Top> top = split_top(items.get(), uint32_t(n), box);
+  });
+  Box box = boxes[0];
+  for (const Box& b : boxes)
+    for (int a = 0; a < 3; ++a)
+      box.lo[a] = std::min(box.lo[a], b.lo[a]), box.hi[a] = std::max(box.hi[a], b.hi[a]);
+  std::unique_ptr<Top> top = split_top(items.get(), spare.get(), uint32_t(n), box);
   std::vector<Subtree> subtrees;
   std::vector<std::pair<uint32_t, Top*>> tops;
   uint32_t nodes = 0, slots = 0;
@@ -310,8 +371,8 @@ std::vector<uint32_t> BucketKd::order() const {
 }  // namespace
 
 std::unique_ptr<PointIndex> make_bucketkd(SpecReader& params) {
-  const int64_t leaf = params.integer(
-      "leaf", 16, "points a leaf holds at most: a multiple of 8 up to 64");
+  const int64_t leaf =
+      params.integer("leaf", 32, "points a leaf holds at most: a multiple of 8 up to 64");
   if (leaf < 8 || leaf > int64_t(bucketkd::kMaxLeaf) || leaf % 8 != 0)
     throw UsageError("bucketkd: leaf = " + std::to_string(leaf) +
                      " (a multiple of 8 from 8 to 64)");
@@ -327,7 +388,8 @@ std::unique_ptr<PointIndex> make_bucketkd(SpecReader& params) {
     const std::vector<SimdLevel> have = cpu_simd_levels();
     if (std::find(have.begin(), have.end(), level) == have.end()) {
       std::string names;
-      for (SimdLevel l : have) names += (names.empty() ? "" : ", ") + std::string(simd_level_name(l));
+      for (SimdLevel l : have)
+        names += (names.empty() ? "" : ", ") + std::string(simd_level_name(l));
       throw UsageError("bucketkd: simd = " + simd + ": this CPU lacks it (it has " + names + ")");
     }
   }

@@ -37,8 +37,8 @@ inline uint32_t put(uint64_t* out, __m256i keys, int mask) {
 }
 
 struct Avx2Lanes {
-  static uint32_t scan(const TreeView& t, uint32_t first, uint32_t n, const float q[3],
-                       float bound, uint64_t* out) {
+  static uint32_t scan(const TreeView& t, uint32_t first, uint32_t n, const float q[3], float bound,
+                       uint64_t* out) {
     const __m256 qx = _mm256_set1_ps(q[0]), qy = _mm256_set1_ps(q[1]), qz = _mm256_set1_ps(q[2]);
     const __m256 b = _mm256_set1_ps(bound);
     uint32_t c = 0;
@@ -55,9 +55,9 @@ struct Avx2Lanes {
       const __m256i bits = _mm256_castps_si256(d2);
       c += put(out + c, keys_of(_mm256_castsi256_si128(ids), _mm256_castsi256_si128(bits)),
                mask & 15);
-      c += put(out + c,
-               keys_of(_mm256_extracti128_si256(ids, 1), _mm256_extracti128_si256(bits, 1)),
-               mask >> 4);
+      c +=
+          put(out + c, keys_of(_mm256_extracti128_si256(ids, 1), _mm256_extracti128_si256(bits, 1)),
+              mask >> 4);
     }
     return c;
   }
@@ -65,8 +65,8 @@ struct Avx2Lanes {
 
 }  // namespace
 
-uint32_t knn_avx2(const TreeView& tree, const float q[3], uint32_t k, float r2max,
-                  Candidates& out, Counts& counts) {
+uint32_t knn_avx2(const TreeView& tree, const float q[3], uint32_t k, float r2max, Candidates& out,
+                  Counts& counts) {
   return knn<Avx2Lanes>(tree, q, k, r2max, out, counts);
 }
 

@@ -21,8 +21,8 @@ namespace pmlab::bucketkd {
 namespace {
 
 struct Avx512Lanes {
-  static uint32_t scan(const TreeView& t, uint32_t first, uint32_t n, const float q[3],
-                       float bound, uint64_t* out) {
+  static uint32_t scan(const TreeView& t, uint32_t first, uint32_t n, const float q[3], float bound,
+                       uint64_t* out) {
     const __m256 qx = _mm256_set1_ps(q[0]), qy = _mm256_set1_ps(q[1]), qz = _mm256_set1_ps(q[2]);
     const __m256 b = _mm256_set1_ps(bound);
     uint32_t c = 0;
@@ -36,9 +36,9 @@ struct Avx512Lanes {
                                       _mm256_mul_ps(dz, dz));
       const __mmask8 ok = _mm256_mask_cmp_ps_mask(lanes, d2, b, _CMP_LE_OQ);
       const __m256i ids = _mm256_castps_si256(_mm256_load_ps(block + 3 * kBlock));
-      const __m512i keys = _mm512_or_si512(
-          _mm512_cvtepu32_epi64(ids),
-          _mm512_slli_epi64(_mm512_cvtepu32_epi64(_mm256_castps_si256(d2)), 32));
+      const __m512i keys =
+          _mm512_or_si512(_mm512_cvtepu32_epi64(ids),
+                          _mm512_slli_epi64(_mm512_cvtepu32_epi64(_mm256_castps_si256(d2)), 32));
       _mm512_storeu_si512(out + c, _mm512_maskz_compress_epi64(ok, keys));
       c += uint32_t(__builtin_popcount(ok));
     }

@@ -56,9 +56,9 @@ struct Counts {
 // k-NN: the min(k, found) nearest within squared radius r2max, as keys in
 // out.keys[0..return), unordered. k >= 1; out.capacity >= 2k + kMaxLeaf.
 // Radius: every point within r2max.
-#define PMLAB_BUCKETKD_LEVEL(level)                                                            \
-  uint32_t knn_##level(const TreeView& tree, const float q[3], uint32_t k, float r2max,       \
-                       Candidates& out, Counts& counts);                                      \
+#define PMLAB_BUCKETKD_LEVEL(level)                                                             \
+  uint32_t knn_##level(const TreeView& tree, const float q[3], uint32_t k, float r2max,         \
+                       Candidates& out, Counts& counts);                                        \
   uint32_t radius_##level(const TreeView& tree, const float q[3], float r2max, Candidates& out, \
                           Counts& counts);
 PMLAB_BUCKETKD_LEVEL(scalar)

@@ -8,8 +8,8 @@ namespace pmlab::bucketkd {
 namespace {
 
 struct ScalarLanes {
-  static uint32_t scan(const TreeView& t, uint32_t first, uint32_t n, const float q[3],
-                       float bound, uint64_t* out) {
+  static uint32_t scan(const TreeView& t, uint32_t first, uint32_t n, const float q[3], float bound,
+                       uint64_t* out) {
     uint32_t c = 0;
     for (uint32_t i = 0; i < n; ++i) {
       const float* b = t.blocks + 4 * (first + i - i % kBlock) + i % kBlock;

@@ -19,10 +19,6 @@
 
 #include "indexes/bucketkd_kernel.h"
 
-
-
-
-
 namespace pmlab::bucketkd {
 
 static inline float key_dist2(uint64_t key) {
@@ -81,7 +77,7 @@ struct Search {
   float bound;
   Candidates& out;
   Counts& counts;
-  uint32_t k;         // 0: a radius search (keep everything)
+  uint32_t k;  // 0: a radius search (keep everything)
   uint32_t count = 0;
   uint32_t compact_at = 0;  // k at first, then the room left for a leaf
   float off[3] = {0, 0, 0};

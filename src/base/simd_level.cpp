@@ -24,8 +24,8 @@ const char* simd_level_name(SimdLevel level) {
 
 SimdLevel parse_simd_level(const std::string& text, const std::string& param) {
   if (auto l = enum_value(kSimdNames, text)) return *l;
-  throw ParamError(param, ": unknown SIMD level '" + text + "' (known: " + enum_list(kSimdNames) +
-                              ")");
+  throw ParamError(param,
+                   ": unknown SIMD level '" + text + "' (known: " + enum_list(kSimdNames) + ")");
 }
 
 SimdFeatures cpu_simd_features() {
@@ -54,8 +54,8 @@ SimdLevel choose_simd_level(const std::optional<std::string>& pinned, const Simd
   if (!pinned) return levels.back();
   const auto level = enum_value(kSimdNames, *pinned);
   if (!level)
-    throw UsageError("PMLAB_SIMD=" + *pinned + ": unknown SIMD level (known: " +
-                     enum_list(kSimdNames) + ")");
+    throw UsageError("PMLAB_SIMD=" + *pinned +
+                     ": unknown SIMD level (known: " + enum_list(kSimdNames) + ")");
   for (SimdLevel l : levels)
     if (l == *level) return l;
   throw UsageError("PMLAB_SIMD=" + *pinned + ": this CPU lacks it (it has " + level_list(levels) +

@@ -20,7 +20,7 @@ SimdLevel parse_simd_level(const std::string& text, const std::string& param = "
 // What a CPU offers, as CPUID reports it: injectable, so that the choice is
 // testable for CPUs this machine is not.
 struct SimdFeatures {
-  bool avx2 = false, fma = false;         // AVX2 and FMA3 (x86-64-v3's vector part)
+  bool avx2 = false, fma = false;          // AVX2 and FMA3 (x86-64-v3's vector part)
   bool avx512f = false, avx512vl = false;  // the AVX-512 subsets the kernels use
 };
 SimdFeatures cpu_simd_features();  // this CPU's

@@ -44,6 +44,7 @@
 #include "indexes/recall.h"
 #include "indexes/registry.h"
 #include "photon/photon.h"
+#include "photon/photon_map_set.h"
 #include "study/dataset.h"
 #include "study/ground_truth.h"
 
@@ -300,6 +301,7 @@ void list_backends(const KnnArgs& a, const OutputArgs& out) {
                     {"library", d.library},
                     {"exact", d.exact},
                     {"concurrent", d.concurrent},
+                    {"default", spec == MapSetParams{}.index},
                     {"build", params_json(d.build)},
                     {"query", params_json(d.query)}});
   }
@@ -309,7 +311,10 @@ void list_backends(const KnnArgs& a, const OutputArgs& out) {
     os << b["spec"].get<std::string>() << "  ("
        << (b["exact"].get<bool>() ? "exact" : "approximate")
        << (b["concurrent"].get<bool>() ? "" : ", searches serialized") << "; "
-       << b["library"].get<std::string>() << ")\n  " << b["summary"].get<std::string>() << "\n";
+       << b["library"].get<std::string>()
+       << (b["default"].get<bool>() ? "; the default of irradiance, render and the scene sweep"
+                                    : "")
+       << ")\n  " << b["summary"].get<std::string>() << "\n";
     for (const char* role : {"build", "query"})
       for (const Json& p : b[role]) {
         os << "    " << std::left << std::setw(6) << role << std::setw(12)

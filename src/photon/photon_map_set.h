@@ -21,7 +21,10 @@ const char* map_mode_name(MapMode mode);
 
 struct MapSetParams {
   MapMode mode = MapMode::topology;
-  std::string index = "jensen";  // a registry spec (indexes/registry.h)
+  // A registry spec (indexes/registry.h). bucketkd gives jensen's answers
+  // several times faster (experiments/RESULTS.md, issue 16); the paper's
+  // figures name jensen.
+  std::string index = "bucketkd";
   // auto: a partition with fewer photons goes to one shared map, searched
   // with the single-map filters, and when more than `small_fraction` of the
   // photons would be in such partitions the whole scene uses one map.

@@ -429,14 +429,14 @@ TEST(IrradianceCli, InputErrorsExitOneAndLeaveNoFile) {
   EXPECT_EQ(stray_files(dir), "");
 
   // Too many photons for the memory: refused up front, with the estimate:
-  // the record, the map's 44-byte payload and jensen's 20.5 B of index.
+  // the record, the map's 44-byte payload and bucketkd's 16.5 B of index.
   expect_failure(run(good, {"--photons", "1e15"}), 1,
-                 "--photons 1000000000000000 needs about 105 PB (40 B per photon + 65 B for the "
+                 "--photons 1000000000000000 needs about 101 PB (40 B per photon + 61 B for the "
                  "command)");
   // The estimate is the back end's: embree's BVH takes about 100 B more a photon.
   RunResult big = run(good, {"--photons", "1e15", "--index", "embree"});
   EXPECT_EQ(big.exit_code, 1) << big.err;
-  EXPECT_EQ(big.err.find("+ 65 B for the command"), std::string::npos) << big.err;
+  EXPECT_EQ(big.err.find("+ 61 B for the command"), std::string::npos) << big.err;
   EXPECT_NE(big.err.find("needs about"), std::string::npos) << big.err;
   EXPECT_EQ(stray_files(dir), "");
 

@@ -300,7 +300,7 @@ TEST(KnnCli, UsageErrorsExit2) {
   GridFiles files;
   const std::string p = files.points, q = files.queries;
   expect_failure(knn_args("kdtree", p, q, "3"), 2,
-                 "unknown back end 'kdtree' (known: brute, jensen, nanoflann");
+                 "unknown back end 'kdtree' (known: brute, jensen, bucketkd, nanoflann");
   expect_failure(knn_args("brute:x=1", p, q, "3"), 2, "unknown parameter 'x'");
   expect_failure(knn_args("brute", p, q, "0"), 2, "--k must be at least 1, got 0");
   expect_failure(knn_args("brute", p, q, "-1"), 2, "--k -1: must not be negative");

@@ -216,7 +216,7 @@ TEST(RenderCli, InputErrorsExitOneAndLeaveNoFile) {
   expect_failure(
       render(png, {"--photons", "1e15"}), 1,
       // The record, the map's payload and index, and a quarter of a precomputed photon.
-      "--photons 1000000000000000 needs about 116 PB (40 B per photon + 76 B for the command)");
+      "--photons 1000000000000000 needs about 111 PB (40 B per photon + 71 B for the command)");
   expect_failure(render(dir + "/no/such/dir/image.png"), 1,
                  dir + "/no/such/dir/image.png: cannot write");
   const std::string pdir = test::fresh_dir("render-input-photons");

@@ -189,7 +189,7 @@ TEST(SweepConfig, DefaultsStayTheSame) {
        "k=50 max_dist=none radius_cap=max_dist"},
       {"scene",
        "repetitions=3 scene=cornell photons=20000 seed=1 maps=topology alpha=30 seams=false "
-       "min_photons=1000 index=jensen threads=7 index_query=none k=200 max_dist=none area=disc "
+       "min_photons=1000 index=bucketkd threads=7 index_query=none k=200 max_dist=none area=disc "
        "disc=0.1 precompute=false stride=4 normal_cos=0.9 queries=1000 reference=none "
        "brute_check=true"},
       {"cachesim",
