@@ -304,10 +304,14 @@ void BucketKd::build(const Vec3f* pts, size_t n) {
   });
 }
 
-// The scratch of one thread's searches: 2k + a leaf's keys, and 8 more.
-std::vector<uint64_t>& scratch_keys() {
-  thread_local std::vector<uint64_t> keys;
-  return keys;
+// The scratch of one thread's searches: the candidates' keys and the
+// selection's spare (bucketkd_kernel.h says how much of each).
+struct Scratch {
+  std::vector<uint64_t> keys, spare;
+};
+Scratch& scratch() {
+  thread_local Scratch s;
+  return s;
 }
 
 void to_neighbors(const uint64_t* keys, uint32_t found, std::vector<Neighbor>& out) {
@@ -321,21 +325,22 @@ void BucketKd::knn(const Vec3f& q, size_t k, float r2max, std::vector<Neighbor>&
   stats.queries += 1;
   k = std::min<size_t>(k, n_);
   if (k == 0) return out.clear();
-  std::vector<uint64_t>& keys = scratch_keys();
+  Scratch& s = scratch();
   const uint32_t capacity = uint32_t(2 * k + bucketkd::kMaxLeaf);
-  if (keys.size() < capacity + 8) keys.resize(capacity + 8);
-  bucketkd::Candidates c{keys.data(), capacity, nullptr, nullptr};
+  if (s.keys.size() < 2 * size_t(capacity) + 16) s.keys.resize(2 * size_t(capacity) + 16);
+  if (s.spare.size() < 2 * size_t(capacity) + 16) s.spare.resize(2 * size_t(capacity) + 16);
+  bucketkd::Candidates c{s.keys.data(), s.spare.data(), capacity, nullptr, nullptr};
   bucketkd::Counts counts;
   const float qa[3] = {q.x, q.y, q.z};
   const uint32_t found = knn_(view(), qa, uint32_t(k), r2max, c, counts);
-  to_neighbors(keys.data(), found, out);
+  to_neighbors(s.keys.data(), found, out);
   stats.nodes_visited += counts.nodes, stats.distances += counts.points;
 }
 
 void BucketKd::radius(const Vec3f& q, float r2max, std::vector<Neighbor>& out,
                       QueryStats& stats) const {
   stats.queries += 1;
-  std::vector<uint64_t>& keys = scratch_keys();
+  std::vector<uint64_t>& keys = scratch().keys;
   if (keys.size() < 1024) keys.resize(1024);
   auto grow = [](void* context, uint32_t* capacity) {
     auto& v = *static_cast<std::vector<uint64_t>*>(context);
@@ -343,7 +348,7 @@ void BucketKd::radius(const Vec3f& q, float r2max, std::vector<Neighbor>& out,
     *capacity = uint32_t(v.size() - 8);
     return v.data();
   };
-  bucketkd::Candidates c{keys.data(), uint32_t(keys.size() - 8), grow, &keys};
+  bucketkd::Candidates c{keys.data(), nullptr, uint32_t(keys.size() - 8), grow, &keys};
   bucketkd::Counts counts;
   const float qa[3] = {q.x, q.y, q.z};
   const uint32_t found = radius_(view(), qa, r2max, c, counts);

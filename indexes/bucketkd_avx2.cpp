@@ -61,6 +61,29 @@ struct Avx2Lanes {
     }
     return c;
   }
+
+  // Four keys a step: AVX2 compares signed 64-bit lanes, so both sides are
+  // offset by 2^63 first.
+  static uint32_t partition(const uint64_t* src, uint32_t m, uint64_t pivot, uint64_t* low,
+                            uint64_t* high) {
+    const __m256i flip = _mm256_set1_epi64x(int64_t(uint64_t(1) << 63));
+    const __m256i p = _mm256_xor_si256(_mm256_set1_epi64x(int64_t(pivot)), flip);
+    uint32_t l = 0, h = 0, i = 0;
+    for (; i + 4 <= m; i += 4) {
+      const __m256i v = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(src + i));
+      const int above =
+          _mm256_movemask_pd(_mm256_castsi256_pd(_mm256_cmpgt_epi64(_mm256_xor_si256(v, flip), p)));
+      l += put(low + l, v, ~above & 15);
+      h += put(high + h, v, above);
+    }
+    for (; i < m; ++i) {
+      const uint64_t v = src[i];
+      const bool below = v <= pivot;
+      low[l] = v, high[h] = v;
+      l += below, h += !below;
+    }
+    return l;
+  }
 };
 
 }  // namespace

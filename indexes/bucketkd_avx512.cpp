@@ -44,6 +44,22 @@ struct Avx512Lanes {
     }
     return c;
   }
+
+  static uint32_t partition(const uint64_t* src, uint32_t m, uint64_t pivot, uint64_t* low,
+                            uint64_t* high) {
+    const __m512i p = _mm512_set1_epi64(int64_t(pivot));
+    uint32_t l = 0, h = 0;
+    for (uint32_t i = 0; i < m; i += 8) {
+      const __mmask8 lanes = m - i >= 8 ? __mmask8(0xFF) : __mmask8((1u << (m - i)) - 1);
+      const __m512i v = _mm512_maskz_loadu_epi64(lanes, src + i);
+      const __mmask8 below = _mm512_mask_cmple_epu64_mask(lanes, v, p);
+      const __mmask8 above = __mmask8(lanes & ~below);
+      _mm512_storeu_si512(low + l, _mm512_maskz_compress_epi64(below, v));
+      _mm512_storeu_si512(high + h, _mm512_maskz_compress_epi64(above, v));
+      l += uint32_t(__builtin_popcount(below)), h += uint32_t(__builtin_popcount(above));
+    }
+    return l;
+  }
 };
 
 }  // namespace

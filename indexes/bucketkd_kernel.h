@@ -36,9 +36,12 @@ constexpr uint32_t kBlock = 8;
 // A search's candidates: 64-bit keys, squared distance bits above the input
 // row, so that one unsigned comparison orders by distance and breaks ties by
 // row (distances are >= 0, whose bits order as the floats do). The kernel
-// writes whole vectors: `keys` has room for `capacity` + 8.
+// writes whole vectors; k-NN selects through `spare`: `keys` and `spare`
+// each have room for 2 * capacity + 16 (radius searches: keys for
+// capacity + 8, no spare).
 struct Candidates {
   uint64_t* keys;
+  uint64_t* spare;
   uint32_t capacity;
   // Radius searches: called when fewer than a leaf's worth + 8 are free;
   // returns the new storage (the old keys copied) and sets capacity.

@@ -23,6 +23,18 @@ struct ScalarLanes {
     }
     return c;
   }
+
+  static uint32_t partition(const uint64_t* src, uint32_t m, uint64_t pivot, uint64_t* low,
+                            uint64_t* high) {
+    uint32_t l = 0, h = 0;
+    for (uint32_t i = 0; i < m; ++i) {  // both written, one kept
+      const uint64_t v = src[i];
+      const bool below = v <= pivot;
+      low[l] = v, high[h] = v;
+      l += below, h += !below;
+    }
+    return l;
+  }
 };
 
 }  // namespace

@@ -1,9 +1,9 @@
 // The bucketkd search, written once and compiled once per SIMD level: each
 // kernel file defines `Lanes::scan` (a leaf's distances, the ones within the
-// bound appended as keys) and instantiates Search<Lanes> in its own anonymous
-// namespace, so nothing here is shared between files of different levels
-// (bucketkd_kernel.h says why). No standard header is included for the same
-// reason, and the two functions below are static.
+// bound appended as keys) and `Lanes::partition` (a selection's step) and instantiates
+// Search<Lanes> in its own anonymous namespace, so nothing here is shared between files of
+// different levels (bucketkd_kernel.h says why). No standard header is included for the same
+// reason, and the functions below are static.
 //
 // The search is depth first, near child first. A far child is entered only
 // when the box distance (Arya & Mount's incremental distance: the per-axis
@@ -21,53 +21,53 @@
 
 namespace pmlab::bucketkd {
 
-static inline float key_dist2(uint64_t key) {
-  uint32_t bits = uint32_t(key >> 32);
+// The largest squared distance of keys[0..n).
+static inline float max_dist2(const uint64_t* keys, uint32_t n) {
+  uint64_t top = 0;
+  for (uint32_t i = 0; i < n; ++i) top = keys[i] > top ? keys[i] : top;
+  const uint32_t bits = uint32_t(top >> 32);
   float d;
   __builtin_memcpy(&d, &bits, sizeof d);
   return d;
 }
 
-// Moves the k smallest of a[0..n) (k <= n, keys distinct) to a[0..k), the
-// k-th smallest to a[k - 1]. Quickselect with a median-of-three pivot and a
-// branchless partition; ranges of 16 or less by insertion, and a shell sort
-// should the pivots keep failing (never seen: keys are near random).
-__attribute__((noinline)) static void select_smallest(uint64_t* a, uint32_t n, uint32_t k) {
-  uint32_t lo = 0, hi = n - 1;
-  const uint32_t target = k - 1;
-  for (int rounds = 0; hi > lo; ++rounds) {
-    if (hi - lo < 16 || rounds > 48) {
-      static const uint32_t kGaps[] = {701, 301, 132, 57, 23, 10, 4, 1};  // Ciura's
-      for (uint32_t gap : kGaps)
-        for (uint32_t i = lo + gap; i <= hi; ++i) {
-          uint64_t x = a[i];
-          uint32_t j = i;
-          for (; j >= lo + gap && a[j - gap] > x; j -= gap) a[j] = a[j - gap];
-          a[j] = x;
-        }
-      return;
+// Moves the k smallest of a[0..n) (1 <= k <= n, keys distinct) to
+// a[0..k). Quickselect out of place: Lanes::partition splits a range around
+// a median-of-three pivot into two others (keys <= pivot, keys above),
+// eight keys a step with a vector compress where the CPU has one, where a
+// branchless swap loop moves one key a step. `a` and `spare` each have room
+// for 2n + 16 keys. The keys known to be among the k smallest gather at the
+// front of `a`; the rest of the search ping-pongs between the two.
+template <class Lanes>
+__attribute__((noinline)) static void select_smallest(uint64_t* a, uint64_t* spare, uint32_t n, uint32_t k) {
+  uint64_t* cur = a;
+  uint32_t m = n, base = 0;  // the answer: a[0..base) and the k - base smallest of cur[0..m)
+  while (m > 12) {
+    const uint64_t x = cur[0], y = cur[m / 2], z = cur[m - 1];
+    const uint64_t pivot = x < y ? (y < z ? y : (x < z ? z : x)) : (x < z ? x : (y < z ? z : y));
+    const bool in_a = cur >= a && cur < a + 2 * n + 16;
+    uint64_t* low = in_a ? spare : a + base;
+    uint64_t* high = low + m + 8;  // past the low side's whole-vector stores
+    // The median of three distinct keys: 2 <= below <= m - 1, so both
+    // branches shrink the range.
+    const uint32_t below = Lanes::partition(cur, m, pivot, low, high);
+    if (k - base <= below) {
+      cur = low, m = below;
+    } else {
+      if (low != a + base)
+        for (uint32_t i = 0; i < below; ++i) a[base + i] = low[i];
+      base += below;
+      cur = high, m -= below;
     }
-    const uint32_t mid = lo + (hi - lo) / 2;
-    // The median of a[lo], a[mid], a[hi] to a[hi], the pivot's place.
-    uint64_t x = a[lo], y = a[mid], z = a[hi];
-    uint64_t med = x < y ? (y < z ? y : (x < z ? z : x)) : (x < z ? x : (y < z ? z : y));
-    uint32_t at = med == x ? lo : med == y ? mid : hi;
-    a[at] = z, a[hi] = med;
-    uint32_t p = lo;
-    for (uint32_t i = lo; i < hi; ++i) {
-      uint64_t v = a[i];
-      bool before = v < med;
-      a[i] = a[p];
-      a[p] = v;
-      p += before;
-    }
-    a[hi] = a[p], a[p] = med;
-    if (p == target) return;
-    if (p < target)
-      lo = p + 1;
-    else
-      hi = p - 1;
   }
+  for (uint32_t i = 1; i < m; ++i) {  // insertion: the few left
+    const uint64_t v = cur[i];
+    uint32_t j = i;
+    for (; j > 0 && cur[j - 1] > v; --j) cur[j] = cur[j - 1];
+    cur[j] = v;
+  }
+  if (cur != a + base)  // forward: cur, when in `a`, lies after the front
+    for (uint32_t i = 0; i < k - base; ++i) a[base + i] = cur[i];
 }
 
 template <class Lanes>
@@ -87,9 +87,9 @@ struct Search {
     count += Lanes::scan(tree, first, n, q, bound, out.keys + count);
     counts.points += n;
     if (k != 0 && count >= compact_at) {
-      select_smallest(out.keys, count, k);
+      select_smallest<Lanes>(out.keys, out.spare, count, k);
       count = k;
-      bound = key_dist2(out.keys[k - 1]);
+      bound = max_dist2(out.keys, k);
       compact_at = out.capacity - kMaxLeaf;
     }
   }
@@ -127,7 +127,7 @@ uint32_t knn(const TreeView& tree, const float q[3], uint32_t k, float r2max, Ca
   Search<Lanes> s{tree, {q[0], q[1], q[2]}, r2max, out, counts, k, 0, k};
   s.visit(0);
   if (s.count > k) {
-    select_smallest(out.keys, s.count, k);
+    select_smallest<Lanes>(out.keys, out.spare, s.count, k);
     s.count = k;
   }
   return s.count;
