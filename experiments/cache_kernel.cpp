@@ -3,7 +3,8 @@
 //
 // Linked from pmlab_base and pmlab_indexes_v3, an x86-64-v3 build of every
 // back end but embree (CMakeLists.txt): no Embree, no AVX-512, which valgrind
-// cannot decode.
+// cannot decode. A back end that dispatches its SIMD level at run time is
+// pinned below AVX-512 by its environment (PMLAB_SIMD=avx2).
 //
 //   pmlab-cache-kernel --kernel balance|lookup [--index SPEC] [--points N] [--maps M]
 //                      [--queries Q] [--k K] [--seed S] [--setup-only]
@@ -139,7 +140,7 @@ int main(int argc, char** argv) {
   app.add_option("--kernel", a.kernel, "balance: build the M indexes; lookup: Q k-NN queries")
       ->required();
   app.add_option("--index", a.index,
-                 "Back end spec: brute, jensen[:record=..], nanoflann[:leaf=..]")
+                 "Back end spec: any back end but embree (jensen[:record=..], nanoflann[:leaf=..], ...)")
       ->capture_default_str();
   app.add_option("--points", a.points, "Points N over all maps")->capture_default_str();
   app.add_option("--maps", a.maps, "Maps M")->capture_default_str();

@@ -18,10 +18,18 @@
 //   CgalCap/<how>/n:N/k:K             CGAL's radius-capped k-NN two ways (k search then a
 //                                     filter, or the incremental search stopped at r), r
 //                                     holding about k/2 points: indexes/cgal.cpp keeps the faster
+//   Select/<how>/n:N/k:K/E:E          the selection floor: the k smallest of the squared
+//                                     distances of a query's E nearest points, in a seeded
+//                                     random order, by Jensen's bounded max-heap (heap) or a
+//                                     buffer of 2k cut by nth_element (buffer); one query a
+//                                     iteration (docs/experiments.md, the performance report)
 // Flags besides Google Benchmark's: --index=SPEC (repeatable; default: every
 // back end with its defaults), --fine (a finer log grid of sizes, four per
 // decade), --max-n=N (largest size, default 1e6), --threads=T (for Build and
-// Query, default 1: Embree builds with TBB threads, the others with one).
+// Query, default 1: Embree builds with TBB threads, the others with one),
+// --select=K:E (repeatable: a Select pair at n = --max-n; default: k = 10, 50,
+// 200, 500, each at Friedman, Bentley and Finkel's expected count
+// E* = (k^(1/3) + 1)^3).
 // GCC 12 sees Boost's static vectors as maybe uninitialized (a false
 // positive inside Boost's headers; indexes/rtree.cpp says the same).
 #if defined(__GNUC__) && !defined(__clang__)
@@ -47,16 +55,22 @@
 #include <boost/geometry/index/rtree.hpp>
 #include <boost/tuple/tuple.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <map>
 #include <memory>
 #include <string>
+#include <type_traits>
+#include <utility>
 #include <vector>
 
 #include "base/points_csv.h"
+#include "base/rng.h"
 #include "indexes/build_indexes.h"
+#include "indexes/jensen.h"
 #include "indexes/registry.h"
+#include "study/point_maps.h"
 
 namespace {
 
@@ -314,6 +328,132 @@ void cgal_cap(benchmark::State& state, bool incremental) {
   state.SetItemsProcessed(state.iterations());
 }
 
+// The selection floor (Select/<how>/n:N/k:K/E:E): what choosing the k nearest
+// costs on its own, without the search. The input stands for the points a
+// search examined: per query, the squared distances of its E nearest points
+// (E: a back end's points examined per query, or E*) in a fixed random order.
+// The data are the index sweep's (random_points(N, map_seed(1, 0)) and its
+// first kSelectQueries queries), so the floor sits beside the sweep's rows.
+// Selecting by comparisons from a random order costs the same whatever the
+// distances' distribution (ties aside), so one data set serves every row.
+constexpr size_t kSelectQueries = 64;  // E floats each: they stay in L2 up to E ~ 4000
+constexpr uint64_t kSelectSeed = 16;   // of the order, stream q for query q
+
+// Friedman, Bentley and Finkel's expected count of points a kd-tree's k-NN
+// search examines, (k^(1/3) + 1)^3, rounded.
+int64_t fbf_expected(int64_t k) {
+  return std::llround(std::pow(std::cbrt(double(k)) + 1, 3));
+}
+
+// kSelectQueries * e squared distances, query after query.
+const std::vector<float>& select_input(int64_t n, int64_t e) {
+  static std::map<std::pair<int64_t, int64_t>, std::vector<float>> cache;
+  auto& d2 = cache[{n, e}];
+  if (!d2.empty()) return d2;
+  const std::vector<Vec3f> points = random_points(size_t(n), map_seed(1, 0));
+  const std::vector<Vec3f> q = random_points(kSelectQueries, kQuerySeed);
+  const std::unique_ptr<PointIndex> index = make_index("jensen");  // exact
+  index->build(points.data(), points.size());
+  std::vector<Neighbor> out;
+  QueryStats stats;
+  for (size_t i = 0; i < kSelectQueries; ++i) {
+    index->knn(q[i], size_t(e), INFINITY, out, stats);
+    Rng rng(kSelectSeed, i);
+    for (size_t j = out.size(); j > 1; --j)  // Fisher-Yates
+      std::swap(out[j - 1], out[size_t((uint64_t(rng.next_u32()) * j) >> 32)]);
+    for (const Neighbor& nb : out) d2.push_back(nb.dist2);
+  }
+  return d2;
+}
+
+// The buffered selection: a candidate under the bound is appended (written
+// always, counted only when under it: no branch to mispredict); when 2k have
+// gathered, nth_element keeps the k smallest and the k-th becomes the bound;
+// finish() cuts to k once more. The storage holds 2k items.
+class BufferSink {
+ public:
+  BufferSink(size_t k, float r2max, Neighbor* items) : items_(items), k_(k), bound_(r2max) {}
+  float bound() const { return bound_; }
+  void add(uint32_t id, float d2) {
+    items_[m_] = {id, d2};
+    m_ += d2 <= bound_;  // NaN never counts
+    if (m_ == 2 * k_) cut();
+  }
+  void finish() {
+    if (m_ > k_) cut();
+  }
+  size_t size() const { return m_; }
+
+ private:
+  void cut() {
+    std::nth_element(items_, items_ + (k_ - 1), items_ + m_,
+                     [](const Neighbor& x, const Neighbor& y) { return x.dist2 < y.dist2; });
+    bound_ = items_[k_ - 1].dist2;
+    m_ = k_;
+  }
+  Neighbor* items_;
+  size_t k_, m_ = 0;
+  float bound_;
+};
+
+// One query's selection by `how`; returns the largest of the k kept.
+template <class Sink>
+float select_k(const float* d2, size_t e, size_t k, Neighbor* items) {
+  Sink sink(k, INFINITY, items);
+  for (size_t i = 0; i < e; ++i) sink.add(uint32_t(i), d2[i]);
+  if constexpr (std::is_same_v<Sink, BufferSink>) sink.finish();
+  float largest = -INFINITY;
+  for (size_t i = 0; i < sink.size(); ++i) largest = std::max(largest, items[i].dist2);
+  return largest;
+}
+
+template <class Sink>
+void select_bench(benchmark::State& state) {
+  const int64_t n = state.range(0);
+  const size_t k = size_t(state.range(1)), e = size_t(state.range(2));
+  if (k < 1 || e < k || int64_t(e) > n) {
+    state.SkipWithError("Select needs 1 <= k <= E <= n");
+    return;
+  }
+  const std::vector<float>& d2 = select_input(n, int64_t(e));
+  std::vector<Neighbor> items(2 * k + 1);  // the heap's k + 1, the buffer's 2k
+  // Every query's k-th smallest checked against a sort before timing.
+  for (size_t q = 0; q < kSelectQueries; ++q) {
+    std::vector<float> sorted(d2.begin() + ptrdiff_t(q * e), d2.begin() + ptrdiff_t((q + 1) * e));
+    std::nth_element(sorted.begin(), sorted.begin() + ptrdiff_t(k - 1), sorted.end());
+    if (select_k<Sink>(d2.data() + q * e, e, k, items.data()) != sorted[k - 1]) {
+      state.SkipWithError("the selection's k-th smallest differs from a sort's");
+      return;
+    }
+  }
+  size_t q = 0;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(select_k<Sink>(d2.data() + q * e, e, k, items.data()));
+    benchmark::ClobberMemory();
+    q = q + 1 == kSelectQueries ? 0 : q + 1;
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+
+// "K:E" of --select.
+bool parse_select(const char* text, int64_t& k, int64_t& e) {
+  char* end = nullptr;
+  k = std::strtoll(text, &end, 10);
+  if (end == text || *end != ':') return false;
+  const char* rest = end + 1;
+  e = std::strtoll(rest, &end, 10);
+  return end != rest && *end == '\0' && k >= 1 && e >= k;
+}
+
+void register_select(const std::vector<std::pair<int64_t, int64_t>>& pairs, int64_t n) {
+  auto* heap = benchmark::RegisterBenchmark("Select/heap", select_bench<jensen_detail::KnnSink>);
+  auto* buffer = benchmark::RegisterBenchmark("Select/buffer", select_bench<BufferSink>);
+  for (auto* b : {heap, buffer}) {
+    b->ArgNames({"n", "k", "E"})->Unit(benchmark::kMicrosecond);
+    for (const auto& [k, e] : pairs) b->Args({n, k, std::min(e, n)});
+  }
+}
+
 std::vector<int64_t> sizes(bool fine, int64_t max_n) {
   std::vector<int64_t> s;
   const int steps = fine ? 4 : 1;
@@ -328,6 +468,7 @@ std::vector<int64_t> sizes(bool fine, int64_t max_n) {
 
 int main(int argc, char** argv) {
   std::vector<std::string> specs;
+  std::vector<std::pair<int64_t, int64_t>> select_pairs;  // (k, E)
   bool fine = false;
   int64_t max_n = 1000000;
   // Take our flags out before Google Benchmark sees the rest.
@@ -339,6 +480,14 @@ int main(int argc, char** argv) {
       fine = true;
     } else if (std::strncmp(argv[i], "--max-n=", 8) == 0) {
       max_n = std::atoll(argv[i] + 8);
+    } else if (std::strncmp(argv[i], "--select=", 9) == 0) {
+      int64_t k = 0, e = 0;
+      if (!parse_select(argv[i] + 9, k, e)) {
+        std::fprintf(stderr, "pmlab-bench: --select=%s: expected K:E with 1 <= K <= E\n",
+                     argv[i] + 9);
+        return 2;
+      }
+      select_pairs.emplace_back(k, e);
     } else if (std::strncmp(argv[i], "--threads=", 10) == 0) {
       g_threads = size_t(std::max(1, std::atoi(argv[i] + 10)));
     } else {
@@ -411,6 +560,9 @@ int main(int argc, char** argv) {
           ->Unit(benchmark::kMicrosecond)
           ->Iterations(10000);
   }
+  if (select_pairs.empty())
+    for (int64_t k : {10, 50, 200, 500}) select_pairs.emplace_back(k, fbf_expected(k));
+  register_select(select_pairs, max_n);
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 2;
   benchmark::RunSpecifiedBenchmarks();

@@ -229,7 +229,7 @@ TEST(CachesimSweep, RefusesABadGeometryBeforeAnyRow) {
   const std::string embree = test::write_file(
       "cachesim/embree.toml", "name = \"cs\"\nkind = \"cachesim\"\n[build]\nindex = \"embree\"\n");
   test::expect_failure(test::run_pmlab({"sweep", embree, "--out", out}), 2,
-                       "pmlab-cache-kernel holds brute, jensen and nanoflann only");
+                       "pmlab-cache-kernel holds every back end but embree");
 }
 
 TEST(CachesimSweep, SaysWhatIsMissing) {

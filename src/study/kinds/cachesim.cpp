@@ -55,8 +55,8 @@ const ParamTable<CachesimPoint>& cachesim_params() {
       P::param("points", &CachesimPoint::points, build, "N, as in kind index"),
       P::param("maps", &CachesimPoint::maps, build, "M, as in kind index"),
       P::param("index", &CachesimPoint::index, build,
-               "registry spec passed through to the kernel: brute, jensen or nanoflann (the "
-               "kernel holds no Embree or FLANN)"),
+               "registry spec passed through to the kernel: any back end but embree (the "
+               "kernel is built without Embree, whose AVX-512 valgrind cannot decode)"),
       P::param("seed", &CachesimPoint::seed, build, "of the points"),
       P::param("queries", &CachesimPoint::queries, build,
                "lookup's queries (cachegrind ran these kernels 7 to 12x slower than native "
@@ -121,8 +121,9 @@ const FigureTable<CachesimFigures>& cachesim_figures() {
 using CachesimKind = SweepKindOf<CachesimPoint, CachesimTimings, CachesimFigures>;
 
 constexpr const char* kKernelName = "pmlab-cache-kernel";
-// The back ends the kernel is built with (experiments/cache_kernel.cpp).
-const char* const kKernelBackends[] = {"brute", "jensen", "nanoflann"};
+// The one back end the kernel is built without (experiments/cache_kernel.cpp):
+// Embree dispatches AVX-512 at run time, which valgrind cannot decode.
+constexpr const char* kNotInKernel = "embree";
 
 CacheHierarchy hierarchy_of(const CachesimPoint& p) {
   CacheHierarchy h;
@@ -259,12 +260,10 @@ class CachesimSweep : public CachesimKind {
   void check_index(const CachesimPoint& p) const {
     for_key("index", [&] {
       const std::string name = make_index(p.index)->name();  // UsageError listing back ends
-      bool in_kernel = false;
-      for (const char* b : kKernelBackends) in_kernel = in_kernel || name == b;
-      if (!in_kernel)
+      if (name == kNotInKernel)
         throw ParamError("index", std::string(": ") + kKernelName +
-                                      " holds brute, jensen and nanoflann only (no Embree or "
-                                      "FLANN)");
+                                      " holds every back end but embree (built without it: "
+                                      "valgrind cannot decode the AVX-512 it dispatches)");
     });
   }
 
