@@ -16,27 +16,50 @@ from .figures.paper import plot_against_size
 UNIT = {"ns": 1e-9, "us": 1e-6, "ms": 1e-3, "s": 1.0}
 
 
-def runs(path):
-    """(kind, index, n, k, seconds) of every benchmark: its median when it was
-    repeated, else its one run."""
-    out, medians = [], set()
+def timings(path):
+    """(run name, seconds) of every benchmark of a Google Benchmark JSON
+    file: its median when it was repeated, else its one run. ValueError
+    naming the benchmark when one stopped with an error."""
+    medians = set()
     benchmarks = json.load(open(path))["benchmarks"]
     for b in benchmarks:
+        if b.get("error_occurred"):
+            raise ValueError(f"{path}: {b['name']}: {b.get('error_message', 'failed')}")
         if b.get("aggregate_name") == "median":
             medians.add(b["run_name"])
+    out = []
     for b in benchmarks:
         if b.get("run_type") == "aggregate":
             if b.get("aggregate_name") != "median":
                 continue
         elif b["run_name"] in medians:
             continue  # one repetition of a repeated run: its median stands for it
-        seconds = b["real_time"] * UNIT[b.get("time_unit", "ns")]
-        m = re.match(r"(Build|Query)/([^/]+)/n:(\d+)(?:/k:(\d+))?", b["run_name"])
+        out.append((b["run_name"], b["real_time"] * UNIT[b.get("time_unit", "ns")]))
+    return out
+
+
+def runs(path):
+    """(kind, index, n, k, seconds) of every Build, Query, Split and
+    SplitQuery benchmark (timings())."""
+    out = []
+    for name, seconds in timings(path):
+        m = re.match(r"(Build|Query)/([^/]+)/n:(\d+)(?:/k:(\d+))?", name)
         if m:
             out.append((m[1], m[2], int(m[3]), int(m[4]) if m[4] else None, seconds))
-        m = re.match(r"(Split|SplitQuery)/([^/]+)/maps:(\d+)/total:\d+(?:/k:(\d+))?", b["run_name"])
+        m = re.match(r"(Split|SplitQuery)/([^/]+)/maps:(\d+)/total:\d+(?:/k:(\d+))?", name)
         if m:
             out.append((m[1], m[2], int(m[3]), int(m[4]) if m[4] else None, seconds))
+    return out
+
+
+def select_runs(path):
+    """(how, n, k, E, seconds) of every Select/<how>/n:N/k:K/E:E benchmark
+    (the selection floor; timings())."""
+    out = []
+    for name, seconds in timings(path):
+        m = re.match(r"Select/([^/]+)/n:(\d+)/k:(\d+)/E:(\d+)$", name)
+        if m:
+            out.append((m[1], int(m[2]), int(m[3]), int(m[4]), seconds))
     return out
 
 

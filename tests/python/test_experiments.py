@@ -29,7 +29,7 @@ def test_every_experiment_is_a_toml_file_or_a_registered_function():
 
 def test_the_groups_and_their_order():
     exps = all_experiments()
-    groups = ["paper", "cache", "accuracy", "libraries"]
+    groups = ["paper", "cache", "accuracy", "libraries", "performance"]
     assert experiments.groups(exps.values()) == groups
     by_group = {g: [e.name for e in experiments.in_group(exps, g)] for g in groups}
     assert by_group == {
@@ -38,7 +38,8 @@ def test_the_groups_and_their_order():
         "cache": ["cache_knee", "cache_locality", "cache_sim", "cache_split", "cache_split_time",
                   "cache_perf"],
         "accuracy": ["accuracy_scenes", "accuracy_checks"],
-        "libraries": ["libraries_exact", "libraries_recall"]}
+        "libraries": ["libraries_exact", "libraries_recall"],
+        "performance": ["performance_gather", "performance_lines", "performance_floor"]}
 
 
 def test_every_figure_and_section_is_named_after_an_experiment_of_its_group():
@@ -68,7 +69,7 @@ def test_help_lists_every_group_and_experiment():
     r = driver("--help")
     assert r.returncode == 0, r.stderr
     assert "usage: experiments/run" in r.stdout and "--quick" in r.stdout
-    for group in ("paper (the default):", "cache:", "accuracy:", "libraries:"):
+    for group in ("paper (the default):", "cache:", "accuracy:", "libraries:", "performance:"):
         assert group in r.stdout
     for name in all_experiments():
         assert re.search(rf"^  {name} ", r.stdout, re.M), name
@@ -78,8 +79,9 @@ def test_an_unknown_experiment_exits_2_with_the_known_list():
     r = driver("--quick", "nope")
     assert r.returncode == 2
     assert ("experiments/run: unknown experiment 'nope' (known: paper cache accuracy libraries "
-            "fig3_4") in r.stderr
-    assert "accuracy_checks libraries_exact libraries_recall)" in r.stderr
+            "performance fig3_4") in r.stderr
+    assert ("accuracy_checks libraries_exact libraries_recall performance_gather "
+            "performance_lines performance_floor)") in r.stderr
     r = driver("--nope")
     assert r.returncode == 2
 

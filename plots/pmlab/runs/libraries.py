@@ -96,21 +96,22 @@ def exact_specs(study):
 
 class Sweeps:
     """The study's sweeps of one experiment: configs written to the run's
-    temporary directory, run through ctx.sweep, remembered for the join."""
+    temporary directory, run through ctx.sweep, remembered for the join.
+    prefix: the study's name, which names the sweeps (PREFIX_PART_DATASET)."""
 
-    def __init__(self, ctx, study):
-        self.ctx, self.study = ctx, study
-        self.tmp = ctx.tmp / "libraries"
+    def __init__(self, ctx, study, prefix="libraries"):
+        self.ctx, self.study, self.prefix = ctx, study, prefix
+        self.tmp = ctx.tmp / prefix
         os.makedirs(self.tmp, exist_ok=True)
         self.build_params = describe.build_params(describe.load(ctx.pmlab), "index")
         self.runs = []  # (config name, data set, part)
 
     def run(self, part, ds, fixed, axes, repetitions=None):
-        name = f"libraries_{part}_{ds}".replace("-", "_").replace(".", "_")
+        name = f"{self.prefix}_{part}_{ds}".replace("-", "_").replace(".", "_")
         write_sweep_config(self.tmp / f"{name}.toml", name, "index",
-                           repetitions or self.study["repetitions"], f"index libraries: {name}",
+                           repetitions or self.study["repetitions"], f"{self.prefix}: {name}",
                            dict(fixed, queries=self.study["queries"]), axes, self.build_params)
-        print(f"experiments/run: libraries: {part} on {ds}", file=sys.stderr, flush=True)
+        print(f"experiments/run: {self.prefix}: {part} on {ds}", file=sys.stderr, flush=True)
         self.ctx.sweep(name, config=self.tmp / f"{name}.toml")
         self.runs.append((name, ds, part))
         return self.ctx.out / f"{name}.csv"
