@@ -350,10 +350,17 @@ const std::vector<float>& select_input(int64_t n, int64_t e) {
   static std::map<std::pair<int64_t, int64_t>, std::vector<float>> cache;
   auto& d2 = cache[{n, e}];
   if (!d2.empty()) return d2;
-  const std::vector<Vec3f> points = random_points(size_t(n), map_seed(1, 0));
+  // One exact index of the sweep's points serves every E.
+  static int64_t built_n = -1;
+  static std::vector<Vec3f> points;
+  static std::unique_ptr<PointIndex> index;
+  if (built_n != n) {
+    points = random_points(size_t(n), map_seed(1, 0));
+    index = make_index("jensen");
+    index->build(points.data(), points.size());
+    built_n = n;
+  }
   const std::vector<Vec3f> q = random_points(kSelectQueries, kQuerySeed);
-  const std::unique_ptr<PointIndex> index = make_index("jensen");  // exact
-  index->build(points.data(), points.size());
   std::vector<Neighbor> out;
   QueryStats stats;
   for (size_t i = 0; i < kSelectQueries; ++i) {
