@@ -6,6 +6,7 @@ rows say. Every number is read from those files."""
 import os
 
 from .. import performance as perf
+from ..csvio import read
 from ..markdown import fnum, table
 from . import head, section
 
@@ -84,6 +85,19 @@ def findings(rs):
     return "\n".join(out) + "\n" if out else ""
 
 
+def caches(d):
+    """The simulated caches and queries of performance_lines.csv, in words."""
+    path = os.path.join(d, "performance_lines.csv")
+    rs = read(path) if os.path.exists(path) else []
+    if not rs:
+        return "not run"
+    r = rs[0]
+    return (f"a {int(r['d1']) // 1024} KiB {int(r['d1_ways'])}-way L1 and a "
+            f"{int(r['llc']) // 1024} KiB {int(r['llc_ways'])}-way last level, "
+            f"{int(r['line'])}-byte lines; its own {int(r['queries']):,} queries, the first of "
+            "the sweep's")
+
+
 @section(GROUP, "performance_gather", also=("performance_lines", "performance_floor"))
 def tables(d):
     rs = perf.rows(d)
@@ -112,10 +126,9 @@ def tables(d):
         "the library hides them).\n"
         "- **D1 refs, D1 misses, LL misses** (uniform data only: the cache kernel draws "
         "uniform points): the cachesim sweep's `dr + dw`, `d1_misses` and `ll_misses` per "
-        "query (`pmlab-cache-kernel` under cachegrind, `PMLAB_SIMD=avx2`, this machine's "
-        "48 KiB 12-way L1 and a 1 MiB last level; its own 200 queries, the first of the "
-        "sweep's). D1 misses are the lines a query brings into the L1: the lines it touches "
-        "less those still there from the queries before (the tree's top).\n"
+        f"query (`pmlab-cache-kernel` under cachegrind, `PMLAB_SIMD=avx2`, {caches(d)}). "
+        "D1 misses are the lines a query brings into the L1: the lines it touches less "
+        "those still there from the queries before (the tree's top).\n"
         "- **floor**: `pmlab-bench` Select/heap (Jensen's bounded max-heap, "
         "`jensen_detail::KnnSink`) and Select/buffer (append under the bound, `nth_element` "
         "to k at 2k) choosing the k smallest of the E nearest squared distances in a seeded "

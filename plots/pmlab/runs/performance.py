@@ -83,6 +83,9 @@ def performance_lines(ctx):
     this machine's 48 KiB L1 and a 1 MiB last level."""
     study = load(PATH, ctx.quick)
     specs = [s for s in registered_specs(ctx, study) if s.split(":")[0] not in NOT_IN_KERNEL]
+    if not specs:
+        print(f"experiments/run: {GROUP}: no back end the cache kernel holds", file=sys.stderr)
+        return
     ctx.build_target("pmlab-cache-kernel")
     tmp = ctx.tmp / GROUP
     os.makedirs(tmp, exist_ok=True)
