@@ -138,7 +138,8 @@ def tables(d):
         "costs the same whatever the distances' distribution, so the photon rows' floor is "
         "measured on uniform data at their E. A random order is the costly one for a "
         "bounded heap (about k ln(E/k) replacements); a search that meets near points first "
-        "replaces fewer.\n")
+        "replaces fewer and cuts less, so a query can take less than this floor (time / floor "
+        "below 1).\n")
     f = findings(rs)
     if f:
         out += ["## What the rows say\n", f]
