@@ -19,10 +19,11 @@
 //                                     filter, or the incremental search stopped at r), r
 //                                     holding about k/2 points: indexes/cgal.cpp keeps the faster
 //   Select/<how>/n:N/k:K/E:E          the selection floor: the k smallest of the squared
-//                                     distances of a query's E nearest points, in a seeded
-//                                     random order, by Jensen's bounded max-heap (heap) or a
-//                                     buffer of 2k cut by nth_element (buffer); one query a
-//                                     iteration (docs/experiments.md, the performance report)
+//                                     distances of a query's E nearest points, nearest
+//                                     first, by Jensen's bounded max-heap (heap), a buffer of
+//                                     2k cut by nth_element (buffer) or bucketkd's own
+//                                     selection (bucketkd); one query an iteration
+//                                     (docs/experiments.md, the performance report)
 // Flags besides Google Benchmark's: --ratios (only issue 16's figures for
 // jensen, bucketkd and nanoflann, or the --index back ends, jensen first,
 // and their ratio table: index_bench_ratios.cpp), --index=SPEC (repeatable;
@@ -68,8 +69,8 @@
 #include <vector>
 
 #include "base/points_csv.h"
-#include "base/rng.h"
 #include "index_bench_ratios.h"
+#include "indexes/bucketkd.h"
 #include "indexes/build_indexes.h"
 #include "indexes/jensen.h"
 #include "indexes/registry.h"
@@ -334,13 +335,16 @@ void cgal_cap(benchmark::State& state, bool incremental) {
 // The selection floor (Select/<how>/n:N/k:K/E:E): what choosing the k nearest
 // costs on its own, without the search. The input stands for the points a
 // search examined: per query, the squared distances of its E nearest points
-// (E: a back end's points examined per query, or E*) in a fixed random order.
-// The data are the index sweep's (random_points(N, map_seed(1, 0)) and its
-// first kSelectQueries queries), so the floor sits beside the sweep's rows.
-// Selecting by comparisons from a random order costs the same whatever the
-// distances' distribution (ties aside), so one data set serves every row.
+// (E: a back end's points examined per query, or E*), nearest first: the
+// order in which an ideal search would meet them, and the cheapest for every
+// way of selecting here (the fewest replacements in the heap, one cut of
+// the buffer), so no search that examines E points can select for less.
+// <how>: heap (Jensen's bounded max-heap, jensen_detail::KnnSink), buffer
+// (append under the bound, std::nth_element at 2k) and bucketkd (its own
+// buffer and vector quickselect, bucketkd_select_only). The data are the
+// index sweep's (random_points(N, map_seed(1, 0)) and its first
+// kSelectQueries queries), so the floor sits beside the sweep's rows.
 constexpr size_t kSelectQueries = 64;  // E floats each: they stay in L2 up to E ~ 4000
-constexpr uint64_t kSelectSeed = 16;   // of the order, stream q for query q
 
 // Friedman, Bentley and Finkel's expected count of points a kd-tree's k-NN
 // search examines, (k^(1/3) + 1)^3, rounded.
@@ -368,9 +372,8 @@ const std::vector<float>& select_input(int64_t n, int64_t e) {
   QueryStats stats;
   for (size_t i = 0; i < kSelectQueries; ++i) {
     index->knn(q[i], size_t(e), INFINITY, out, stats);
-    Rng rng(kSelectSeed, i);
-    for (size_t j = out.size(); j > 1; --j)  // Fisher-Yates
-      std::swap(out[j - 1], out[size_t((uint64_t(rng.next_u32()) * j) >> 32)]);
+    std::sort(out.begin(), out.end(),
+              [](const Neighbor& a, const Neighbor& b) { return a.dist2 < b.dist2; });
     for (const Neighbor& nb : out) d2.push_back(nb.dist2);
   }
   return d2;
@@ -406,15 +409,44 @@ class BufferSink {
   float bound_;
 };
 
+// bucketkd's own selection, fed keys (distance bits << 32 | row) as its
+// leaves' scans write them: written here before the timing, since the scan,
+// not the selection, makes them in a search.
+struct BucketKdSelect {
+  BucketKdSelect(size_t k, float, Neighbor*) : k_(k) {}
+  float run(const float* d2, size_t e) {
+    static const SimdLevel level = default_simd_level();
+    auto it = keys_.find(d2);
+    if (it == keys_.end()) {
+      std::vector<uint64_t> keys(e);
+      for (size_t i = 0; i < e; ++i) {
+        uint32_t bits;
+        std::memcpy(&bits, &d2[i], sizeof bits);
+        keys[i] = uint64_t(bits) << 32 | i;
+      }
+      it = keys_.emplace(d2, std::move(keys)).first;
+    }
+    return bucketkd_select_only(it->second.data(), uint32_t(e), uint32_t(k_), level);
+  }
+
+ private:
+  size_t k_;
+  static inline std::map<const float*, std::vector<uint64_t>> keys_;  // made once per query
+};
+
 // One query's selection by `how`; returns the largest of the k kept.
 template <class Sink>
 float select_k(const float* d2, size_t e, size_t k, Neighbor* items) {
-  Sink sink(k, INFINITY, items);
-  for (size_t i = 0; i < e; ++i) sink.add(uint32_t(i), d2[i]);
-  if constexpr (std::is_same_v<Sink, BufferSink>) sink.finish();
-  float largest = -INFINITY;
-  for (size_t i = 0; i < sink.size(); ++i) largest = std::max(largest, items[i].dist2);
-  return largest;
+  if constexpr (std::is_same_v<Sink, BucketKdSelect>) {
+    return Sink(k, 0, items).run(d2, e);
+  } else {
+    Sink sink(k, INFINITY, items);
+    for (size_t i = 0; i < e; ++i) sink.add(uint32_t(i), d2[i]);
+    if constexpr (std::is_same_v<Sink, BufferSink>) sink.finish();
+    float largest = -INFINITY;
+    for (size_t i = 0; i < sink.size(); ++i) largest = std::max(largest, items[i].dist2);
+    return largest;
+  }
 }
 
 template <class Sink>
@@ -458,7 +490,8 @@ bool parse_select(const char* text, int64_t& k, int64_t& e) {
 void register_select(const std::vector<std::pair<int64_t, int64_t>>& pairs, int64_t n) {
   auto* heap = benchmark::RegisterBenchmark("Select/heap", select_bench<jensen_detail::KnnSink>);
   auto* buffer = benchmark::RegisterBenchmark("Select/buffer", select_bench<BufferSink>);
-  for (auto* b : {heap, buffer}) {
+  auto* own = benchmark::RegisterBenchmark("Select/bucketkd", select_bench<BucketKdSelect>);
+  for (auto* b : {heap, buffer, own}) {
     b->ArgNames({"n", "k", "E"})->Unit(benchmark::kMicrosecond);
     for (const auto& [k, e] : pairs) b->Args({n, k, std::min(e, n)});
   }

@@ -24,6 +24,7 @@
 #include "base/error.h"
 #include "base/huge_pages.h"
 #include "base/simd_level.h"
+#include "indexes/bucketkd.h"
 #include "indexes/bucketkd_kernel.h"
 #include "indexes/index.h"
 #include "indexes/kd_select.h"
@@ -375,9 +376,32 @@ std::vector<uint32_t> BucketKd::order() const {
 
 }  // namespace
 
+float bucketkd_select_only(const uint64_t* keys, uint32_t e, uint32_t k, SimdLevel level) {
+  Scratch& s = scratch();
+  const uint32_t capacity = 2 * k + bucketkd::kMaxLeaf;
+  if (s.keys.size() < 2 * size_t(capacity) + 16) s.keys.resize(2 * size_t(capacity) + 16);
+  if (s.spare.size() < 2 * size_t(capacity) + 16) s.spare.resize(2 * size_t(capacity) + 16);
+  bucketkd::Candidates c{s.keys.data(), s.spare.data(), capacity, nullptr, nullptr};
+  uint32_t kept = 0;
+  switch (level) {
+    case SimdLevel::scalar:
+      kept = bucketkd::select_only_scalar(keys, e, k, kBucketKdLeaf, c);
+      break;
+    case SimdLevel::avx2:
+      kept = bucketkd::select_only_avx2(keys, e, k, kBucketKdLeaf, c);
+      break;
+    case SimdLevel::avx512:
+      kept = bucketkd::select_only_avx512(keys, e, k, kBucketKdLeaf, c);
+      break;
+  }
+  uint64_t top = 0;
+  for (uint32_t i = 0; i < kept; ++i) top = std::max(top, s.keys[i]);
+  return bits_as_float(uint32_t(top >> 32));
+}
+
 std::unique_ptr<PointIndex> make_bucketkd(SpecReader& params) {
-  const int64_t leaf =
-      params.integer("leaf", 32, "points a leaf holds at most: a multiple of 8 up to 64");
+  const int64_t leaf = params.integer("leaf", kBucketKdLeaf,
+                                      "points a leaf holds at most: a multiple of 8 up to 64");
   if (leaf < 8 || leaf > int64_t(bucketkd::kMaxLeaf) || leaf % 8 != 0)
     throw UsageError("bucketkd: leaf = " + std::to_string(leaf) +
                      " (a multiple of 8 from 8 to 64)");

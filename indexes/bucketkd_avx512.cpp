@@ -74,4 +74,9 @@ uint32_t radius_avx512(const TreeView& tree, const float q[3], float r2max, Cand
   return radius<Avx512Lanes>(tree, q, r2max, out, counts);
 }
 
+uint32_t select_only_avx512(const uint64_t* keys, uint32_t n, uint32_t k, uint32_t leaf,
+                            Candidates& out) {
+  return select_only<Avx512Lanes>(keys, n, k, leaf, out);
+}
+
 }  // namespace pmlab::bucketkd

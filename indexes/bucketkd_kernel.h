@@ -58,12 +58,15 @@ struct Counts {
 
 // k-NN: the min(k, found) nearest within squared radius r2max, as keys in
 // out.keys[0..return), unordered. k >= 1; out.capacity >= 2k + kMaxLeaf.
-// Radius: every point within r2max.
+// Radius: every point within r2max. select_only: the k-NN search's
+// selection alone over keys met in that order (bucketkd_search.h).
 #define PMLAB_BUCKETKD_LEVEL(level)                                                             \
   uint32_t knn_##level(const TreeView& tree, const float q[3], uint32_t k, float r2max,         \
                        Candidates& out, Counts& counts);                                        \
   uint32_t radius_##level(const TreeView& tree, const float q[3], float r2max, Candidates& out, \
-                          Counts& counts);
+                          Counts& counts);                                                      \
+  uint32_t select_only_##level(const uint64_t* keys, uint32_t n, uint32_t k, uint32_t leaf,     \
+                               Candidates& out);
 PMLAB_BUCKETKD_LEVEL(scalar)
 PMLAB_BUCKETKD_LEVEL(avx2)
 PMLAB_BUCKETKD_LEVEL(avx512)

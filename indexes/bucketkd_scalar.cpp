@@ -49,4 +49,9 @@ uint32_t radius_scalar(const TreeView& tree, const float q[3], float r2max, Cand
   return radius<ScalarLanes>(tree, q, r2max, out, counts);
 }
 
+uint32_t select_only_scalar(const uint64_t* keys, uint32_t n, uint32_t k, uint32_t leaf,
+                            Candidates& out) {
+  return select_only<ScalarLanes>(keys, n, k, leaf, out);
+}
+
 }  // namespace pmlab::bucketkd

@@ -39,7 +39,8 @@ static inline float max_dist2(const uint64_t* keys, uint32_t n) {
 // for 2n + 16 keys. The keys known to be among the k smallest gather at the
 // front of `a`; the rest of the search ping-pongs between the two.
 template <class Lanes>
-__attribute__((noinline)) static void select_smallest(uint64_t* a, uint64_t* spare, uint32_t n, uint32_t k) {
+__attribute__((noinline)) static void select_smallest(uint64_t* a, uint64_t* spare, uint32_t n,
+                                                      uint32_t k) {
   uint64_t* cur = a;
   uint32_t m = n, base = 0;  // the answer: a[0..base) and the k - base smallest of cur[0..m)
   while (m > 12) {
@@ -131,6 +132,37 @@ uint32_t knn(const TreeView& tree, const float q[3], uint32_t k, float r2max, Ca
     s.count = k;
   }
   return s.count;
+}
+
+// The selection of knn() alone, for the selection floor: keys[0..n) in that
+// order, `leaf` at a time, appended under the bound and cut to k as a search
+// cuts them. The result as knn()'s.
+template <class Lanes>
+uint32_t select_only(const uint64_t* keys, uint32_t n, uint32_t k, uint32_t leaf, Candidates& out) {
+  uint32_t count = 0, compact_at = k;
+  float bound = __builtin_inff();
+  for (uint32_t i = 0; i < n; i += leaf) {
+    const uint32_t m = n - i < leaf ? n - i : leaf;
+    for (uint32_t j = 0; j < m; ++j) {
+      const uint64_t key = keys[i + j];
+      out.keys[count] = key;
+      const uint32_t bits = uint32_t(key >> 32);
+      float d2;
+      __builtin_memcpy(&d2, &bits, sizeof d2);
+      count += d2 <= bound;
+    }
+    if (count >= compact_at) {
+      select_smallest<Lanes>(out.keys, out.spare, count, k);
+      count = k;
+      bound = max_dist2(out.keys, k);
+      compact_at = out.capacity - kMaxLeaf;
+    }
+  }
+  if (count > k) {
+    select_smallest<Lanes>(out.keys, out.spare, count, k);
+    count = k;
+  }
+  return count;
 }
 
 template <class Lanes>

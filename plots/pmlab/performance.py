@@ -69,6 +69,7 @@ def rows(d):
             "d1_misses": line["d1_misses"] if line else None,
             "ll_misses": line["ll_misses"] if line else None,
             "floor_heap_s": own.get("heap"), "floor_buffer_s": own.get("buffer"),
+            "floor_bucketkd_s": own.get("bucketkd"),
             "floor_s": min(own.values()) if own else None,
             "floor_star_s": min(at_star.values()) if at_star else None,
             "vs_jensen": r["query_median_s"] / base if base else None,

@@ -117,7 +117,8 @@ def test_the_runner_writes_the_report_and_its_figure(tmp_path, monkeypatch, pmla
     assert sorted((r[0], int(r[1])) for r in rows) == sorted((s, k) for s in specs for k in ks)
     for r in rows:
         for c in ("time (us)", "points examined", "/ E*", "floor: heap (us)",
-                  "floor: buffer (us)", "floor at E* (us)", "time / floor"):
+                  "floor: buffer (us)", "floor: bucketkd (us)", "floor at E* (us)",
+                  "time / floor"):
             assert re.fullmatch(r"[0-9.e+]+", r[col[c]]), (c, r)
         if r[0] == "jensen":
             assert r[col["/ jensen"]] == "1" and r[col["nodes"]] != "–"
@@ -130,12 +131,12 @@ def test_the_runner_writes_the_report_and_its_figure(tmp_path, monkeypatch, pmla
         assert "D1 misses" not in header  # the cache kernel draws uniform points only
     assert "radius cap estimate" in report and "## What the rows say" in report
 
-    # Every row's floor was measured at its own E and at E*, both ways.
+    # Every row's floor was measured at its own E and at E*, every way.
     from pmlab.csvio import read
     floors = {(r["how"], int(r["k"]), int(r["E"])) for r in read(str(ctx.out /
                                                                   "performance_floor.csv"))}
     for r in perf.rows(str(ctx.out)):
-        for how in ("heap", "buffer"):
+        for how in ("heap", "buffer", "bucketkd"):
             assert (how, r["k"], perf.rounded_e(r["examined"], r["k"])) in floors
             assert (how, r["k"], perf.rounded_e(perf.fbf_expected(r["k"]), r["k"])) in floors
         assert r["examined"] > 0 and not math.isnan(r["time_s"])

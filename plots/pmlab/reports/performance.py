@@ -48,8 +48,8 @@ def columns(with_lines):
     cols = ["back end", "k", "time (us)", "/ jensen", "points examined", "/ E*", "nodes"]
     if with_lines:
         cols += ["D1 refs", "D1 misses", "LL misses"]
-    return cols + ["floor: heap (us)", "floor: buffer (us)", "floor at E* (us)",
-                   "time / floor"]
+    return cols + ["floor: heap (us)", "floor: buffer (us)", "floor: bucketkd (us)",
+                   "floor at E* (us)", "time / floor"]
 
 
 def body(rs, with_lines):
@@ -59,8 +59,8 @@ def body(rs, with_lines):
                  num(r["examined"], 4), ratio(r["examined"], r["expected"]), num(r["nodes"], 4)]
         if with_lines:
             cells += [num(r["refs"], 4), num(r["d1_misses"], 4), num(r["ll_misses"], 3)]
-        cells += [us(r["floor_heap_s"]), us(r["floor_buffer_s"]), us(r["floor_star_s"]),
-                  ratio(r["time_s"], r["floor_s"])]
+        cells += [us(r["floor_heap_s"]), us(r["floor_buffer_s"]), us(r["floor_bucketkd_s"]),
+                  us(r["floor_star_s"]), ratio(r["time_s"], r["floor_s"])]
         out.append(cells)
     return out
 
@@ -78,7 +78,8 @@ def findings(rs):
             if r["examined"] is not None:
                 parts.append(f"{r['examined'] / r['expected']:.2f} x E* points examined")
             if r["floor_s"]:
-                how = "heap" if r["floor_s"] == r["floor_heap_s"] else "buffer"
+                how = min(("heap", "buffer", "bucketkd"),
+                          key=lambda h: r[f"floor_{h}_s"] or float("inf"))
                 parts.append(f"{r['time_s'] / r['floor_s']:.1f} x its selection floor "
                              f"({us(r['floor_s'])} us, the {how})")
             out.append(f"- {ds}, k = {k}, {r['index']}: " + "; ".join(parts) + ".")
@@ -130,16 +131,15 @@ def tables(d):
         "D1 misses are the lines a query brings into the L1: the lines it touches less "
         "those still there from the queries before (the tree's top).\n"
         "- **floor**: `pmlab-bench` Select/heap (Jensen's bounded max-heap, "
-        "`jensen_detail::KnnSink`) and Select/buffer (append under the bound, `nth_element` "
-        "to k at 2k) choosing the k smallest of the E nearest squared distances in a seeded "
-        "random order, E the row's points examined, median over Google Benchmark's "
-        "repetitions; the lower of the two is the floor, **time / floor** the query over it. "
-        "**floor at E\\***: the same at E = E\\*. Selecting by comparison from a random order "
-        "costs the same whatever the distances' distribution, so the photon rows' floor is "
-        "measured on uniform data at their E. A random order is the costly one for a "
-        "bounded heap (about k ln(E/k) replacements); a search that meets near points first "
-        "replaces fewer and cuts less, so a query can take less than this floor (time / floor "
-        "below 1).\n")
+        "`jensen_detail::KnnSink`), Select/buffer (append under the bound, `nth_element` "
+        "to k at 2k) and Select/bucketkd (bucketkd's own selection, "
+        "`bucketkd_select_only`) choosing the k smallest of the E nearest squared distances "
+        "met nearest first (the cheapest order for each: no search examining E points "
+        "selects for less), E the row's points examined, median over Google Benchmark's "
+        "repetitions; the lowest is the floor, **time / floor** the query over it. "
+        "**floor at E\\***: the same at E = E\\*. The photon rows' floors are measured on "
+        "uniform data at their E (the cost depends on order and count, not on the "
+        "distances' distribution).\n")
     f = findings(rs)
     if f:
         out += ["## What the rows say\n", f]
