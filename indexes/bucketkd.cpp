@@ -1,8 +1,8 @@
 // bucketkd: a kd-tree with buckets of points in its leaves, built for the
 // photon gather. Leaves hold up to `leaf` points in blocks of eight x, eight
 // y, eight z and eight rows (bucketkd_kernel.h), so a leaf is adjacent cache
-// lines and its distances a few vector instructions (the kernel of the CPU's widest SIMD
-// level, indexes/bucketkd_{scalar,avx2,avx512}.cpp); candidates are selected
+// lines and its distances a few vector instructions (the kernel of the CPU's
+// widest SIMD level, indexes/bucketkd_{scalar,avx2,avx512}.cpp); candidates are selected
 // in a buffer, not a heap (indexes/bucketkd_search.h). The split is at the
 // median of the cell's widest side; every leaf is full but the last of each
 // subtree, so the slots hardly need padding. The top levels (subtrees of
@@ -198,7 +198,10 @@ std::unique_ptr<BucketKd::Top> BucketKd::split_top(Item* a, Item* spare, uint32_
   constexpr int kSample = 255;
   float sample[kSample];
   for (int j = 0; j < kSample; ++j) sample[j] = a[(uint64_t(2 * j + 1) * m) / (2 * kSample)][axis];
-  std::nth_element(sample, sample + kSample / 2, sample + kSample);
+  // NaN last, so that the order stays strict and weak (std::nth_element
+  // reads out of bounds otherwise).
+  std::nth_element(sample, sample + kSample / 2, sample + kSample,
+                   [](float x, float y) { return x < y || (y != y && x == x); });
   float split = sample[kSample / 2];
   uint32_t left = uint32_t(partition_into(axis, a, spare, m, split));
   if (left < m / 4 || left > m - m / 4) {  // many equal coordinates: the exact median

@@ -40,6 +40,12 @@ std::vector<Set> large_sets() {
   std::vector<Vec3f> spot = uniform_points(70000, 7);
   spot.resize(140000, Vec3f(0.25f, 0.5f, 0.75f));
   sets.push_back({"spot", spot});
+  // Non-finite coordinates in the sampled medians' way: a NaN point is never
+  // an answer, an infinite one only when nothing caps the radius.
+  std::vector<Vec3f> odd = uniform_points(100000, 10);
+  for (size_t i = 0; i < odd.size(); i += 97) odd[i].x = NAN;
+  for (size_t i = 5; i < odd.size(); i += 101) odd[i].y = INFINITY;
+  sets.push_back({"non-finite", odd});
   return sets;
 }
 
