@@ -1,8 +1,8 @@
 // bucketkd: a kd-tree with buckets of points in its leaves, built for the
 // photon gather. Leaves hold up to `leaf` points in blocks of eight x, eight
 // y, eight z and eight rows (bucketkd_kernel.h), so a leaf is adjacent cache
-// lines and its distances a few vector instructions (the kernel of the CPU's widest SIMD
-// level, indexes/bucketkd_{scalar,avx2,avx512}.cpp); candidates are selected
+// lines and its distances a few vector instructions (the kernel of the CPU's
+// widest SIMD level, indexes/bucketkd_{scalar,avx2,avx512}.cpp); candidates are selected
 // in a buffer, not a heap (indexes/bucketkd_search.h). The split is at the
 // median of the cell's widest side; every leaf is full but the last of each
 // subtree, so the slots hardly need padding. The top levels (subtrees of
@@ -11,6 +11,7 @@
 // array from memory, the rest run in cache.
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_invoke.h>
+#include <tbb/task_arena.h>
 
 #include <algorithm>
 #include <cstring>
@@ -23,6 +24,7 @@
 #include "base/error.h"
 #include "base/huge_pages.h"
 #include "base/simd_level.h"
+#include "indexes/bucketkd.h"
 #include "indexes/bucketkd_kernel.h"
 #include "indexes/index.h"
 #include "indexes/kd_select.h"
@@ -50,7 +52,9 @@ float bits_as_float(uint32_t u) {
   return f;
 }
 
-uint32_t round8(uint32_t m) { return (m + 7) / 8 * 8; }
+uint32_t round8(uint32_t m) {
+  return (m + 7) / 8 * 8;
+}
 
 using KnnKernel = uint32_t (*)(const bucketkd::TreeView&, const float*, uint32_t, float,
                                bucketkd::Candidates&, bucketkd::Counts&);
@@ -114,7 +118,8 @@ class BucketKd final : public PointIndex {
     Box box;
     uint32_t node, slot;
   };
-  std::unique_ptr<Top> split_top(Item* a, uint32_t m, const Box& box) const;
+  // Splits a[0..m), using spare[0..m) as the other half of a double buffer.
+  std::unique_ptr<Top> split_top(Item* a, Item* spare, uint32_t m, const Box& box) const;
   void lay_out(Top& t, uint32_t& node, uint32_t& slot, std::vector<Subtree>& subtrees,
                std::vector<std::pair<uint32_t, Top*>>& tops) const;
   void split_exact(Item* a, uint32_t m, Box box, uint32_t node, uint32_t slot);
@@ -123,9 +128,7 @@ class BucketKd final : public PointIndex {
   float* slot_fields(size_t s) const {
     return blocks_.get() + 4 * (s - s % bucketkd::kBlock) + s % bucketkd::kBlock;
   }
-  bucketkd::TreeView view() const {
-    return {blocks_.get(), nodes_.get(), n_};
-  }
+  bucketkd::TreeView view() const { return {blocks_.get(), nodes_.get(), n_}; }
 
   uint32_t leaf_;
   SimdLevel level_;
@@ -137,7 +140,53 @@ class BucketKd final : public PointIndex {
   AlignedBuffer<float> blocks_;  // bucketkd_kernel.h: x[8] y[8] z[8] rows[8]
 };
 
-std::unique_ptr<BucketKd::Top> BucketKd::split_top(Item* a, uint32_t m, const Box& box) const {
+namespace {
+
+// Moves src[0..m) into dst: the items whose coordinate `axis` is below t to
+// the front in their order, the others to the back in reverse order, and
+// returns how many are below. The arrangement is defined by the input
+// alone, so the parallel pass (chunks counted, then scattered) gives what
+// the serial one gives: the tree does not depend on the thread count.
+template <int A>
+size_t partition_into(const Item* src, Item* dst, size_t m, float t) {
+  // Returns where the front ended.
+  auto scatter = [&](size_t begin, size_t end, size_t front, size_t back) {
+    for (size_t i = begin; i < end; ++i) {
+      const Item x = src[i];
+      const bool below = x[A] < t;
+      dst[below ? front : back] = x;
+      front += below, back -= !below;
+    }
+    return front;
+  };
+  constexpr size_t kChunk = size_t(1) << 15;
+  if (m < 4 * kChunk || tbb::this_task_arena::max_concurrency() == 1)
+    return scatter(0, m, 0, m - 1);
+  const size_t chunks = (m + kChunk - 1) / kChunk;
+  std::vector<size_t> below(chunks + 1, 0);
+  tbb::parallel_for(size_t(0), chunks, [&](size_t c) {
+    size_t count = 0;
+    for (size_t i = c * kChunk; i < std::min(m, (c + 1) * kChunk); ++i) count += src[i][A] < t;
+    below[c + 1] = count;
+  });
+  for (size_t c = 0; c < chunks; ++c) below[c + 1] += below[c];
+  tbb::parallel_for(size_t(0), chunks, [&](size_t c) {
+    const size_t begin = c * kChunk, above_before = begin - below[c];
+    scatter(begin, std::min(m, begin + kChunk), below[c], m - 1 - above_before);
+  });
+  return below[chunks];
+}
+
+size_t partition_into(int axis, const Item* src, Item* dst, size_t m, float t) {
+  if (axis == 0) return partition_into<0>(src, dst, m, t);
+  if (axis == 1) return partition_into<1>(src, dst, m, t);
+  return partition_into<2>(src, dst, m, t);
+}
+
+}  // namespace
+
+std::unique_ptr<BucketKd::Top> BucketKd::split_top(Item* a, Item* spare, uint32_t m,
+                                                   const Box& box) const {
   auto t = std::make_unique<Top>();
   if (m < kApproximate) {
     t->a = a, t->m = m, t->box = box;
@@ -149,19 +198,23 @@ std::unique_ptr<BucketKd::Top> BucketKd::split_top(Item* a, uint32_t m, const Bo
   constexpr int kSample = 255;
   float sample[kSample];
   for (int j = 0; j < kSample; ++j) sample[j] = a[(uint64_t(2 * j + 1) * m) / (2 * kSample)][axis];
-  std::nth_element(sample, sample + kSample / 2, sample + kSample);
+  // NaN last, so that the order stays strict and weak (std::nth_element
+  // reads out of bounds otherwise).
+  std::nth_element(sample, sample + kSample / 2, sample + kSample,
+                   [](float x, float y) { return x < y || (y != y && x == x); });
   float split = sample[kSample / 2];
-  uint32_t left = uint32_t(kd::partition_axis(axis, a, m, split));
+  uint32_t left = uint32_t(partition_into(axis, a, spare, m, split));
   if (left < m / 4 || left > m - m / 4) {  // many equal coordinates: the exact median
     left = leaf_ * ((leaves_of(m) + 1) / 2);
-    kd::select_axis(axis, a, m, left);
-    split = a[left][axis];
+    kd::select_axis(axis, spare, m, left);
+    split = spare[left][axis];
   }
   t->axis = axis, t->split = split;
   Box lbox = box, rbox = box;
   lbox.hi[axis] = split, rbox.lo[axis] = split;
-  tbb::parallel_invoke([&] { t->left = split_top(a, left, lbox); },
-                       [&] { t->right = split_top(a + left, m - left, rbox); });
+  // The items are in `spare` now: the children split them back into `a`.
+  tbb::parallel_invoke([&] { t->left = split_top(spare, a, left, lbox); },
+                       [&] { t->right = split_top(spare + left, a + left, m - left, rbox); });
   return t;
 }
 
@@ -211,18 +264,30 @@ void BucketKd::build(const Vec3f* pts, size_t n) {
     n_ = 0, nodes_count_ = 0, slots_ = 0;
     return;
   }
-  auto items = allocate_aligned<Item>(n);
-  Box box;
-  for (int a = 0; a < 3; ++a) box.lo[a] = box.hi[a] = pts[0][a];
-  for (size_t i = 0; i < n; ++i) {
-    uint32_t id = uint32_t(i);
-    items[i] = Item{pts[i].x, pts[i].y, pts[i].z, bits_as_float(id)};
-    for (int a = 0; a < 3; ++a) {
-      box.lo[a] = std::min(box.lo[a], items[i][a]);
-      box.hi[a] = std::max(box.hi[a], items[i][a]);
+  auto items = allocate_aligned<Item>(n), spare = allocate_aligned<Item>(n);
+  // The points as items and their box, in parallel: in fixed chunks, so
+  // that the box is the same whatever the thread count (min and max are
+  // exact anyway).
+  constexpr size_t kChunk = size_t(1) << 16;
+  const size_t chunks = (n + kChunk - 1) / kChunk;
+  std::vector<Box> boxes(chunks);
+  tbb::parallel_for(size_t(0), chunks, [&](size_t c) {
+    Box& b = boxes[c];
+    const size_t begin = c * kChunk, end = std::min(n, begin + kChunk);
+    for (int a = 0; a < 3; ++a) b.lo[a] = b.hi[a] = pts[begin][a];
+    for (size_t i = begin; i < end; ++i) {
+      items[i] = Item{pts[i].x, pts[i].y, pts[i].z, bits_as_float(uint32_t(i))};
+      for (int a = 0; a < 3; ++a) {
+        b.lo[a] = std::min(b.lo[a], items[i][a]);
+        b.hi[a] = std::max(b.hi[a], items[i][a]);
+      }
     }
-  }
-  std::unique_ptr<Top> top = split_top(items.get(), uint32_t(n), box);
+  });
+  Box box = boxes[0];
+  for (const Box& b : boxes)
+    for (int a = 0; a < 3; ++a)
+      box.lo[a] = std::min(box.lo[a], b.lo[a]), box.hi[a] = std::max(box.hi[a], b.hi[a]);
+  std::unique_ptr<Top> top = split_top(items.get(), spare.get(), uint32_t(n), box);
   std::vector<Subtree> subtrees;
   std::vector<std::pair<uint32_t, Top*>> tops;
   uint32_t nodes = 0, slots = 0;
@@ -243,10 +308,14 @@ void BucketKd::build(const Vec3f* pts, size_t n) {
   });
 }
 
-// The scratch of one thread's searches: 2k + a leaf's keys, and 8 more.
-std::vector<uint64_t>& scratch_keys() {
-  thread_local std::vector<uint64_t> keys;
-  return keys;
+// The scratch of one thread's searches: the candidates' keys and the
+// selection's spare (bucketkd_kernel.h says how much of each).
+struct Scratch {
+  std::vector<uint64_t> keys, spare;
+};
+Scratch& scratch() {
+  thread_local Scratch s;
+  return s;
 }
 
 void to_neighbors(const uint64_t* keys, uint32_t found, std::vector<Neighbor>& out) {
@@ -260,21 +329,22 @@ void BucketKd::knn(const Vec3f& q, size_t k, float r2max, std::vector<Neighbor>&
   stats.queries += 1;
   k = std::min<size_t>(k, n_);
   if (k == 0) return out.clear();
-  std::vector<uint64_t>& keys = scratch_keys();
+  Scratch& s = scratch();
   const uint32_t capacity = uint32_t(2 * k + bucketkd::kMaxLeaf);
-  if (keys.size() < capacity + 8) keys.resize(capacity + 8);
-  bucketkd::Candidates c{keys.data(), capacity, nullptr, nullptr};
+  if (s.keys.size() < 2 * size_t(capacity) + 16) s.keys.resize(2 * size_t(capacity) + 16);
+  if (s.spare.size() < 2 * size_t(capacity) + 16) s.spare.resize(2 * size_t(capacity) + 16);
+  bucketkd::Candidates c{s.keys.data(), s.spare.data(), capacity, nullptr, nullptr};
   bucketkd::Counts counts;
   const float qa[3] = {q.x, q.y, q.z};
   const uint32_t found = knn_(view(), qa, uint32_t(k), r2max, c, counts);
-  to_neighbors(keys.data(), found, out);
+  to_neighbors(s.keys.data(), found, out);
   stats.nodes_visited += counts.nodes, stats.distances += counts.points;
 }
 
 void BucketKd::radius(const Vec3f& q, float r2max, std::vector<Neighbor>& out,
                       QueryStats& stats) const {
   stats.queries += 1;
-  std::vector<uint64_t>& keys = scratch_keys();
+  std::vector<uint64_t>& keys = scratch().keys;
   if (keys.size() < 1024) keys.resize(1024);
   auto grow = [](void* context, uint32_t* capacity) {
     auto& v = *static_cast<std::vector<uint64_t>*>(context);
@@ -282,7 +352,7 @@ void BucketKd::radius(const Vec3f& q, float r2max, std::vector<Neighbor>& out,
     *capacity = uint32_t(v.size() - 8);
     return v.data();
   };
-  bucketkd::Candidates c{keys.data(), uint32_t(keys.size() - 8), grow, &keys};
+  bucketkd::Candidates c{keys.data(), nullptr, uint32_t(keys.size() - 8), grow, &keys};
   bucketkd::Counts counts;
   const float qa[3] = {q.x, q.y, q.z};
   const uint32_t found = radius_(view(), qa, r2max, c, counts);
@@ -309,9 +379,32 @@ std::vector<uint32_t> BucketKd::order() const {
 
 }  // namespace
 
+float bucketkd_select_only(const uint64_t* keys, uint32_t e, uint32_t k, SimdLevel level) {
+  Scratch& s = scratch();
+  const uint32_t capacity = 2 * k + bucketkd::kMaxLeaf;
+  if (s.keys.size() < 2 * size_t(capacity) + 16) s.keys.resize(2 * size_t(capacity) + 16);
+  if (s.spare.size() < 2 * size_t(capacity) + 16) s.spare.resize(2 * size_t(capacity) + 16);
+  bucketkd::Candidates c{s.keys.data(), s.spare.data(), capacity, nullptr, nullptr};
+  uint32_t kept = 0;
+  switch (level) {
+    case SimdLevel::scalar:
+      kept = bucketkd::select_only_scalar(keys, e, k, kBucketKdLeaf, c);
+      break;
+    case SimdLevel::avx2:
+      kept = bucketkd::select_only_avx2(keys, e, k, kBucketKdLeaf, c);
+      break;
+    case SimdLevel::avx512:
+      kept = bucketkd::select_only_avx512(keys, e, k, kBucketKdLeaf, c);
+      break;
+  }
+  uint64_t top = 0;
+  for (uint32_t i = 0; i < kept; ++i) top = std::max(top, s.keys[i]);
+  return bits_as_float(uint32_t(top >> 32));
+}
+
 std::unique_ptr<PointIndex> make_bucketkd(SpecReader& params) {
-  const int64_t leaf = params.integer(
-      "leaf", 16, "points a leaf holds at most: a multiple of 8 up to 64");
+  const int64_t leaf = params.integer("leaf", kBucketKdLeaf,
+                                      "points a leaf holds at most: a multiple of 8 up to 64");
   if (leaf < 8 || leaf > int64_t(bucketkd::kMaxLeaf) || leaf % 8 != 0)
     throw UsageError("bucketkd: leaf = " + std::to_string(leaf) +
                      " (a multiple of 8 from 8 to 64)");
@@ -327,7 +420,8 @@ std::unique_ptr<PointIndex> make_bucketkd(SpecReader& params) {
     const std::vector<SimdLevel> have = cpu_simd_levels();
     if (std::find(have.begin(), have.end(), level) == have.end()) {
       std::string names;
-      for (SimdLevel l : have) names += (names.empty() ? "" : ", ") + std::string(simd_level_name(l));
+      for (SimdLevel l : have)
+        names += (names.empty() ? "" : ", ") + std::string(simd_level_name(l));
       throw UsageError("bucketkd: simd = " + simd + ": this CPU lacks it (it has " + names + ")");
     }
   }

@@ -37,8 +37,8 @@ inline uint32_t put(uint64_t* out, __m256i keys, int mask) {
 }
 
 struct Avx2Lanes {
-  static uint32_t scan(const TreeView& t, uint32_t first, uint32_t n, const float q[3],
-                       float bound, uint64_t* out) {
+  static uint32_t scan(const TreeView& t, uint32_t first, uint32_t n, const float q[3], float bound,
+                       uint64_t* out) {
     const __m256 qx = _mm256_set1_ps(q[0]), qy = _mm256_set1_ps(q[1]), qz = _mm256_set1_ps(q[2]);
     const __m256 b = _mm256_set1_ps(bound);
     uint32_t c = 0;
@@ -55,24 +55,52 @@ struct Avx2Lanes {
       const __m256i bits = _mm256_castps_si256(d2);
       c += put(out + c, keys_of(_mm256_castsi256_si128(ids), _mm256_castsi256_si128(bits)),
                mask & 15);
-      c += put(out + c,
-               keys_of(_mm256_extracti128_si256(ids, 1), _mm256_extracti128_si256(bits, 1)),
-               mask >> 4);
+      c +=
+          put(out + c, keys_of(_mm256_extracti128_si256(ids, 1), _mm256_extracti128_si256(bits, 1)),
+              mask >> 4);
     }
     return c;
+  }
+
+  // Four keys a step: AVX2 compares signed 64-bit lanes, so both sides are
+  // offset by 2^63 first.
+  static uint32_t partition(const uint64_t* src, uint32_t m, uint64_t pivot, uint64_t* low,
+                            uint64_t* high) {
+    const __m256i flip = _mm256_set1_epi64x(int64_t(uint64_t(1) << 63));
+    const __m256i p = _mm256_xor_si256(_mm256_set1_epi64x(int64_t(pivot)), flip);
+    uint32_t l = 0, h = 0, i = 0;
+    for (; i + 4 <= m; i += 4) {
+      const __m256i v = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(src + i));
+      const int above =
+          _mm256_movemask_pd(_mm256_castsi256_pd(_mm256_cmpgt_epi64(_mm256_xor_si256(v, flip), p)));
+      l += put(low + l, v, ~above & 15);
+      h += put(high + h, v, above);
+    }
+    for (; i < m; ++i) {
+      const uint64_t v = src[i];
+      const bool below = v <= pivot;
+      low[l] = v, high[h] = v;
+      l += below, h += !below;
+    }
+    return l;
   }
 };
 
 }  // namespace
 
-uint32_t knn_avx2(const TreeView& tree, const float q[3], uint32_t k, float r2max,
-                  Candidates& out, Counts& counts) {
+uint32_t knn_avx2(const TreeView& tree, const float q[3], uint32_t k, float r2max, Candidates& out,
+                  Counts& counts) {
   return knn<Avx2Lanes>(tree, q, k, r2max, out, counts);
 }
 
 uint32_t radius_avx2(const TreeView& tree, const float q[3], float r2max, Candidates& out,
                      Counts& counts) {
   return radius<Avx2Lanes>(tree, q, r2max, out, counts);
+}
+
+uint32_t select_only_avx2(const uint64_t* keys, uint32_t n, uint32_t k, uint32_t leaf,
+                          Candidates& out) {
+  return select_only<Avx2Lanes>(keys, n, k, leaf, out);
 }
 
 }  // namespace pmlab::bucketkd

@@ -21,8 +21,8 @@ namespace pmlab::bucketkd {
 namespace {
 
 struct Avx512Lanes {
-  static uint32_t scan(const TreeView& t, uint32_t first, uint32_t n, const float q[3],
-                       float bound, uint64_t* out) {
+  static uint32_t scan(const TreeView& t, uint32_t first, uint32_t n, const float q[3], float bound,
+                       uint64_t* out) {
     const __m256 qx = _mm256_set1_ps(q[0]), qy = _mm256_set1_ps(q[1]), qz = _mm256_set1_ps(q[2]);
     const __m256 b = _mm256_set1_ps(bound);
     uint32_t c = 0;
@@ -36,13 +36,29 @@ struct Avx512Lanes {
                                       _mm256_mul_ps(dz, dz));
       const __mmask8 ok = _mm256_mask_cmp_ps_mask(lanes, d2, b, _CMP_LE_OQ);
       const __m256i ids = _mm256_castps_si256(_mm256_load_ps(block + 3 * kBlock));
-      const __m512i keys = _mm512_or_si512(
-          _mm512_cvtepu32_epi64(ids),
-          _mm512_slli_epi64(_mm512_cvtepu32_epi64(_mm256_castps_si256(d2)), 32));
+      const __m512i keys =
+          _mm512_or_si512(_mm512_cvtepu32_epi64(ids),
+                          _mm512_slli_epi64(_mm512_cvtepu32_epi64(_mm256_castps_si256(d2)), 32));
       _mm512_storeu_si512(out + c, _mm512_maskz_compress_epi64(ok, keys));
       c += uint32_t(__builtin_popcount(ok));
     }
     return c;
+  }
+
+  static uint32_t partition(const uint64_t* src, uint32_t m, uint64_t pivot, uint64_t* low,
+                            uint64_t* high) {
+    const __m512i p = _mm512_set1_epi64(int64_t(pivot));
+    uint32_t l = 0, h = 0;
+    for (uint32_t i = 0; i < m; i += 8) {
+      const __mmask8 lanes = m - i >= 8 ? __mmask8(0xFF) : __mmask8((1u << (m - i)) - 1);
+      const __m512i v = _mm512_maskz_loadu_epi64(lanes, src + i);
+      const __mmask8 below = _mm512_mask_cmple_epu64_mask(lanes, v, p);
+      const __mmask8 above = __mmask8(lanes & ~below);
+      _mm512_storeu_si512(low + l, _mm512_maskz_compress_epi64(below, v));
+      _mm512_storeu_si512(high + h, _mm512_maskz_compress_epi64(above, v));
+      l += uint32_t(__builtin_popcount(below)), h += uint32_t(__builtin_popcount(above));
+    }
+    return l;
   }
 };
 
@@ -56,6 +72,11 @@ uint32_t knn_avx512(const TreeView& tree, const float q[3], uint32_t k, float r2
 uint32_t radius_avx512(const TreeView& tree, const float q[3], float r2max, Candidates& out,
                        Counts& counts) {
   return radius<Avx512Lanes>(tree, q, r2max, out, counts);
+}
+
+uint32_t select_only_avx512(const uint64_t* keys, uint32_t n, uint32_t k, uint32_t leaf,
+                            Candidates& out) {
+  return select_only<Avx512Lanes>(keys, n, k, leaf, out);
 }
 
 }  // namespace pmlab::bucketkd

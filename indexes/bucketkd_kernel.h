@@ -36,9 +36,12 @@ constexpr uint32_t kBlock = 8;
 // A search's candidates: 64-bit keys, squared distance bits above the input
 // row, so that one unsigned comparison orders by distance and breaks ties by
 // row (distances are >= 0, whose bits order as the floats do). The kernel
-// writes whole vectors: `keys` has room for `capacity` + 8.
+// writes whole vectors; k-NN selects through `spare`: `keys` and `spare`
+// each have room for 2 * capacity + 16 (radius searches: keys for
+// capacity + 8, no spare).
 struct Candidates {
   uint64_t* keys;
+  uint64_t* spare;
   uint32_t capacity;
   // Radius searches: called when fewer than a leaf's worth + 8 are free;
   // returns the new storage (the old keys copied) and sets capacity.
@@ -55,12 +58,15 @@ struct Counts {
 
 // k-NN: the min(k, found) nearest within squared radius r2max, as keys in
 // out.keys[0..return), unordered. k >= 1; out.capacity >= 2k + kMaxLeaf.
-// Radius: every point within r2max.
-#define PMLAB_BUCKETKD_LEVEL(level)                                                            \
-  uint32_t knn_##level(const TreeView& tree, const float q[3], uint32_t k, float r2max,       \
-                       Candidates& out, Counts& counts);                                      \
+// Radius: every point within r2max. select_only: the k-NN search's
+// selection alone over keys met in that order (bucketkd_search.h).
+#define PMLAB_BUCKETKD_LEVEL(level)                                                             \
+  uint32_t knn_##level(const TreeView& tree, const float q[3], uint32_t k, float r2max,         \
+                       Candidates& out, Counts& counts);                                        \
   uint32_t radius_##level(const TreeView& tree, const float q[3], float r2max, Candidates& out, \
-                          Counts& counts);
+                          Counts& counts);                                                      \
+  uint32_t select_only_##level(const uint64_t* keys, uint32_t n, uint32_t k, uint32_t leaf,     \
+                               Candidates& out);
 PMLAB_BUCKETKD_LEVEL(scalar)
 PMLAB_BUCKETKD_LEVEL(avx2)
 PMLAB_BUCKETKD_LEVEL(avx512)

@@ -8,8 +8,8 @@ namespace pmlab::bucketkd {
 namespace {
 
 struct ScalarLanes {
-  static uint32_t scan(const TreeView& t, uint32_t first, uint32_t n, const float q[3],
-                       float bound, uint64_t* out) {
+  static uint32_t scan(const TreeView& t, uint32_t first, uint32_t n, const float q[3], float bound,
+                       uint64_t* out) {
     uint32_t c = 0;
     for (uint32_t i = 0; i < n; ++i) {
       const float* b = t.blocks + 4 * (first + i - i % kBlock) + i % kBlock;
@@ -23,6 +23,18 @@ struct ScalarLanes {
     }
     return c;
   }
+
+  static uint32_t partition(const uint64_t* src, uint32_t m, uint64_t pivot, uint64_t* low,
+                            uint64_t* high) {
+    uint32_t l = 0, h = 0;
+    for (uint32_t i = 0; i < m; ++i) {  // both written, one kept
+      const uint64_t v = src[i];
+      const bool below = v <= pivot;
+      low[l] = v, high[h] = v;
+      l += below, h += !below;
+    }
+    return l;
+  }
 };
 
 }  // namespace
@@ -35,6 +47,11 @@ uint32_t knn_scalar(const TreeView& tree, const float q[3], uint32_t k, float r2
 uint32_t radius_scalar(const TreeView& tree, const float q[3], float r2max, Candidates& out,
                        Counts& counts) {
   return radius<ScalarLanes>(tree, q, r2max, out, counts);
+}
+
+uint32_t select_only_scalar(const uint64_t* keys, uint32_t n, uint32_t k, uint32_t leaf,
+                            Candidates& out) {
+  return select_only<ScalarLanes>(keys, n, k, leaf, out);
 }
 
 }  // namespace pmlab::bucketkd
