@@ -48,19 +48,35 @@ struct alignas(64) Batch {
   std::vector<PathEnd> paths;
 };
 
+// What a hit reads, per triangle (Embree's primID): one 32-byte record
+// instead of the triangle's polygon, then that polygon's normal (double) and
+// albedo, and the roulette's max and divisions at every bounce.
+struct Surface {
+  Vec3f normal;      // the polygon's Newell normal in float, as Hit::normal
+  uint32_t polygon;  // Mesh::triangle_polygon
+  Rgb weight;        // albedo / survive: a survivor's power factor
+  float survive;     // the largest albedo component: the roulette's probability
+};
+static_assert(sizeof(Surface) == 32);
+
 struct Tracer {
   const Mesh& mesh;
   const EmbreeScene& scene;
   const TraceParams& params;
   LightSampler lights;
-  std::vector<Rgb> albedo;  // per polygon
+  std::vector<Surface> surfaces;  // per triangle
   float offset;
 
   Tracer(const Mesh& m, const EmbreeScene& s, const TraceParams& p)
       : mesh(m), scene(s), params(p), lights(m) {
-    albedo.reserve(mesh.polygon_count());
-    for (uint32_t i = 0; i < mesh.polygon_count(); ++i)
-      albedo.push_back(mesh.material_of(i).albedo);
+    surfaces.reserve(mesh.triangles.size());
+    for (const uint32_t polygon : mesh.triangle_polygon) {
+      const Rgb& rho = mesh.material_of(polygon).albedo;
+      const float survive = rho.max_component();
+      // Where survive is 0 the weight is never read (no photon survives).
+      surfaces.push_back({Vec3f(mesh.normals[polygon]), polygon,
+                          Rgb(rho.r / survive, rho.g / survive, rho.b / survive), survive});
+    }
     offset = kRayOffset * float(length(mesh.bbox_max - mesh.bbox_min));
   }
 
@@ -71,27 +87,28 @@ struct Tracer {
     Vec3f direction = cosine_direction(light.normal, rng);
     Vec3f origin = light.point + light.normal * offset;
     const bool store_direct = params.map == MapKind::global;
+    const int max_depth = params.max_depth;
     PathEnd end;
     for (int bounce = 0;; ++bounce) {
       ++end.rays;
-      const std::optional<Hit> hit = scene.intersect(origin, direction);
-      if (!hit) {
+      TriangleHit hit;
+      if (!scene.intersect_triangle(origin, direction, hit)) {
         end.outcome = Outcome::escaped;
         break;
       }
-      if (bounce > 0 || store_direct) out.push_back({hit->point, power, direction, hit->polygon});
-      const Rgb& rho = albedo[hit->polygon];
-      const float p = rho.max_component();
-      if (!(rng.uniform() < p)) break;  // absorbed
-      if (bounce == params.max_depth) {
+      const Surface& surface = surfaces[hit.triangle];
+      const Vec3f point = origin + direction * hit.t;
+      if (bounce > 0 || store_direct) out.push_back({point, power, direction, surface.polygon});
+      if (!(rng.uniform() < surface.survive)) break;  // absorbed
+      if (bounce == max_depth) {
         end.outcome = Outcome::depth_capped;
         break;
       }
-      power = power * Rgb(rho.r / p, rho.g / p, rho.b / p);
+      power = power * surface.weight;
       // Off the side it arrived at.
-      const Vec3f side = dot(direction, hit->normal) < 0 ? hit->normal : -hit->normal;
+      const Vec3f side = dot(direction, surface.normal) < 0 ? surface.normal : -surface.normal;
       direction = cosine_direction(side, rng);
-      origin = hit->point + side * offset;
+      origin = point + side * offset;
     }
     end.photon_end = out.size();
     return end;

@@ -21,6 +21,12 @@ struct Hit {
   Vec3f normal;      // the polygon's unit Newell normal (its front side)
 };
 
+// A hit as Embree reports it, before any lookup in the mesh.
+struct TriangleHit {
+  float t = 0;
+  uint32_t triangle = 0;  // index into Mesh::triangles (and Mesh::triangle_polygon)
+};
+
 class EmbreeScene {
  public:
   explicit EmbreeScene(const Mesh& mesh);
@@ -31,6 +37,26 @@ class EmbreeScene {
   // The nearest hit with t in [tnear, tfar], either side of a triangle.
   std::optional<Hit> intersect(const Vec3f& origin, const Vec3f& direction, float tnear = 0,
                                float tfar = INFINITY) const;
+  // The same nearest hit, as t and triangle only; false on a miss. Inline
+  // and without intersect()'s polygon and normal lookups, for the photon
+  // tracer's inner loop, which keeps what it reads per triangle in one table
+  // (intersect() out of line cost ~70 instructions a ray beside Embree's ~600).
+  bool intersect_triangle(const Vec3f& origin, const Vec3f& direction, TriangleHit& hit) const {
+    RTCIntersectContext context;
+    rtcInitIntersectContext(&context);
+    RTCRayHit rh;
+    rh.ray.org_x = origin.x, rh.ray.org_y = origin.y, rh.ray.org_z = origin.z;
+    rh.ray.dir_x = direction.x, rh.ray.dir_y = direction.y, rh.ray.dir_z = direction.z;
+    rh.ray.tnear = 0, rh.ray.tfar = INFINITY, rh.ray.time = 0;
+    rh.ray.mask = ~0u, rh.ray.id = 0, rh.ray.flags = 0;
+    rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+    rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+    rtcIntersect1(scene_, &context, &rh);
+    if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return false;
+    hit.t = rh.ray.tfar;
+    hit.triangle = rh.hit.primID;
+    return true;
+  }
   // Whether anything lies on the segment t in [tnear, tfar].
   bool occluded(const Vec3f& origin, const Vec3f& direction, float tnear = 0,
                 float tfar = INFINITY) const;
