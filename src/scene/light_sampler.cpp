@@ -1,22 +1,8 @@
 #include "scene/light_sampler.h"
 
-#include <algorithm>
-
-#include "base/sampling.h"
 #include "scene/scene.h"
 
 namespace pmlab {
-
-namespace {
-
-// The first entry whose cumulative value exceeds u (zero-width entries are
-// never chosen).
-uint32_t pick(const float* cdf, size_t n, float u) {
-  const float* it = std::upper_bound(cdf, cdf + n, u);
-  return uint32_t(std::min<size_t>(size_t(it - cdf), n - 1));
-}
-
-}  // namespace
 
 LightSampler::LightSampler(const Mesh& mesh) {
   std::vector<int> light_of(mesh.polygon_count(), -1);
@@ -72,15 +58,6 @@ LightSampler::LightSampler(const Mesh& mesh) {
     light.end = uint32_t(corners_.size());
   }
   if (!light_cdf_.empty()) light_cdf_.back() = 1;
-}
-
-LightSample LightSampler::sample(Rng& rng) const {
-  const Light& light = lights_[pick(light_cdf_.data(), light_cdf_.size(), rng.uniform())];
-  const uint32_t t = light.first + pick(triangle_cdf_.data() + light.first, light.end - light.first,
-                                        rng.uniform());
-  const auto& c = corners_[t];
-  return {uniform_on_triangle(c[0], c[1], c[2], rng), light.normal, light.radiance, light.power,
-          light.inv_pdf};
 }
 
 }  // namespace pmlab

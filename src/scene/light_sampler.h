@@ -3,12 +3,14 @@
 // starts its paths there; the renderer aims its shadow rays there.
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <cstdint>
 #include <vector>
 
 #include "base/rgb.h"
 #include "base/rng.h"
+#include "base/sampling.h"
 #include "base/vec3.h"
 #include "scene/mesh.h"
 
@@ -25,7 +27,16 @@ class LightSampler {
  public:
   explicit LightSampler(const Mesh& mesh);
   bool empty() const { return lights_.empty(); }
-  LightSample sample(Rng& rng) const;
+  // Inline: the photon tracer draws one a path, and out of line (the
+  // generator's state in memory, a 48-byte return) it cost ~190 instructions.
+  LightSample sample(Rng& rng) const {
+    const Light& light = lights_[pick(light_cdf_.data(), light_cdf_.size(), rng.uniform())];
+    const uint32_t t = light.first + pick(triangle_cdf_.data() + light.first,
+                                          light.end - light.first, rng.uniform());
+    const auto& c = corners_[t];
+    return {uniform_on_triangle(c[0], c[1], c[2], rng), light.normal, light.radiance, light.power,
+            light.inv_pdf};
+  }
   // The density by area with which sample() returns a point on this polygon
   // (its selection probability / its area; 0 for a polygon that does not
   // emit), for weighing a ray that hit the light by multiple importance
@@ -33,6 +44,13 @@ class LightSampler {
   float pdf_area(uint32_t polygon) const { return pdf_area_[polygon]; }
 
  private:
+  // The first entry whose cumulative value exceeds u (zero-width entries are
+  // never chosen).
+  static uint32_t pick(const float* cdf, size_t n, float u) {
+    const float* it = std::upper_bound(cdf, cdf + n, u);
+    return uint32_t(std::min<size_t>(size_t(it - cdf), n - 1));
+  }
+
   struct Light {
     Rgb radiance, power;
     Vec3f normal;
