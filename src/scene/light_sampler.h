@@ -44,11 +44,12 @@ class LightSampler {
   float pdf_area(uint32_t polygon) const { return pdf_area_[polygon]; }
 
  private:
-  // The first entry whose cumulative value exceeds u (zero-width entries are
-  // never chosen).
+  // The first entry whose cumulative value exceeds u, else the last (zero-
+  // width entries are never chosen). The last entry needs no comparison: it
+  // is the answer whenever no other is, so one light or one triangle costs no
+  // search (the tracer picks a light and a triangle per path).
   static uint32_t pick(const float* cdf, size_t n, float u) {
-    const float* it = std::upper_bound(cdf, cdf + n, u);
-    return uint32_t(std::min<size_t>(size_t(it - cdf), n - 1));
+    return n > 1 ? uint32_t(std::upper_bound(cdf, cdf + (n - 1), u) - cdf) : 0;
   }
 
   struct Light {
