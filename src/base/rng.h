@@ -19,12 +19,19 @@ inline uint64_t splitmix64(uint64_t& state) {
 // PCG32 (O'Neill 2014, XSH RR output): 64-bit state, 32-bit outputs.
 class Rng {
  public:
+  // A seed's own share of the hashing, done once for all its streams.
+  struct Seed {
+    uint64_t hashed;
+    explicit Seed(uint64_t seed) : hashed(splitmix64(seed)) {}
+  };
+
   // Stream `index` of generator `seed`: well mixed even for consecutive
   // indices and small seeds.
-  Rng(uint64_t seed, uint64_t index) {
-    uint64_t s = seed;
-    const uint64_t a = splitmix64(s);
-    s = a ^ index;
+  Rng(uint64_t seed, uint64_t index) : Rng(Seed(seed), index) {}
+  // The same stream, one splitmix64 step cheaper: for code that draws a
+  // stream per item (the photon tracer's per path).
+  Rng(Seed seed, uint64_t index) {
+    uint64_t s = seed.hashed ^ index;
     state_ = splitmix64(s);
     inc_ = splitmix64(s) | 1u;  // the stream selector must be odd
   }

@@ -65,10 +65,11 @@ struct Tracer {
   const TraceParams& params;
   LightSampler lights;
   std::vector<Surface> surfaces;  // per triangle
+  Rng::Seed seed;
   float offset;
 
   Tracer(const Mesh& m, const EmbreeScene& s, const TraceParams& p)
-      : mesh(m), scene(s), params(p), lights(m) {
+      : mesh(m), scene(s), params(p), lights(m), seed(p.seed) {
     surfaces.reserve(mesh.triangles.size());
     for (const uint32_t polygon : mesh.triangle_polygon) {
       const Rgb& rho = mesh.material_of(polygon).albedo;
@@ -81,7 +82,7 @@ struct Tracer {
   }
 
   PathEnd trace_path(uint64_t index, std::vector<Photon>& out) const {
-    Rng rng(params.seed, index);
+    Rng rng(seed, index);
     const LightSample light = lights.sample(rng);
     Rgb power = light.power;
     Vec3f direction = cosine_direction(light.normal, rng);
