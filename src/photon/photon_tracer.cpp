@@ -84,8 +84,10 @@ struct Tracer {
   PathEnd trace_path(uint64_t index, std::vector<Photon>& out) const {
     Rng rng(seed, index);
     const LightSample light = lights.sample(rng);
-    Rgb power = light.power;
-    Vec3f direction = cosine_direction(light.normal, rng);
+    // The photon in flight: its power and direction as they will be stored.
+    Photon photon;
+    photon.power = light.power;
+    photon.direction = cosine_direction(light.normal, rng);
     Vec3f origin = light.point + light.normal * offset;
     const bool store_direct = params.map == MapKind::global;
     const int max_depth = params.max_depth;
@@ -93,23 +95,25 @@ struct Tracer {
     for (int bounce = 0;; ++bounce) {
       ++end.rays;
       TriangleHit hit;
-      if (!scene.intersect_triangle(origin, direction, hit)) {
+      if (!scene.intersect_triangle(origin, photon.direction, hit)) {
         end.outcome = Outcome::escaped;
         break;
       }
       const Surface& surface = surfaces[hit.triangle];
-      const Vec3f point = origin + direction * hit.t;
-      if (bounce > 0 || store_direct) out.push_back({point, power, direction, surface.polygon});
+      photon.position = origin + photon.direction * hit.t;
+      photon.polygon = surface.polygon;
+      if (bounce > 0 || store_direct) out.push_back(photon);
       if (!(rng.uniform() < surface.survive)) break;  // absorbed
       if (bounce == max_depth) {
         end.outcome = Outcome::depth_capped;
         break;
       }
-      power = power * surface.weight;
+      photon.power = photon.power * surface.weight;
       // Off the side it arrived at.
-      const Vec3f side = dot(direction, surface.normal) < 0 ? surface.normal : -surface.normal;
-      direction = cosine_direction(side, rng);
-      origin = point + side * offset;
+      const Vec3f side =
+          dot(photon.direction, surface.normal) < 0 ? surface.normal : -surface.normal;
+      photon.direction = cosine_direction(side, rng);
+      origin = photon.position + side * offset;
     }
     end.photon_end = out.size();
     return end;
