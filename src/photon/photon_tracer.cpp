@@ -46,6 +46,9 @@ struct alignas(64) Batch {
   uint64_t first_path = 0;
   std::vector<Photon> photons;  // unnormalised power
   std::vector<PathEnd> paths;
+  // Over all its paths, summed where the batch is traced: the merge, which
+  // runs serially, adds these unless the count is completed inside the batch.
+  uint64_t rays = 0, escaped = 0, depth_capped = 0;
 };
 
 // What a hit reads, per triangle (Embree's primID): one 32-byte record
@@ -122,8 +125,15 @@ struct Tracer {
   void trace_batch(Batch& batch) const {
     batch.photons.clear();
     batch.paths.resize(params.batch);
-    for (uint32_t i = 0; i < params.batch; ++i)
-      batch.paths[i] = trace_path(batch.first_path + i, batch.photons);
+    uint64_t rays = 0, escaped = 0, depth_capped = 0;
+    for (uint32_t i = 0; i < params.batch; ++i) {
+      const PathEnd end = trace_path(batch.first_path + i, batch.photons);
+      batch.paths[i] = end;
+      rays += end.rays;
+      escaped += end.outcome == Outcome::escaped;
+      depth_capped += end.outcome == Outcome::depth_capped;
+    }
+    batch.rays = rays, batch.escaped = escaped, batch.depth_capped = depth_capped;
   }
 };
 
@@ -219,17 +229,21 @@ TraceResult trace_photons(const Mesh& mesh, const EmbreeScene& scene, const Trac
     if (done) return;
     size_t take_paths = b->paths.size();
     size_t take_photons = b->photons.size();
-    if (stats.stored + take_photons >= params.photons) {
+    if (stats.stored + take_photons < params.photons) {
+      stats.rays += b->rays;
+      stats.escaped += b->escaped;
+      stats.depth_capped += b->depth_capped;
+    } else {
       take_paths = 0;
       while (stats.stored + b->paths[take_paths].photon_end < params.photons) ++take_paths;
       take_photons = size_t(b->paths[take_paths++].photon_end);
       done = true;
-    }
-    for (size_t i = 0; i < take_paths; ++i) {
-      const PathEnd& p = b->paths[i];
-      stats.rays += p.rays;
-      stats.escaped += p.outcome == Outcome::escaped;
-      stats.depth_capped += p.outcome == Outcome::depth_capped;
+      for (size_t i = 0; i < take_paths; ++i) {
+        const PathEnd& p = b->paths[i];
+        stats.rays += p.rays;
+        stats.escaped += p.outcome == Outcome::escaped;
+        stats.depth_capped += p.outcome == Outcome::depth_capped;
+      }
     }
     stats.emitted += take_paths;
     stats.stored += take_photons;
