@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cstddef>
+#include <cstdint>
 #include <cstdlib>
 #include <memory>
 #include <new>
@@ -42,6 +43,21 @@ AlignedBuffer<T> allocate_aligned(size_t n) {
   }
   if (!p) throw std::bad_alloc();
   return AlignedBuffer<T>(static_cast<T*>(p));
+}
+
+// Offers transparent huge pages for the whole 2 MiB pages inside [p, p +
+// bytes), memory allocated elsewhere (a std::vector's reserve) and not yet
+// touched: the photon tracer's result, whose 8 MB for 2e5 photons faulted in
+// a 4 KiB page at a time took about 25 of a 100 ms trace here.
+inline void advise_huge_pages(void* p, size_t bytes) {
+#ifdef MADV_HUGEPAGE
+  constexpr uintptr_t kHuge = uintptr_t(2) << 20;
+  const uintptr_t first = (reinterpret_cast<uintptr_t>(p) + kHuge - 1) & ~(kHuge - 1);
+  const uintptr_t end = (reinterpret_cast<uintptr_t>(p) + bytes) & ~(kHuge - 1);
+  if (first < end) madvise(reinterpret_cast<void*>(first), end - first, MADV_HUGEPAGE);
+#else
+  (void)p, (void)bytes;
+#endif
 }
 
 }  // namespace pmlab

@@ -10,6 +10,7 @@
 
 #include "base/enum_names.h"
 #include "base/error.h"
+#include "base/huge_pages.h"
 #include "base/memory_budget.h"
 #include "base/progress.h"
 #include "base/rng.h"
@@ -185,6 +186,7 @@ TraceResult trace_photons(const Mesh& mesh, const EmbreeScene& scene, const Trac
   TraceStats& stats = result.stats;
   // A path stores at most max_depth + 1 photons, so this is enough.
   result.photons.reserve(params.photons + size_t(params.max_depth) + 1);
+  advise_huge_pages(result.photons.data(), result.photons.capacity() * sizeof(Photon));
   const size_t tokens = trace_batches_in_flight();
   const double batch = params.batch;
   // Tokens leave the in-order merge in the order they entered, at most
