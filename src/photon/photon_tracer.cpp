@@ -7,6 +7,7 @@
 #include <array>
 #include <atomic>
 #include <cmath>
+#include <limits>
 
 #include "base/enum_names.h"
 #include "base/error.h"
@@ -33,7 +34,7 @@ constexpr double kIssueMargin = 0.25;
 
 enum class Outcome : uint8_t { absorbed, escaped, depth_capped };
 
-// Where a path's photons end in its batch's vector, and how it went.
+// Where a path's photons end in the vector it stored into, and how it went.
 struct PathEnd {
   uint64_t photon_end = 0;
   uint32_t rays = 0;
@@ -44,7 +45,10 @@ struct PathEnd {
 // A cache line each: two threads filling neighbouring slots would otherwise
 // share the line that holds their vectors' end pointers.
 struct alignas(64) Batch {
-  uint64_t first_path = 0;
+  uint64_t index = 0;  // in issue order: the batch's paths start at index * batch
+  // Traced when every earlier batch was merged: its photons went straight
+  // into the result, up to the path that completes the count (`photons` unused).
+  bool direct = false;
   std::vector<Photon> photons;  // unnormalised power
   std::vector<PathEnd> paths;
   // Over all its paths, summed where the batch is traced: the merge, which
@@ -123,17 +127,22 @@ struct Tracer {
     return end;
   }
 
-  void trace_batch(Batch& batch) const {
-    batch.photons.clear();
+  // Stores into `out`, and ends before a path once `out` holds `stop_at`
+  // photons.
+  void trace_batch(Batch& batch, std::vector<Photon>& out, uint64_t stop_at) const {
+    const uint64_t first = batch.index * params.batch;
     batch.paths.resize(params.batch);
-    uint64_t rays = 0, escaped = 0, depth_capped = 0;
-    for (uint32_t i = 0; i < params.batch; ++i) {
-      const PathEnd end = trace_path(batch.first_path + i, batch.photons);
+    uint64_t rays = 0, escaped = 0, depth_capped = 0, stored = out.size();
+    uint32_t i = 0;
+    for (; i < params.batch && stored < stop_at; ++i) {
+      const PathEnd end = trace_path(first + i, out);
       batch.paths[i] = end;
+      stored = end.photon_end;
       rays += end.rays;
       escaped += end.outcome == Outcome::escaped;
       depth_capped += end.outcome == Outcome::depth_capped;
     }
+    batch.paths.resize(i);
     batch.rays = rays, batch.escaped = escaped, batch.depth_capped = depth_capped;
   }
 };
@@ -218,17 +227,40 @@ TraceResult trace_photons(const Mesh& mesh, const EmbreeScene& scene, const Trac
       }
     }
     Batch* b = &slots[issued % tokens];
-    b->first_path = issued * params.batch;
-    ++issued;
+    b->index = issued++;
     return b;
   };
   auto trace = [&](Batch* b) {
-    tracer.trace_batch(*b);
+    // Every earlier batch merged? Then nothing else touches the result until
+    // this one is merged, and it knows the count exactly: it stores straight
+    // into the result (no copy in the merge) and stops at the path that
+    // completes the count (nothing traced for nothing). On one thread every
+    // batch does.
+    b->direct = merged_batches == b->index;
+    if (b->direct) {
+      tracer.trace_batch(*b, result.photons, params.photons);
+    } else {
+      b->photons.clear();
+      tracer.trace_batch(*b, b->photons, std::numeric_limits<uint64_t>::max());
+    }
     return b;
   };
   // In batch order, up to the first path that completes the count.
   auto merge = [&](Batch* b) {
     if (done) return;
+    if (b->direct) {
+      stats.rays += b->rays;
+      stats.escaped += b->escaped;
+      stats.depth_capped += b->depth_capped;
+      stats.emitted += b->paths.size();
+      progress.add(result.photons.size() - stats.stored);
+      stats.stored = result.photons.size();
+      done = stats.stored >= params.photons;
+      merged_paths = stats.emitted;
+      merged_stored = stats.stored;
+      ++merged_batches;
+      return;
+    }
     size_t take_paths = b->paths.size();
     size_t take_photons = b->photons.size();
     if (stats.stored + take_photons < params.photons) {

@@ -19,8 +19,11 @@
 // batches of `batch` through a TBB pipeline: batches are traced in parallel
 // (a few per thread in flight, their buffers reused) and merged in batch
 // order, and tracing stops after the first path at which at least `photons`
-// are stored. The input stage stops issuing batches when those in flight
-// should complete the count at the stored-per-path rate seen so far (another
+// are stored. A batch traced when every earlier one is merged (on one
+// thread, every batch) stores straight into the result and stops at that
+// path itself; the others store into their own buffer, which the merge
+// copies. The input stage stops issuing batches when those in flight should
+// complete the count at the stored-per-path rate seen so far (another
 // pipeline follows if they fall short), so little is traced past the end.
 // The photons, emitted and every count are therefore the same whatever the
 // thread count, the timing and `batch`.

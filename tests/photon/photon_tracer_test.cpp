@@ -109,6 +109,24 @@ TEST(PhotonTracer, SameSeedSamePhotonsWithOneOrTwoThreadsAndAnyBatch) {
   expect_same_counts(one.stats, small_batches.stats);
 }
 
+// On two threads a batch traced while an earlier one is unmerged stores into
+// its own buffer, copied by the merge; one traced after stores straight into
+// the result and stops at the count itself. Batches of a few paths mix the
+// two many times, also at the path that completes the count.
+TEST(PhotonTracer, TwoThreadsWithTinyBatchesSamePhotonsAsOne) {
+  Scene scene = load_scene("room");
+  TraceParams p = params_for(3001, 3, MapKind::global);
+  p.max_depth = 4;
+  TraceResult one = trace(scene, p, 1);
+  ASSERT_GE(one.photons.size(), 3001u);
+  for (uint32_t batch : {1u, 3u, 16u}) {
+    p.batch = batch;
+    TraceResult two = trace(scene, p, 2);
+    EXPECT_TRUE(same_photons(one.photons, two.photons)) << batch;
+    expect_same_counts(one.stats, two.stats);
+  }
+}
+
 TEST(PhotonTracer, DifferentSeedsDiffer) {
   Scene scene = load_scene("cornell");
   TraceResult a = trace(scene, params_for(2000, 1));
