@@ -7,7 +7,6 @@
 #include <array>
 #include <atomic>
 #include <cmath>
-#include <limits>
 
 #include "base/enum_names.h"
 #include "base/error.h"
@@ -89,7 +88,10 @@ struct Tracer {
     offset = kRayOffset * float(length(mesh.bbox_max - mesh.bbox_min));
   }
 
-  PathEnd trace_path(uint64_t index, std::vector<Photon>& out) const {
+  // Inlined into trace_batch, its one caller, whatever GCC's size heuristics
+  // decide: out of line its state is spilled around every call (~40
+  // instructions a path here).
+  [[gnu::always_inline]] PathEnd trace_path(uint64_t index, std::vector<Photon>& out) const {
     Rng rng(seed, index);
     const LightSample light = lights.sample(rng);
     // The photon in flight: its power and direction as they will be stored.
@@ -127,20 +129,27 @@ struct Tracer {
     return end;
   }
 
-  // Stores into `out`, and ends before a path once `out` holds `stop_at`
-  // photons.
-  void trace_batch(Batch& batch, std::vector<Photon>& out, uint64_t stop_at) const {
-    const uint64_t first = batch.index * params.batch;
+  // Stores into `out`, and ends before a path once the photons merged so far
+  // (`merged`: all from earlier batches) and this batch's own reach the count:
+  // the path that completes it is behind, and no later one would be taken.
+  // `merged` is read again every 32 paths (it is constant for a direct batch).
+  void trace_batch(Batch& batch, std::vector<Photon>& out,
+                   const std::atomic<uint64_t>& merged) const {
+    const uint64_t first = batch.index * params.batch, start = out.size();
+    auto own_limit = [&] {
+      return params.photons - std::min<uint64_t>(params.photons, merged.load());
+    };
     batch.paths.resize(params.batch);
-    uint64_t rays = 0, escaped = 0, depth_capped = 0, stored = out.size();
+    uint64_t rays = 0, escaped = 0, depth_capped = 0, own = 0, limit = own_limit();
     uint32_t i = 0;
-    for (; i < params.batch && stored < stop_at; ++i) {
+    for (; i < params.batch && own < limit; ++i) {
       const PathEnd end = trace_path(first + i, out);
       batch.paths[i] = end;
-      stored = end.photon_end;
+      own = end.photon_end - start;
       rays += end.rays;
       escaped += end.outcome == Outcome::escaped;
       depth_capped += end.outcome == Outcome::depth_capped;
+      if (i % 32 == 31 && !batch.direct) limit = own_limit();
     }
     batch.paths.resize(i);
     batch.rays = rays, batch.escaped = escaped, batch.depth_capped = depth_capped;
@@ -232,17 +241,14 @@ TraceResult trace_photons(const Mesh& mesh, const EmbreeScene& scene, const Trac
   };
   auto trace = [&](Batch* b) {
     // Every earlier batch merged? Then nothing else touches the result until
-    // this one is merged, and it knows the count exactly: it stores straight
-    // into the result (no copy in the merge) and stops at the path that
-    // completes the count (nothing traced for nothing). On one thread every
-    // batch does.
+    // this one is merged, and the count merged is exact: the batch stores
+    // straight into the result (no copy in the merge) and stops at the path
+    // that completes the count. On one thread every batch does. The others
+    // stop once the count is certain to be complete before them (a batch
+    // still tracing when an earlier one completes it).
     b->direct = merged_batches == b->index;
-    if (b->direct) {
-      tracer.trace_batch(*b, result.photons, params.photons);
-    } else {
-      b->photons.clear();
-      tracer.trace_batch(*b, b->photons, std::numeric_limits<uint64_t>::max());
-    }
+    if (!b->direct) b->photons.clear();
+    tracer.trace_batch(*b, b->direct ? result.photons : b->photons, merged_stored);
     return b;
   };
   // In batch order, up to the first path that completes the count.
