@@ -48,6 +48,7 @@ struct alignas(64) Batch {
   // Traced when every earlier batch was merged: its photons went straight
   // into the result, up to the path that completes the count (`photons` unused).
   bool direct = false;
+  bool merged = false;          // by its trace stage, which found it next in line
   std::vector<Photon> photons;  // unnormalised power
   std::vector<PathEnd> paths;
   // Over all its paths, summed where the batch is traced: the merge, which
@@ -239,60 +240,65 @@ TraceResult trace_photons(const Mesh& mesh, const EmbreeScene& scene, const Trac
     b->index = issued++;
     return b;
   };
-  auto trace = [&](Batch* b) {
-    // Every earlier batch merged? Then nothing else touches the result until
-    // this one is merged, and the count merged is exact: the batch stores
-    // straight into the result (no copy in the merge) and stops at the path
-    // that completes the count. On one thread every batch does. The others
-    // stop once the count is certain to be complete before them (a batch
-    // still tracing when an earlier one completes it).
-    b->direct = merged_batches == b->index;
-    if (!b->direct) b->photons.clear();
-    tracer.trace_batch(*b, b->direct ? result.photons : b->photons, merged_stored);
-    return b;
-  };
-  // In batch order, up to the first path that completes the count.
-  auto merge = [&](Batch* b) {
-    if (done) return;
-    if (b->direct) {
-      stats.rays += b->rays;
-      stats.escaped += b->escaped;
-      stats.depth_capped += b->depth_capped;
-      stats.emitted += b->paths.size();
+  // In batch order, up to the first path that completes the count: exactly
+  // once a batch, when every earlier batch is merged, so never two at once.
+  auto merge_batch = [&](Batch& b) {
+    if (b.direct) {
+      stats.rays += b.rays;
+      stats.escaped += b.escaped;
+      stats.depth_capped += b.depth_capped;
+      stats.emitted += b.paths.size();
       progress.add(result.photons.size() - stats.stored);
       stats.stored = result.photons.size();
       done = stats.stored >= params.photons;
-      merged_paths = stats.emitted;
-      merged_stored = stats.stored;
-      ++merged_batches;
-      return;
-    }
-    size_t take_paths = b->paths.size();
-    size_t take_photons = b->photons.size();
-    if (stats.stored + take_photons < params.photons) {
-      stats.rays += b->rays;
-      stats.escaped += b->escaped;
-      stats.depth_capped += b->depth_capped;
     } else {
-      take_paths = 0;
-      while (stats.stored + b->paths[take_paths].photon_end < params.photons) ++take_paths;
-      take_photons = size_t(b->paths[take_paths++].photon_end);
-      done = true;
-      for (size_t i = 0; i < take_paths; ++i) {
-        const PathEnd& p = b->paths[i];
-        stats.rays += p.rays;
-        stats.escaped += p.outcome == Outcome::escaped;
-        stats.depth_capped += p.outcome == Outcome::depth_capped;
+      size_t take_paths = b.paths.size();
+      size_t take_photons = b.photons.size();
+      if (stats.stored + take_photons < params.photons) {
+        stats.rays += b.rays;
+        stats.escaped += b.escaped;
+        stats.depth_capped += b.depth_capped;
+      } else {
+        take_paths = 0;
+        while (stats.stored + b.paths[take_paths].photon_end < params.photons) ++take_paths;
+        take_photons = size_t(b.paths[take_paths++].photon_end);
+        done = true;
+        for (size_t i = 0; i < take_paths; ++i) {
+          const PathEnd& p = b.paths[i];
+          stats.rays += p.rays;
+          stats.escaped += p.outcome == Outcome::escaped;
+          stats.depth_capped += p.outcome == Outcome::depth_capped;
+        }
       }
+      stats.emitted += take_paths;
+      stats.stored += take_photons;
+      result.photons.insert(result.photons.end(), b.photons.begin(),
+                            b.photons.begin() + long(take_photons));
+      progress.add(take_photons);
     }
-    stats.emitted += take_paths;
-    stats.stored += take_photons;
-    result.photons.insert(result.photons.end(), b->photons.begin(),
-                          b->photons.begin() + long(take_photons));
-    progress.add(take_photons);
     merged_paths = stats.emitted;
     merged_stored = stats.stored;
-    ++merged_batches;
+    b.merged = true;
+    ++merged_batches;  // last: the next batch may merge from here on
+  };
+  auto trace = [&](Batch* b) {
+    // Every earlier batch merged? Then nothing else touches the result until
+    // this one is merged, and the count merged is exact: the batch stores
+    // straight into the result (no copy) and stops at the path that
+    // completes the count. On one thread every batch does. The others stop
+    // once the count is certain to be complete before them (a batch still
+    // tracing when an earlier one completes it).
+    b->direct = merged_batches == b->index;
+    b->merged = false;
+    if (!b->direct) b->photons.clear();
+    tracer.trace_batch(*b, b->direct ? result.photons : b->photons, merged_stored);
+    // Next in line by now? Then it merges here, its photons copied from this
+    // thread's cache, rather than in the serial merge stage.
+    if (!done && merged_batches == b->index) merge_batch(*b);
+    return b;
+  };
+  auto merge = [&](Batch* b) {
+    if (!done && !b->merged) merge_batch(*b);
   };
 
   while (!done) {
