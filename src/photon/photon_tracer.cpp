@@ -10,6 +10,7 @@
 
 #include "base/enum_names.h"
 #include "base/error.h"
+#include "base/huge_pages.h"
 #include "base/memory_budget.h"
 #include "base/progress.h"
 #include "base/rng.h"
@@ -32,7 +33,7 @@ constexpr double kIssueMargin = 0.25;
 
 enum class Outcome : uint8_t { absorbed, escaped, depth_capped };
 
-// Where a path's photons end in its batch's vector, and how it went.
+// Where a path's photons end in the vector it stored into, and how it went.
 struct PathEnd {
   uint64_t photon_end = 0;
   uint32_t rays = 0;
@@ -43,65 +44,116 @@ struct PathEnd {
 // A cache line each: two threads filling neighbouring slots would otherwise
 // share the line that holds their vectors' end pointers.
 struct alignas(64) Batch {
-  uint64_t first_path = 0;
+  uint64_t index = 0;  // in issue order: the batch's paths start at index * batch
+  // Traced when every earlier batch was merged: its photons went straight
+  // into the result, up to the path that completes the count (`photons` unused).
+  bool direct = false;
+  bool merged = false;          // by its trace stage, which found it next in line
   std::vector<Photon> photons;  // unnormalised power
   std::vector<PathEnd> paths;
+  // Over all its paths, summed where the batch is traced: the merge, which
+  // runs serially, adds these unless the count is completed inside the batch.
+  uint64_t rays = 0, escaped = 0, depth_capped = 0;
 };
+
+// What a hit reads, per triangle (Embree's primID): one 32-byte record
+// instead of the triangle's polygon, then that polygon's normal (double) and
+// albedo, and the roulette's max and divisions at every bounce.
+struct Surface {
+  Vec3f normal;      // the polygon's Newell normal in float, as Hit::normal
+  uint32_t polygon;  // Mesh::triangle_polygon
+  Rgb weight;        // albedo / survive: a survivor's power factor
+  float survive;     // the largest albedo component: the roulette's probability
+};
+static_assert(sizeof(Surface) == 32);
 
 struct Tracer {
   const Mesh& mesh;
   const EmbreeScene& scene;
   const TraceParams& params;
   LightSampler lights;
-  std::vector<Rgb> albedo;  // per polygon
+  std::vector<Surface> surfaces;  // per triangle
+  Rng::Seed seed;
   float offset;
 
   Tracer(const Mesh& m, const EmbreeScene& s, const TraceParams& p)
-      : mesh(m), scene(s), params(p), lights(m) {
-    albedo.reserve(mesh.polygon_count());
-    for (uint32_t i = 0; i < mesh.polygon_count(); ++i)
-      albedo.push_back(mesh.material_of(i).albedo);
+      : mesh(m), scene(s), params(p), lights(m), seed(p.seed) {
+    surfaces.reserve(mesh.triangles.size());
+    for (const uint32_t polygon : mesh.triangle_polygon) {
+      const Rgb& rho = mesh.material_of(polygon).albedo;
+      const float survive = rho.max_component();
+      // Where survive is 0 the weight is never read (no photon survives).
+      surfaces.push_back({Vec3f(mesh.normals[polygon]), polygon,
+                          Rgb(rho.r / survive, rho.g / survive, rho.b / survive), survive});
+    }
     offset = kRayOffset * float(length(mesh.bbox_max - mesh.bbox_min));
   }
 
-  PathEnd trace_path(uint64_t index, std::vector<Photon>& out) const {
-    Rng rng(params.seed, index);
+  // Inlined into trace_batch, its one caller, whatever GCC's size heuristics
+  // decide: out of line its state is spilled around every call (~40
+  // instructions a path here).
+  [[gnu::always_inline]] PathEnd trace_path(uint64_t index, std::vector<Photon>& out) const {
+    Rng rng(seed, index);
     const LightSample light = lights.sample(rng);
-    Rgb power = light.power;
-    Vec3f direction = cosine_direction(light.normal, rng);
+    // The photon in flight: its power and direction as they will be stored.
+    Photon photon;
+    photon.power = light.power;
+    photon.direction = cosine_direction(light.normal, rng);
     Vec3f origin = light.point + light.normal * offset;
     const bool store_direct = params.map == MapKind::global;
+    const int max_depth = params.max_depth;
     PathEnd end;
     for (int bounce = 0;; ++bounce) {
       ++end.rays;
-      const std::optional<Hit> hit = scene.intersect(origin, direction);
-      if (!hit) {
+      TriangleHit hit;
+      if (!scene.intersect_triangle(origin, photon.direction, hit)) {
         end.outcome = Outcome::escaped;
         break;
       }
-      if (bounce > 0 || store_direct) out.push_back({hit->point, power, direction, hit->polygon});
-      const Rgb& rho = albedo[hit->polygon];
-      const float p = rho.max_component();
-      if (!(rng.uniform() < p)) break;  // absorbed
-      if (bounce == params.max_depth) {
+      const Surface& surface = surfaces[hit.triangle];
+      photon.position = origin + photon.direction * hit.t;
+      photon.polygon = surface.polygon;
+      if (bounce > 0 || store_direct) out.push_back(photon);
+      if (!(rng.uniform() < surface.survive)) break;  // absorbed
+      if (bounce == max_depth) {
         end.outcome = Outcome::depth_capped;
         break;
       }
-      power = power * Rgb(rho.r / p, rho.g / p, rho.b / p);
+      photon.power = photon.power * surface.weight;
       // Off the side it arrived at.
-      const Vec3f side = dot(direction, hit->normal) < 0 ? hit->normal : -hit->normal;
-      direction = cosine_direction(side, rng);
-      origin = hit->point + side * offset;
+      const Vec3f side =
+          dot(photon.direction, surface.normal) < 0 ? surface.normal : -surface.normal;
+      photon.direction = cosine_direction(side, rng);
+      origin = photon.position + side * offset;
     }
     end.photon_end = out.size();
     return end;
   }
 
-  void trace_batch(Batch& batch) const {
-    batch.photons.clear();
+  // Stores into `out`, and ends before a path once the photons merged so far
+  // (`merged`: all from earlier batches) and this batch's own reach the count:
+  // the path that completes it is behind, and no later one would be taken.
+  // `merged` is read again every 32 paths (it is constant for a direct batch).
+  void trace_batch(Batch& batch, std::vector<Photon>& out,
+                   const std::atomic<uint64_t>& merged) const {
+    const uint64_t first = batch.index * params.batch, start = out.size();
+    auto own_limit = [&] {
+      return params.photons - std::min<uint64_t>(params.photons, merged.load());
+    };
     batch.paths.resize(params.batch);
-    for (uint32_t i = 0; i < params.batch; ++i)
-      batch.paths[i] = trace_path(batch.first_path + i, batch.photons);
+    uint64_t rays = 0, escaped = 0, depth_capped = 0, own = 0, limit = own_limit();
+    uint32_t i = 0;
+    for (; i < params.batch && own < limit; ++i) {
+      const PathEnd end = trace_path(first + i, out);
+      batch.paths[i] = end;
+      own = end.photon_end - start;
+      rays += end.rays;
+      escaped += end.outcome == Outcome::escaped;
+      depth_capped += end.outcome == Outcome::depth_capped;
+      if (i % 32 == 31 && !batch.direct) limit = own_limit();
+    }
+    batch.paths.resize(i);
+    batch.rays = rays, batch.escaped = escaped, batch.depth_capped = depth_capped;
   }
 };
 
@@ -153,6 +205,7 @@ TraceResult trace_photons(const Mesh& mesh, const EmbreeScene& scene, const Trac
   TraceStats& stats = result.stats;
   // A path stores at most max_depth + 1 photons, so this is enough.
   result.photons.reserve(params.photons + size_t(params.max_depth) + 1);
+  advise_huge_pages(result.photons.data(), result.photons.capacity() * sizeof(Photon));
   const size_t tokens = trace_batches_in_flight();
   const double batch = params.batch;
   // Tokens leave the in-order merge in the order they entered, at most
@@ -184,39 +237,68 @@ TraceResult trace_photons(const Mesh& mesh, const EmbreeScene& scene, const Trac
       }
     }
     Batch* b = &slots[issued % tokens];
-    b->first_path = issued * params.batch;
-    ++issued;
+    b->index = issued++;
     return b;
   };
-  auto trace = [&](Batch* b) {
-    tracer.trace_batch(*b);
-    return b;
-  };
-  // In batch order, up to the first path that completes the count.
-  auto merge = [&](Batch* b) {
-    if (done) return;
-    size_t take_paths = b->paths.size();
-    size_t take_photons = b->photons.size();
-    if (stats.stored + take_photons >= params.photons) {
-      take_paths = 0;
-      while (stats.stored + b->paths[take_paths].photon_end < params.photons) ++take_paths;
-      take_photons = size_t(b->paths[take_paths++].photon_end);
-      done = true;
+  // In batch order, up to the first path that completes the count: exactly
+  // once a batch, when every earlier batch is merged, so never two at once.
+  auto merge_batch = [&](Batch& b) {
+    if (b.direct) {
+      stats.rays += b.rays;
+      stats.escaped += b.escaped;
+      stats.depth_capped += b.depth_capped;
+      stats.emitted += b.paths.size();
+      progress.add(result.photons.size() - stats.stored);
+      stats.stored = result.photons.size();
+      done = stats.stored >= params.photons;
+    } else {
+      size_t take_paths = b.paths.size();
+      size_t take_photons = b.photons.size();
+      if (stats.stored + take_photons < params.photons) {
+        stats.rays += b.rays;
+        stats.escaped += b.escaped;
+        stats.depth_capped += b.depth_capped;
+      } else {
+        take_paths = 0;
+        while (stats.stored + b.paths[take_paths].photon_end < params.photons) ++take_paths;
+        take_photons = size_t(b.paths[take_paths++].photon_end);
+        done = true;
+        for (size_t i = 0; i < take_paths; ++i) {
+          const PathEnd& p = b.paths[i];
+          stats.rays += p.rays;
+          stats.escaped += p.outcome == Outcome::escaped;
+          stats.depth_capped += p.outcome == Outcome::depth_capped;
+        }
+      }
+      stats.emitted += take_paths;
+      stats.stored += take_photons;
+      result.photons.insert(result.photons.end(), b.photons.begin(),
+                            b.photons.begin() + long(take_photons));
+      progress.add(take_photons);
     }
-    for (size_t i = 0; i < take_paths; ++i) {
-      const PathEnd& p = b->paths[i];
-      stats.rays += p.rays;
-      stats.escaped += p.outcome == Outcome::escaped;
-      stats.depth_capped += p.outcome == Outcome::depth_capped;
-    }
-    stats.emitted += take_paths;
-    stats.stored += take_photons;
-    result.photons.insert(result.photons.end(), b->photons.begin(),
-                          b->photons.begin() + long(take_photons));
-    progress.add(take_photons);
     merged_paths = stats.emitted;
     merged_stored = stats.stored;
-    ++merged_batches;
+    b.merged = true;
+    ++merged_batches;  // last: the next batch may merge from here on
+  };
+  auto trace = [&](Batch* b) {
+    // Every earlier batch merged? Then nothing else touches the result until
+    // this one is merged, and the count merged is exact: the batch stores
+    // straight into the result (no copy) and stops at the path that
+    // completes the count. On one thread every batch does. The others stop
+    // once the count is certain to be complete before them (a batch still
+    // tracing when an earlier one completes it).
+    b->direct = merged_batches == b->index;
+    b->merged = false;
+    if (!b->direct) b->photons.clear();
+    tracer.trace_batch(*b, b->direct ? result.photons : b->photons, merged_stored);
+    // Next in line by now? Then it merges here, its photons copied from this
+    // thread's cache, rather than in the serial merge stage.
+    if (!done && merged_batches == b->index) merge_batch(*b);
+    return b;
+  };
+  auto merge = [&](Batch* b) {
+    if (!done && !b->merged) merge_batch(*b);
   };
 
   while (!done) {
