@@ -35,7 +35,7 @@ def opening(d):
            "Finkel's expected E* = (k^(1/3) + 1)^3), tree nodes visited, data references and "
            "cache misses per query under cachegrind, and the selection floor: the time of "
            "choosing the k nearest alone, on the squared distances of the query's E nearest "
-           "points in a random order, E the back end's points examined.\n"]
+           "points met nearest first, E the back end's points examined.\n"]
     rs = perf.rows(d)
     if rs:
         r = rs[0]["row"]
