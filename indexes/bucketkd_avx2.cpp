@@ -88,19 +88,6 @@ struct Avx2Lanes {
 
 }  // namespace
 
-uint32_t knn_avx2(const TreeView& tree, const float q[3], uint32_t k, float r2max, Candidates& out,
-                  Counts& counts) {
-  return knn<Avx2Lanes>(tree, q, k, r2max, out, counts);
-}
-
-uint32_t radius_avx2(const TreeView& tree, const float q[3], float r2max, Candidates& out,
-                     Counts& counts) {
-  return radius<Avx2Lanes>(tree, q, r2max, out, counts);
-}
-
-uint32_t select_only_avx2(const uint64_t* keys, uint32_t n, uint32_t k, uint32_t leaf,
-                          Candidates& out) {
-  return select_only<Avx2Lanes>(keys, n, k, leaf, out);
-}
+PMLAB_BUCKETKD_ENTRY_POINTS(avx2, Avx2Lanes)
 
 }  // namespace pmlab::bucketkd

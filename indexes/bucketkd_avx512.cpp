@@ -64,19 +64,6 @@ struct Avx512Lanes {
 
 }  // namespace
 
-uint32_t knn_avx512(const TreeView& tree, const float q[3], uint32_t k, float r2max,
-                    Candidates& out, Counts& counts) {
-  return knn<Avx512Lanes>(tree, q, k, r2max, out, counts);
-}
-
-uint32_t radius_avx512(const TreeView& tree, const float q[3], float r2max, Candidates& out,
-                       Counts& counts) {
-  return radius<Avx512Lanes>(tree, q, r2max, out, counts);
-}
-
-uint32_t select_only_avx512(const uint64_t* keys, uint32_t n, uint32_t k, uint32_t leaf,
-                            Candidates& out) {
-  return select_only<Avx512Lanes>(keys, n, k, leaf, out);
-}
+PMLAB_BUCKETKD_ENTRY_POINTS(avx512, Avx512Lanes)
 
 }  // namespace pmlab::bucketkd

@@ -39,19 +39,6 @@ struct ScalarLanes {
 
 }  // namespace
 
-uint32_t knn_scalar(const TreeView& tree, const float q[3], uint32_t k, float r2max,
-                    Candidates& out, Counts& counts) {
-  return knn<ScalarLanes>(tree, q, k, r2max, out, counts);
-}
-
-uint32_t radius_scalar(const TreeView& tree, const float q[3], float r2max, Candidates& out,
-                       Counts& counts) {
-  return radius<ScalarLanes>(tree, q, r2max, out, counts);
-}
-
-uint32_t select_only_scalar(const uint64_t* keys, uint32_t n, uint32_t k, uint32_t leaf,
-                            Candidates& out) {
-  return select_only<ScalarLanes>(keys, n, k, leaf, out);
-}
+PMLAB_BUCKETKD_ENTRY_POINTS(scalar, ScalarLanes)
 
 }  // namespace pmlab::bucketkd

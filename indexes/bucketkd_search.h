@@ -174,4 +174,19 @@ uint32_t radius(const TreeView& tree, const float q[3], float r2max, Candidates&
   return s.count;
 }
 
+// The entry points of one level (bucketkd_kernel.h), in its kernel file.
+#define PMLAB_BUCKETKD_ENTRY_POINTS(level, Lanes)                                               \
+  uint32_t knn_##level(const TreeView& tree, const float q[3], uint32_t k, float r2max,         \
+                       Candidates& out, Counts& counts) {                                       \
+    return knn<Lanes>(tree, q, k, r2max, out, counts);                                          \
+  }                                                                                             \
+  uint32_t radius_##level(const TreeView& tree, const float q[3], float r2max, Candidates& out, \
+                          Counts& counts) {                                                     \
+    return radius<Lanes>(tree, q, r2max, out, counts);                                          \
+  }                                                                                             \
+  uint32_t select_only_##level(const uint64_t* keys, uint32_t n, uint32_t k, uint32_t leaf,     \
+                               Candidates& out) {                                               \
+    return select_only<Lanes>(keys, n, k, leaf, out);                                           \
+  }
+
 }  // namespace pmlab::bucketkd
