@@ -37,7 +37,9 @@ static inline float max_dist2(const uint64_t* keys, uint32_t n) {
 // eight keys a step with a vector compress where the CPU has one, where a
 // branchless swap loop moves one key a step. `a` and `spare` each have room
 // for 2n + 16 keys. The keys known to be among the k smallest gather at the
-// front of `a`; the rest of the search ping-pongs between the two.
+// front of `a`; the rest of the search ping-pongs between the two. Out of
+// line: it runs a few times a query, and inlined it would crowd the
+// traversal's loop.
 template <class Lanes>
 __attribute__((noinline)) static void select_smallest(uint64_t* a, uint64_t* spare, uint32_t n,
                                                       uint32_t k) {
