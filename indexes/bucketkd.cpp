@@ -6,12 +6,13 @@
 // in a buffer, not a heap (indexes/bucketkd_search.h). The split is at the
 // median of the cell's widest side; every leaf is full but the last of each
 // subtree, so the slots hardly need padding. The top levels (subtrees of
-// 65,536 points or more) split at the median of a sample instead, one pass
-// each where an exact median costs about 1.5: those passes stream the whole
-// array from memory, the rest run in cache.
+// 65,536 points or more) split at medians of a sample instead, planned
+// before the points are read and applied in two passes over them (count,
+// then scatter), where a pass a level would stream the whole array from
+// memory once a level: those passes are bandwidth, the rest run in cache.
+#include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_invoke.h>
-#include <tbb/task_arena.h>
 
 #include <algorithm>
 #include <cstring>
@@ -24,6 +25,7 @@
 #include "base/error.h"
 #include "base/huge_pages.h"
 #include "base/simd_level.h"
+#include "base/usable_threads.h"
 #include "indexes/bucketkd.h"
 #include "indexes/bucketkd_kernel.h"
 #include "indexes/index.h"
@@ -45,6 +47,7 @@ constexpr uint32_t kParallel = 1 << 14;
 struct Box {
   float lo[3], hi[3];
 };
+struct TopPlan;
 
 float bits_as_float(uint32_t u) {
   float f;
@@ -118,8 +121,14 @@ class BucketKd final : public PointIndex {
     Box box;
     uint32_t node, slot;
   };
-  // Splits a[0..m), using spare[0..m) as the other half of a double buffer.
-  std::unique_ptr<Top> split_top(Item* a, Item* spare, uint32_t m, const Box& box) const;
+  // Splits a[0..m), using spare[0..m) as the other half of a double buffer;
+  // partitions larger than parallel_above points run on several threads.
+  std::unique_ptr<Top> split_top(Item* a, Item* spare, uint32_t m, const Box& box,
+                                 size_t parallel_above) const;
+  // The plan's node i at depth d over the items routed to its buckets.
+  std::unique_ptr<Top> top_of_plan(const TopPlan& plan, size_t i, int d, const Box& box, Item* a,
+                                   Item* spare, const std::vector<uint32_t>& first,
+                                   size_t parallel_above) const;
   void lay_out(Top& t, uint32_t& node, uint32_t& slot, std::vector<Subtree>& subtrees,
                std::vector<std::pair<uint32_t, Top*>>& tops) const;
   void split_exact(Item* a, uint32_t m, Box box, uint32_t node, uint32_t slot);
@@ -147,8 +156,10 @@ namespace {
 // returns how many are below. The arrangement is defined by the input
 // alone, so the parallel pass (chunks counted, then scattered) gives what
 // the serial one gives: the tree does not depend on the thread count.
+// Counting first costs a pass; it pays only where a thread would otherwise
+// idle, so the caller asks for it (`parallel`) only above a thread's share.
 template <int A>
-size_t partition_into(const Item* src, Item* dst, size_t m, float t) {
+size_t partition_into(const Item* src, Item* dst, size_t m, float t, bool parallel) {
   // Returns where the front ended.
   auto scatter = [&](size_t begin, size_t end, size_t front, size_t back) {
     for (size_t i = begin; i < end; ++i) {
@@ -160,8 +171,7 @@ size_t partition_into(const Item* src, Item* dst, size_t m, float t) {
     return front;
   };
   constexpr size_t kChunk = size_t(1) << 15;
-  if (m < 4 * kChunk || tbb::this_task_arena::max_concurrency() == 1)
-    return scatter(0, m, 0, m - 1);
+  if (!parallel || m < 4 * kChunk) return scatter(0, m, 0, m - 1);
   const size_t chunks = (m + kChunk - 1) / kChunk;
   std::vector<size_t> below(chunks + 1, 0);
   tbb::parallel_for(size_t(0), chunks, [&](size_t c) {
@@ -177,16 +187,112 @@ size_t partition_into(const Item* src, Item* dst, size_t m, float t) {
   return below[chunks];
 }
 
-size_t partition_into(int axis, const Item* src, Item* dst, size_t m, float t) {
-  if (axis == 0) return partition_into<0>(src, dst, m, t);
-  if (axis == 1) return partition_into<1>(src, dst, m, t);
-  return partition_into<2>(src, dst, m, t);
+size_t partition_into(int axis, const Item* src, Item* dst, size_t m, float t, bool parallel) {
+  if (axis == 0) return partition_into<0>(src, dst, m, t, parallel);
+  if (axis == 1) return partition_into<1>(src, dst, m, t, parallel);
+  return partition_into<2>(src, dst, m, t, parallel);
 }
 
 }  // namespace
 
-std::unique_ptr<BucketKd::Top> BucketKd::split_top(Item* a, Item* spare, uint32_t m,
-                                                   const Box& box) const {
+// The top levels, planned on a sample of the points: a complete tree of
+// `depth` levels in heap order (node i's children are 2i+1 and 2i+2) whose
+// 2^depth leaves are buckets. Every point is routed to its bucket by
+// `depth` comparisons, so all these levels cost two passes over the input.
+struct TopPlan {
+  int depth = 0;
+  std::vector<int> axis;
+  std::vector<float> split;
+
+  // The buckets of p[0..m), m <= kRouteBatch, into out. Level by level, so
+  // that the points' walks overlap: one walk is a chain of dependent loads.
+  static constexpr size_t kRouteBatch = 256;
+  static_assert(sizeof(Vec3f) == 3 * sizeof(float));
+  void route(const Vec3f* p, size_t m, uint8_t* out) const {
+    float c[kRouteBatch][3];
+    uint32_t node[kRouteBatch];
+    std::memcpy(c, p, m * sizeof(Vec3f));
+    std::fill(node, node + m, 0);
+    for (int d = 0; d < depth; ++d)
+      for (size_t j = 0; j < m; ++j) {
+        const uint32_t i = node[j];
+        node[j] = 2 * i + 1 + !(c[j][axis[i]] < split[i]);
+      }
+    const uint32_t leaves = (uint32_t(1) << depth) - 1;
+    for (size_t j = 0; j < m; ++j) out[j] = uint8_t(node[j] - leaves);
+  }
+};
+
+// Buckets below kApproximate points on average, 256 at most (deeper levels
+// then split one at a time). The deepest medians come from about 255 sample
+// points each, as a split one at a time uses; the sample is at evenly spaced
+// rows. Axes are the widest sides of the sample's cells. Depth 0 when the
+// sample cannot be split (many equal coordinates): the caller falls back.
+TopPlan plan_top(const Vec3f* pts, size_t n) {
+  TopPlan plan;
+  int depth = 0;
+  while (depth < 8 && (n >> depth) >= kApproximate) ++depth;
+  if (depth == 0) return plan;
+  const size_t samples = size_t(255) << (depth - 1);
+  std::vector<Item> sample(samples);
+  Box box;
+  for (int a = 0; a < 3; ++a) box.lo[a] = box.hi[a] = pts[0][a];
+  // Each sample point is a cache miss (and mostly a TLB miss): read them on
+  // every thread.
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, samples, 256),
+                    [&](const tbb::blocked_range<size_t>& r) {
+                      for (size_t j = r.begin(); j < r.end(); ++j) {
+                        const Vec3f& p = pts[(uint64_t(2 * j + 1) * n) / (2 * samples)];
+                        sample[j] = Item{p.x, p.y, p.z, 0};
+                      }
+                    });
+  for (size_t j = 0; j < samples; ++j)
+    for (int a = 0; a < 3; ++a)
+      box.lo[a] = std::min(box.lo[a], sample[j][a]), box.hi[a] = std::max(box.hi[a], sample[j][a]);
+  plan.axis.resize((size_t(1) << depth) - 1);
+  plan.split.resize(plan.axis.size());
+  // NaN last, so that the order stays strict and weak (std::nth_element
+  // reads out of bounds otherwise).
+  bool ok = true;
+  auto plan_node = [&](auto& self, size_t i, Item* s, size_t m, Box b, int d) -> void {
+    if (d == depth || !ok) return;
+    const int axis = kd::largest_axis(b.lo, b.hi);
+    auto less = [axis](const Item& x, const Item& y) {
+      return x[axis] < y[axis] || (y[axis] != y[axis] && x[axis] == x[axis]);
+    };
+    std::nth_element(s, s + m / 2, s + m, less);
+    const float split = s[m / 2][axis];
+    Item* mid = std::partition(s, s + m, [&](const Item& x) { return x[axis] < split; });
+    const size_t left = size_t(mid - s);
+    if (left < m / 4 || left > m - m / 4) ok = false;
+    plan.axis[i] = axis, plan.split[i] = split;
+    Box lbox = b, rbox = b;
+    lbox.hi[axis] = split, rbox.lo[axis] = split;
+    self(self, 2 * i + 1, s, left, lbox, d + 1);
+    self(self, 2 * i + 2, mid, m - left, rbox, d + 1);
+  };
+  plan_node(plan_node, 0, sample.data(), samples, box, 0);
+  if (ok) plan.depth = depth;
+  return plan;
+}
+
+// Whether every split of the plan leaves between a quarter and three
+// quarters of its points on each side, as a split one at a time ensures.
+// first[b] is where bucket b begins.
+bool balanced(const TopPlan& plan, const std::vector<uint32_t>& first) {
+  for (int d = 0; d < plan.depth; ++d)
+    for (size_t j = 0; j < (size_t(1) << d); ++j) {
+      const size_t width = size_t(1) << (plan.depth - d);
+      const uint32_t lo = first[j * width], mid = first[j * width + width / 2],
+                     hi = first[(j + 1) * width];
+      const uint32_t m = hi - lo, left = mid - lo;
+      if (left < m / 4 || left > m - m / 4) return false;
+    }
+  return true;
+}
+
+std::unique_ptr<BucketKd::Top> BucketKd::split_top(Item* a, Item* spare, uint32_t m, const Box& box,
+                                                   size_t parallel_above) const {
   auto t = std::make_unique<Top>();
   if (m < kApproximate) {
     t->a = a, t->m = m, t->box = box;
@@ -203,7 +309,7 @@ std::unique_ptr<BucketKd::Top> BucketKd::split_top(Item* a, Item* spare, uint32_
   std::nth_element(sample, sample + kSample / 2, sample + kSample,
                    [](float x, float y) { return x < y || (y != y && x == x); });
   float split = sample[kSample / 2];
-  uint32_t left = uint32_t(partition_into(axis, a, spare, m, split));
+  uint32_t left = uint32_t(partition_into(axis, a, spare, m, split, m > parallel_above));
   if (left < m / 4 || left > m - m / 4) {  // many equal coordinates: the exact median
     left = leaf_ * ((leaves_of(m) + 1) / 2);
     kd::select_axis(axis, spare, m, left);
@@ -213,8 +319,34 @@ std::unique_ptr<BucketKd::Top> BucketKd::split_top(Item* a, Item* spare, uint32_
   Box lbox = box, rbox = box;
   lbox.hi[axis] = split, rbox.lo[axis] = split;
   // The items are in `spare` now: the children split them back into `a`.
-  tbb::parallel_invoke([&] { t->left = split_top(spare, a, left, lbox); },
-                       [&] { t->right = split_top(spare + left, a + left, m - left, rbox); });
+  tbb::parallel_invoke(
+      [&] { t->left = split_top(spare, a, left, lbox, parallel_above); },
+      [&] { t->right = split_top(spare + left, a + left, m - left, rbox, parallel_above); });
+  return t;
+}
+
+std::unique_ptr<BucketKd::Top> BucketKd::top_of_plan(const TopPlan& plan, size_t i, int d,
+                                                     const Box& box, Item* a, Item* spare,
+                                                     const std::vector<uint32_t>& first,
+                                                     size_t parallel_above) const {
+  if (d == plan.depth) {
+    // A bucket holds kApproximate / 2 to kApproximate points on average
+    // (plan_top), more where its depth is capped: one a little above is
+    // still split exactly, in cache.
+    const size_t b = i - ((size_t(1) << d) - 1);
+    const uint32_t m = first[b + 1] - first[b];
+    if (m >= 2 * kApproximate)
+      return split_top(a + first[b], spare + first[b], m, box, parallel_above);
+    auto t = std::make_unique<Top>();
+    t->a = a + first[b], t->m = m, t->box = box;
+    return t;
+  }
+  auto t = std::make_unique<Top>();
+  t->axis = plan.axis[i], t->split = plan.split[i];
+  Box lbox = box, rbox = box;
+  lbox.hi[t->axis] = t->split, rbox.lo[t->axis] = t->split;
+  t->left = top_of_plan(plan, 2 * i + 1, d + 1, lbox, a, spare, first, parallel_above);
+  t->right = top_of_plan(plan, 2 * i + 2, d + 1, rbox, a, spare, first, parallel_above);
   return t;
 }
 
@@ -265,29 +397,64 @@ void BucketKd::build(const Vec3f* pts, size_t n) {
     return;
   }
   auto items = allocate_aligned<Item>(n), spare = allocate_aligned<Item>(n);
-  // The points as items and their box, in parallel: in fixed chunks, so
-  // that the box is the same whatever the thread count (min and max are
-  // exact anyway).
-  constexpr size_t kChunk = size_t(1) << 16;
+  const TopPlan plan = plan_top(pts, n);
+  const size_t buckets = size_t(1) << plan.depth;
+  // Pass 1 counts each chunk's points per bucket and takes its box; pass 2
+  // moves them from the input into their buckets, in input order within
+  // each. Fixed chunks: the arrangement is the same whatever the thread
+  // count (and min and max are exact anyway).
+  constexpr size_t kChunk = size_t(1) << 14;
   const size_t chunks = (n + kChunk - 1) / kChunk;
   std::vector<Box> boxes(chunks);
+  // at[c * buckets + b]: chunk c's count in bucket b, then where its next
+  // point there goes.
+  std::vector<uint32_t> at(chunks * buckets, 0);
+  // Each point's bucket, in `spare`'s bytes: unused until a fallback, and
+  // in huge pages, where a buffer of its own would fault in 4 KiB at a time.
+  uint8_t* bucket = reinterpret_cast<uint8_t*>(spare.get());
   tbb::parallel_for(size_t(0), chunks, [&](size_t c) {
     Box& b = boxes[c];
+    uint32_t* count = &at[c * buckets];
     const size_t begin = c * kChunk, end = std::min(n, begin + kChunk);
     for (int a = 0; a < 3; ++a) b.lo[a] = b.hi[a] = pts[begin][a];
-    for (size_t i = begin; i < end; ++i) {
-      items[i] = Item{pts[i].x, pts[i].y, pts[i].z, bits_as_float(uint32_t(i))};
-      for (int a = 0; a < 3; ++a) {
-        b.lo[a] = std::min(b.lo[a], items[i][a]);
-        b.hi[a] = std::max(b.hi[a], items[i][a]);
-      }
+    for (size_t i = begin; i < end; ++i)
+      for (int a = 0; a < 3; ++a)
+        b.lo[a] = std::min(b.lo[a], pts[i][a]), b.hi[a] = std::max(b.hi[a], pts[i][a]);
+    for (size_t i = begin; i < end; i += TopPlan::kRouteBatch)
+      plan.route(pts + i, std::min(TopPlan::kRouteBatch, end - i), bucket + i);
+    for (size_t i = begin; i < end; ++i) count[bucket[i]] += 1;
+    // Fault in this chunk's share of `items` now: in the scatter every
+    // thread writes everywhere, and its page faults would wait on each other.
+    for (size_t i = begin; i < end; i += 4096 / sizeof(Item)) items[i] = Item{};
+  });
+  std::vector<uint32_t> first(buckets + 1, 0);
+  for (size_t k = 0; k < buckets; ++k) {
+    uint32_t next = first[k];
+    for (size_t c = 0; c < chunks; ++c) {
+      const uint32_t count = at[c * buckets + k];
+      at[c * buckets + k] = next, next += count;
     }
+    first[k + 1] = next;
+  }
+  tbb::parallel_for(size_t(0), chunks, [&](size_t c) {
+    uint32_t* to = &at[c * buckets];
+    for (size_t i = c * kChunk; i < std::min(n, (c + 1) * kChunk); ++i)
+      items[to[bucket[i]]++] = Item{pts[i].x, pts[i].y, pts[i].z, bits_as_float(uint32_t(i))};
   });
   Box box = boxes[0];
   for (const Box& b : boxes)
     for (int a = 0; a < 3; ++a)
       box.lo[a] = std::min(box.lo[a], b.lo[a]), box.hi[a] = std::max(box.hi[a], b.hi[a]);
-  std::unique_ptr<Top> top = split_top(items.get(), spare.get(), uint32_t(n), box);
+  // Below a thread's share of the points (with slack for the sampled
+  // medians) the subtrees themselves keep every thread busy.
+  const size_t threads = usable_threads();
+  const size_t parallel_above = threads == 1 ? n : 3 * n / (2 * threads);
+  // The plan's splits came from a sample: where one of them splits the
+  // points themselves unevenly, the top is split one level at a time.
+  std::unique_ptr<Top> top =
+      plan.depth > 0 && balanced(plan, first)
+          ? top_of_plan(plan, 0, 0, box, items.get(), spare.get(), first, parallel_above)
+          : split_top(items.get(), spare.get(), uint32_t(n), box, parallel_above);
   std::vector<Subtree> subtrees;
   std::vector<std::pair<uint32_t, Top*>> tops;
   uint32_t nodes = 0, slots = 0;
