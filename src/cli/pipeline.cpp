@@ -42,8 +42,10 @@ void add_pipeline_args(CLI::App& cmd, PipelineArgs& a) {
                          " % of the scene's bounding-box diagonal)")
           ->default_str(std::to_string(int(100 * kDefaultMaxDistFraction)) + " % of the diagonal");
   cmd.add_option("--area", a.area,
-                 "disc (pi r^2, r the k-th distance) or hull (convex hull of the photons on the "
-                 "tangent plane, the hull's own photons not counted)");
+                 "disc (pi r^2, r the k-th distance), hull (convex hull of the photons on the "
+                 "tangent plane, the hull's own photons not counted) or surface (the area of "
+                 "the map's polygons inside the ball of radius r; in shared maps only those "
+                 "passing the disc and --normal-cos filters, as the photons)");
   cmd.add_option(
       "--disc", p.estimate.disc,
       "Shared maps: drop photons farther than this fraction of r from the tangent plane");
@@ -51,8 +53,10 @@ void add_pipeline_args(CLI::App& cmd, PipelineArgs& a) {
                      "Estimates from fewer contributing photons are zero");
   add_integer_option(cmd, "--stride", p.precomputation.stride,
                      "Precompute the irradiance at every stride-th photon (tracer order)");
-  cmd.add_option("--normal-cos", p.precomputation.normal_cos,
-                 "Shared maps: a precomputed photon answers a lookup when n . n_query >= this");
+  cmd.add_option("--normal-cos", p.estimate.normal_cos,
+                 "Shared maps: a precomputed photon answers a lookup when n . n_query >= this; "
+                 "with --area surface, photons and polygons count when their polygon's n . "
+                 "n_query >= this");
 }
 
 std::unique_ptr<Pipeline> load_stage(PipelineArgs& a) {

@@ -38,7 +38,8 @@ float largest_dist2(const std::vector<Neighbor>& found) {
 }  // namespace
 
 namespace {
-const EnumName<AreaMethod> kAreaNames[] = {{AreaMethod::disc, "disc"}, {AreaMethod::hull, "hull"}};
+const EnumName<AreaMethod> kAreaNames[] = {
+    {AreaMethod::disc, "disc"}, {AreaMethod::hull, "hull"}, {AreaMethod::surface, "surface"}};
 }  // namespace
 
 AreaMethod parse_area_method(const std::string& text) {
@@ -57,6 +58,8 @@ void validate(const EstimateParams& p) {
     throw ParamError("max_dist", " must be a positive distance, got " + std::to_string(p.max_dist));
   if (!(p.disc >= 0) || !std::isfinite(p.disc))
     throw ParamError("disc", " must be a fraction >= 0, got " + std::to_string(p.disc));
+  if (!(p.normal_cos >= -1 && p.normal_cos <= 1))
+    throw ParamError("normal_cos", " must be in [-1, 1], got " + std::to_string(p.normal_cos));
 }
 
 double convex_hull_area(const std::vector<float>& u, const std::vector<float>& v,
@@ -100,9 +103,12 @@ double convex_hull_area(const std::vector<float>& u, const std::vector<float>& v
   return 0.5 * std::fabs(area2);
 }
 
-IrradianceEstimator::IrradianceEstimator(const PhotonMapSet& maps, const EstimateParams& params)
-    : maps_(maps), params_(params) {
+IrradianceEstimator::IrradianceEstimator(const PhotonMapSet& maps, const EstimateParams& params,
+                                         const MapSurfaces* surfaces)
+    : maps_(maps), params_(params), surfaces_(surfaces) {
   validate(params_);
+  if (params_.area == AreaMethod::surface && !surfaces_)
+    throw ParamError("area", ": surface needs the scene's polygons, and this front end has none");
 }
 
 Estimate IrradianceEstimator::estimate(const SurfaceQuery& q, EstimateScratch& s,
@@ -121,28 +127,35 @@ Estimate IrradianceEstimator::estimate(const SurfaceQuery& q, EstimateScratch& s
   e.r2 = r2;
 
   // Filters, after the search (Jensen): the front side always, the disc in
-  // shared maps. Survivors are moved to the front of `found`, and their power
+  // shared maps, and with the surface area there also the polygon's facing
+  // (the area counts only polygons that face like the query, so the photons
+  // must too). Survivors are moved to the front of `found`, and their power
   // summed in the same pass: each neighbour's payload is read once.
   // A map of one partition needs no disc: its loop reads no positions.
   const float disc2 = params_.disc * params_.disc * r2;
+  const bool surface = params_.area == AreaMethod::surface;
   size_t n = 0;
   double sum[3] = {0, 0, 0};
-  auto filter = [&](auto disc) {
+  auto filter = [&](auto disc, auto facing) {
     for (const Neighbor& nb : s.found) {
       if (!(dot(map.direction[nb.id], q.normal) < 0)) continue;
       if constexpr (decltype(disc)::value) {
         float h = dot(map.positions[nb.id] - q.position, q.normal);
         if (h * h > disc2) continue;
       }
+      if constexpr (decltype(facing)::value)
+        if (!(dot(surfaces_->normal(map.polygon[nb.id]), q.normal) >= params_.normal_cos)) continue;
       s.found[n++] = nb;
       const Rgb& p = map.power[nb.id];
       sum[0] += p.r, sum[1] += p.g, sum[2] += p.b;
     }
   };
-  if (map.shared)
-    filter(std::true_type{});
+  if (map.shared && surface)
+    filter(std::true_type{}, std::true_type{});
+  else if (map.shared)
+    filter(std::true_type{}, std::false_type{});
   else
-    filter(std::false_type{});
+    filter(std::false_type{}, std::false_type{});
   s.found.resize(n);
   e.n_found = uint32_t(n);
   if (n < params_.min_count) return e;
@@ -165,6 +178,15 @@ Estimate IrradianceEstimator::estimate(const SurfaceQuery& q, EstimateScratch& s
         constexpr double drop = 1 - kHullVertexWeight;
         sum[0] -= drop * p.r, sum[1] -= drop * p.g, sum[2] -= drop * p.b;
       }
+    }
+  }
+  if (surface) {
+    const float r = std::sqrt(r2);
+    const SurfaceFilter slab{q.normal, params_.disc * r, params_.normal_cos};
+    const double a = surfaces_->area(q.position, r, m, map.shared ? &slab : nullptr);
+    if (a >= kPi * floor2) {  // else (no polygon found: rounding) the disc's area
+      area = a;
+      e.r2 = float(a / kPi);
     }
   }
   e.irradiance = Rgb(float(sum[0] / area), float(sum[1] / area), float(sum[2] / area));

@@ -2,6 +2,9 @@
 // radius, filtered, their power summed over an area. In topology mode the
 // search uses only the query polygon's map; a shared map (single mode, auto's
 // small partitions) adds the disc filter against leaking through corners.
+// The area is the disc pi r^2, the photons' convex hull, or (`surface`) the
+// area of the map's own polygons inside the search ball, through the same
+// filters as the photons (map_surfaces.h).
 #pragma once
 
 #include <cstddef>
@@ -12,11 +15,12 @@
 #include "base/rgb.h"
 #include "base/vec3.h"
 #include "indexes/index.h"
+#include "photon/map_surfaces.h"
 #include "photon/photon_map_set.h"
 
 namespace pmlab {
 
-enum class AreaMethod { disc, hull };
+enum class AreaMethod { disc, hull, surface };
 AreaMethod parse_area_method(const std::string& text);  // ParamError naming area
 const char* area_method_name(AreaMethod method);
 
@@ -29,6 +33,10 @@ struct EstimateParams {
   // surface curved with radius above 5 r (its sag over r is r^2 / 2R).
   float disc = 0.1f;
   AreaMethod area = AreaMethod::disc;
+  // Shared maps: the least n . n_query of a polygon whose photons (and area)
+  // count in the surface area's estimate, and of a precomputed photon that
+  // answers a lookup (precompute.h).
+  float normal_cos = 0.9f;
 };
 void validate(const EstimateParams& params);  // ParamError naming the parameter
 
@@ -43,7 +51,7 @@ struct SurfaceQuery {
 struct Estimate {
   Rgb irradiance;    // W / m^2 (scene units squared)
   uint32_t n_found;  // photons that contributed
-  float r2;          // the squared radius of the disc, or the hull's area / pi
+  float r2;          // the squared radius of the disc, or the hull's or surface's area / pi
 };
 
 // Below this fraction of max_dist the disc's radius is not taken smaller: when
@@ -60,7 +68,10 @@ struct EstimateScratch {
 
 class IrradianceEstimator {
  public:
-  IrradianceEstimator(const PhotonMapSet& maps, const EstimateParams& params);
+  // `surfaces` is needed by (only) the surface area: ParamError naming area
+  // without it.
+  IrradianceEstimator(const PhotonMapSet& maps, const EstimateParams& params,
+                      const MapSurfaces* surfaces = nullptr);
   const EstimateParams& params() const { return params_; }
   const PhotonMapSet& maps() const { return maps_; }
 
@@ -69,6 +80,7 @@ class IrradianceEstimator {
  private:
   const PhotonMapSet& maps_;
   EstimateParams params_;
+  const MapSurfaces* surfaces_;
 };
 
 // Area of the convex hull of the points (u[i], v[i]) and, in `on_hull`, the

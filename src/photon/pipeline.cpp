@@ -118,7 +118,9 @@ void map_stages(Pipeline& p, const PipelineParams& params) {
   p.maps = std::make_unique<PhotonMapSet>(p.traced.photons, p.partition.map_of_polygon,
                                           p.partition.maps, params.maps);
   p.seconds["balance"] = balance.seconds();
-  p.estimator = std::make_unique<IrradianceEstimator>(*p.maps, params.estimate);
+  if (params.estimate.area == AreaMethod::surface)
+    p.surfaces = std::make_unique<MapSurfaces>(p.scene.mesh, *p.embree, *p.maps);
+  p.estimator = std::make_unique<IrradianceEstimator>(*p.maps, params.estimate, p.surfaces.get());
 
   if (params.precompute) {
     Stopwatch pre;

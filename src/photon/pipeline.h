@@ -83,6 +83,7 @@ struct Pipeline {
   TraceResult traced;
   Partition partition;
   std::unique_ptr<PhotonMapSet> maps;
+  std::unique_ptr<MapSurfaces> surfaces;  // with the surface area only
   std::unique_ptr<IrradianceEstimator> estimator;
   std::unique_ptr<PrecomputedIrradiance> precomputed;
   StageSeconds seconds;         // load, trace, partition, balance, precompute

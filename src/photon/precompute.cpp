@@ -22,8 +22,6 @@ constexpr size_t kFirstCandidates = 8, kMaxCandidates = 128;
 
 void validate(const PrecomputeParams& p) {
   if (p.stride < 1) throw ParamError("stride", " must be at least 1");
-  if (!(p.normal_cos >= -1 && p.normal_cos <= 1))
-    throw ParamError("normal_cos", " must be in [-1, 1], got " + std::to_string(p.normal_cos));
 }
 
 size_t PrecomputedIrradiance::payload_bytes(bool shared) {
@@ -36,6 +34,7 @@ PrecomputedIrradiance::PrecomputedIrradiance(const IrradianceEstimator& estimato
       mesh_(mesh),
       params_(params),
       r2max_(estimator.params().max_dist * estimator.params().max_dist),
+      normal_cos_(estimator.params().normal_cos),
       pre_(maps_.maps()) {
   validate(params_);
   // Every stride-th photon of the tracer's list, as (map, row, slot), so
@@ -111,7 +110,7 @@ PrecomputedLookup PrecomputedIrradiance::lookup(const SurfaceQuery& q, std::vect
     pre.index->knn(q.position, k, r2max_, found, stats);
     const Neighbor* best = nullptr;
     for (const Neighbor& nb : found)
-      if (dot(pre.normal[nb.id], q.normal) >= params_.normal_cos &&
+      if (dot(pre.normal[nb.id], q.normal) >= normal_cos_ &&
           (!best || nb.dist2 < best->dist2 || (nb.dist2 == best->dist2 && nb.id < best->id)))
         best = &nb;
     if (best) return {pre.irradiance[best->id], true, best->dist2};

@@ -16,9 +16,10 @@
 
 namespace pmlab {
 
+// The shared maps' normal threshold is the estimate's (EstimateParams::
+// normal_cos): the precomputed photons and the surface area apply one test.
 struct PrecomputeParams {
-  size_t stride = 4;        // every stride-th photon of the tracer's list
-  float normal_cos = 0.9f;  // shared maps: the least n . n_query accepted
+  size_t stride = 4;  // every stride-th photon of the tracer's list
 };
 void validate(const PrecomputeParams& params);  // ParamError naming the parameter
 
@@ -63,6 +64,7 @@ class PrecomputedIrradiance {
   const Mesh& mesh_;
   PrecomputeParams params_;
   float r2max_;
+  float normal_cos_;
   std::vector<PrecomputedMap> pre_;  // parallel to the photon maps
   QueryStats estimate_stats_;
 };

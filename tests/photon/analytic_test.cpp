@@ -15,6 +15,7 @@
 #include "check_report.h"
 #include "estimate_helpers.h"
 #include "photon/irradiance.h"
+#include "photon/map_surfaces.h"
 #include "photon/partition.h"
 #include "photon/photon_map_set.h"
 #include "photon/photon_tracer.h"
@@ -468,7 +469,8 @@ TEST(Analytic, HalfAtAStraightMapBoundaryQuarterAtAConvexCorner) {
       "disc: the k nearest photons fill only half (edge) or a quarter (corner) of the disc, so "
       "mean(edge) / mean(interior) within 0.5 +- 0.02 and mean(corner) / mean(interior) within "
       "0.25 +- 0.015; hull: the area of what the photons cover, so closer to 1 than the disc at "
-      "both, within 10 % of 1");
+      "both, within 10 % of 1; surface: the square's own area inside the ball, exactly what the "
+      "photons cover, so within 1 +- 0.03 at both (the k/(k-1) bias cancels in the ratio)");
   Mesh mesh = build_mesh(squares_soup(8, 1, 0.5));
   std::mt19937 rng(5);
   std::vector<Photon> photons;
@@ -476,14 +478,16 @@ TEST(Analytic, HalfAtAStraightMapBoundaryQuarterAtAConvexCorner) {
     square_photons(mesh, p, 10000, 1e-4f, rng, photons);
   PhotonMapSet maps(photons, test::one_partition_per_polygon(mesh.polygon_count()),
                     uint32_t(mesh.polygon_count()), MapSetParams{});
-  double sum[2][3] = {};  // [hull][interior, edge, corner]
+  const EmbreeScene scene(mesh);
+  const MapSurfaces surfaces(mesh, scene, maps);
+  double sum[3][3] = {};  // [disc, hull, surface][interior, edge, corner]
   size_t count[3] = {}, bad = 0;
-  for (AreaMethod area : {AreaMethod::disc, AreaMethod::hull}) {
+  for (AreaMethod area : {AreaMethod::disc, AreaMethod::hull, AreaMethod::surface}) {
     EstimateParams ep;
     ep.k = k;
     ep.max_dist = 0.5f;
     ep.area = area;
-    IrradianceEstimator est(maps, ep);
+    IrradianceEstimator est(maps, ep, &surfaces);
     EstimateScratch scratch;
     QueryStats stats;
     for (uint32_t p = 0; p < mesh.polygon_count(); ++p) {
@@ -494,7 +498,7 @@ TEST(Analytic, HalfAtAStraightMapBoundaryQuarterAtAConvexCorner) {
       auto at = [&](const Vec3f& x, int kind) {
         Rgb e = est.estimate({x, Vec3f(0, 0, 1), p}, scratch, stats).irradiance;
         bad += !finite_non_negative(e);
-        sum[area == AreaMethod::hull][kind] += e.g;
+        sum[int(area)][kind] += e.g;
         if (area == AreaMethod::disc) ++count[kind];
       };
       at(centre, 0);
@@ -506,23 +510,29 @@ TEST(Analytic, HalfAtAStraightMapBoundaryQuarterAtAConvexCorner) {
       }
     }
   }
-  double ratio[2][2];
-  for (int h = 0; h < 2; ++h)
+  static_assert(int(AreaMethod::disc) == 0 && int(AreaMethod::hull) == 1 &&
+                int(AreaMethod::surface) == 2);
+  double ratio[3][2];
+  for (int h = 0; h < 3; ++h)
     for (int kind = 1; kind < 3; ++kind)
       ratio[h][kind - 1] = (sum[h][kind] / double(count[kind])) / (sum[h][0] / double(count[0]));
   report.outcome(
       strprintf("disc: edge/interior %.4f, corner/interior %.4f; hull: edge/interior "
-                "%.4f, corner/interior %.4f; interior means disc %.4f, hull %.4f; "
-                "%zu NaN/Inf/negative",
-                ratio[0][0], ratio[0][1], ratio[1][0], ratio[1][1], sum[0][0] / double(count[0]),
-                sum[1][0] / double(count[0]), bad));
+                "%.4f, corner/interior %.4f; surface: edge/interior %.4f, corner/interior %.4f; "
+                "interior means disc %.4f, hull %.4f, surface %.4f; %zu NaN/Inf/negative",
+                ratio[0][0], ratio[0][1], ratio[1][0], ratio[1][1], ratio[2][0], ratio[2][1],
+                sum[0][0] / double(count[0]), sum[1][0] / double(count[0]),
+                sum[2][0] / double(count[0]), bad));
   EXPECT_EQ(bad, 0u);
   EXPECT_NEAR(ratio[0][0], 0.5, 0.02);
   EXPECT_NEAR(ratio[0][1], 0.25, 0.015);
   for (int i = 0; i < 2; ++i) {
     EXPECT_LT(std::fabs(ratio[1][i] - 1), std::fabs(ratio[0][i] - 1)) << i;
     EXPECT_NEAR(ratio[1][i], 1.0, 0.1) << i;
+    EXPECT_NEAR(ratio[2][i], 1.0, 0.03) << i;
   }
+  // Inside, the square's area in the ball is the whole disc: as the disc.
+  EXPECT_NEAR(sum[2][0], sum[0][0], 1e-4 * sum[0][0]);
 }
 
 // A direction of travel into a surface of front normal n: the reverse of a
@@ -553,7 +563,9 @@ TEST(Analytic, ConcaveCornerSingleModeLeaksThroughTheDisc) {
                 "+- 0.02: the sphere holds the floor's and the wall's half discs (same r as "
                 "inside), and the disc filter (0.1 r) lets through the wall's photons within "
                 "0.1 r of the floor plane (%.2f %% of the wall's) that arrive from the floor's "
-                "front (half of them): 0.5 (1 + %.4f / 2); hull recorded",
+                "front (half of them): 0.5 (1 + %.4f / 2); hull recorded; surface: the floor's "
+                "half disc in both modes (single: the wall faces away by 90 degrees, past "
+                "normal_cos, so neither its photons nor its area count), so 1 +- 0.03",
                 predicted, 100 * strip, strip));
   PolygonSoup soup;
   uint32_t m = soup.material_id("white"), g = soup.group_id("corners");
@@ -586,18 +598,20 @@ TEST(Analytic, ConcaveCornerSingleModeLeaksThroughTheDisc) {
           inside.push_back({o + s * (0.1f * float(j)) + t * y, n, p});
       }
   }
-  double ratio[2][2];  // [single][hull]
+  double ratio[2][3];  // [single][disc, hull, surface]
   size_t bad = 0;
+  const EmbreeScene scene(mesh);
   for (MapMode mode : {MapMode::topology, MapMode::single}) {
     MapSetParams mp;
     mp.mode = mode;
     PhotonMapSet maps(photons, partition.map_of_polygon, partition.maps, mp);
-    for (AreaMethod area : {AreaMethod::disc, AreaMethod::hull}) {
+    const MapSurfaces surfaces(mesh, scene, maps);
+    for (AreaMethod area : {AreaMethod::disc, AreaMethod::hull, AreaMethod::surface}) {
       EstimateParams ep;
       ep.k = k;
       ep.max_dist = 0.3f;
       ep.area = area;
-      IrradianceEstimator est(maps, ep);
+      IrradianceEstimator est(maps, ep, &surfaces);
       EstimateScratch scratch;
       QueryStats stats;
       double mean[2] = {0, 0};
@@ -609,18 +623,21 @@ TEST(Analytic, ConcaveCornerSingleModeLeaksThroughTheDisc) {
           mean[which] += e.g / double(queries.size());
         }
       }
-      ratio[mode == MapMode::single][area == AreaMethod::hull] = mean[0] / mean[1];
+      ratio[mode == MapMode::single][int(area)] = mean[0] / mean[1];
     }
   }
   report.outcome(strprintf(
-      "%u maps in topology; edge / interior: topology disc %.4f, hull %.4f; "
-      "single disc %.4f (predicted %.4f), hull %.4f; %zu NaN/Inf/negative",
-      partition.maps, ratio[0][0], ratio[0][1], ratio[1][0], predicted, ratio[1][1], bad));
+      "%u maps in topology; edge / interior: topology disc %.4f, hull %.4f, surface %.4f; "
+      "single disc %.4f (predicted %.4f), hull %.4f, surface %.4f; %zu NaN/Inf/negative",
+      partition.maps, ratio[0][0], ratio[0][1], ratio[0][2], ratio[1][0], predicted, ratio[1][1],
+      ratio[1][2], bad));
   EXPECT_EQ(partition.maps, uint32_t(2 * pairs));
   EXPECT_EQ(bad, 0u);
   EXPECT_NEAR(ratio[0][0], 0.5, 0.02);
   EXPECT_NEAR(ratio[1][0], predicted, 0.02);
   EXPECT_GT(ratio[1][0], ratio[0][0]);
+  EXPECT_NEAR(ratio[0][2], 1.0, 0.03);
+  EXPECT_NEAR(ratio[1][2], 1.0, 0.03);
 }
 
 }  // namespace

@@ -84,7 +84,9 @@ const ParamTable<ScenePoint>& scene_params() {
           query, "search radius (none: 5 % of the scene's bounding-box diagonal)"),
       P::param("area",
                named(at(&S::estimate, &EstimateParams::area), parse_area_method, area_method_name),
-               query, "disc or hull: the area the k photons are spread over"),
+               query,
+               "disc, hull or surface: the area the k photons are spread over (surface: the "
+               "map's polygons inside the search ball)"),
       P::param("disc", at(&S::estimate, &EstimateParams::disc), query,
                "shared maps: photons farther than disc * r from the tangent plane are dropped "
                "(> 0)"),
@@ -93,8 +95,9 @@ const ParamTable<ScenePoint>& scene_params() {
                "instead of estimated"),
       P::param("stride", at(&S::precomputation, &PrecomputeParams::stride), query,
                "precompute at every stride-th photon"),
-      P::param("normal_cos", at(&S::precomputation, &PrecomputeParams::normal_cos), query,
-               "precompute, shared maps: the least n . n_query accepted"),
+      P::param("normal_cos", at(&S::estimate, &EstimateParams::normal_cos), query,
+               "shared maps: the least n . n_query of a precomputed photon answering, and with "
+               "area = surface of a polygon whose photons and area count"),
       P::param("queries", &S::queries, query,
                "surface points uniform by area over the non-emitting polygons, fixed seed, front "
                "normals"),
@@ -261,6 +264,8 @@ class SceneSweepBuild : public SceneKind::Build {
                                              partition_.maps, params_);
       balance_s_.push_back(balance.seconds());
     }
+    // For area = surface; a map id per triangle, cheap beside the maps.
+    surfaces_ = std::make_unique<MapSurfaces>(mesh, *t_.embree, *maps_);
   }
 
   SceneKind::Result run(const ScenePoint& p) override {
@@ -272,7 +277,7 @@ class SceneSweepBuild : public SceneKind::Build {
     const std::vector<SurfaceQuery> qs =
         ref ? ref->queries : sample_surface_queries(mesh, p.queries, kSurfaceQuerySeed);
     const EstimateParams ep = estimate_params(p, mesh);
-    const IrradianceEstimator est(*maps_, ep);
+    const IrradianceEstimator est(*maps_, ep, surfaces_.get());
     const long long reps = p.repetitions;
     SceneKind::Result m;
     m.timings.trace = {t_.trace_s};
@@ -340,18 +345,20 @@ class SceneSweepBuild : public SceneKind::Build {
   const std::vector<double>& reference(const ScenePoint& p, const std::vector<SurfaceQuery>& qs,
                                        const EstimateParams& ep, bool single) {
     std::unique_ptr<PhotonMapSet>& maps = single ? brute_single_ : brute_same_;
+    std::unique_ptr<MapSurfaces>& surfaces = single ? brute_single_surfaces_ : brute_same_surfaces_;
     if (!maps) {
       MapSetParams bp = params_;
       bp.index = "brute";
       if (single) bp.mode = MapMode::single;
       maps = std::make_unique<PhotonMapSet>(t_.photons.photons, partition_.map_of_polygon,
                                             partition_.maps, bp);
+      surfaces = std::make_unique<MapSurfaces>(t_.scene.mesh, *t_.embree, *maps);
     }
-    const auto key = std::make_tuple(single, ep.k, ep.max_dist, ep.disc, int(ep.area), p.queries,
-                                     p.reference.value_or("none"));
+    const auto key = std::make_tuple(single, ep.k, ep.max_dist, ep.disc, int(ep.area),
+                                     ep.normal_cos, p.queries, p.reference.value_or("none"));
     auto it = refs_.find(key);
     if (it == refs_.end())
-      it = refs_.emplace(key, estimates(IrradianceEstimator(*maps, ep), qs)).first;
+      it = refs_.emplace(key, estimates(IrradianceEstimator(*maps, ep, surfaces.get()), qs)).first;
     return it->second;
   }
 
@@ -360,8 +367,10 @@ class SceneSweepBuild : public SceneKind::Build {
   MapSetParams params_;
   Partition partition_;
   std::unique_ptr<PhotonMapSet> maps_, brute_same_, brute_single_;
+  std::unique_ptr<MapSurfaces> surfaces_, brute_same_surfaces_, brute_single_surfaces_;
   std::vector<double> partition_s_, balance_s_;
-  std::map<std::tuple<bool, size_t, float, float, int, size_t, std::string>, std::vector<double>>
+  std::map<std::tuple<bool, size_t, float, float, int, float, size_t, std::string>,
+           std::vector<double>>
       refs_;
 };
 
