@@ -154,7 +154,8 @@ def test_the_accuracy_pipeline(pmlab, pmlab_run, tmp_path, description):
     reports.write("accuracy", str(d))
     report = (d / "report.md").read_text()
     for part in ("## Answers", "**3. Does auto", "## cornell", "Pareto-optimal",
-                 "lit points with se < 1 %"):
+                 "lit points with se < 1 %", "### Area methods and merged maps",
+                 "**6. With the surface area", "- **cornell**: "):
         assert part in report, part
     assert "## Analytic checks" not in report  # no checks.json here
 

@@ -60,10 +60,9 @@ def pick(rows, **kv):
     return out[0] if out else None
 
 
-def reference_section(d, name):
-    """The reference's noise per region: a point's se / E is its largest over
-    the channels, as pmlab reference's median_rel_se."""
-    j = json.load(open(os.path.join(d, name + "_reference.json")))
+def reference_noise(d, name):
+    """Per region, every point's se / E (its largest over the channels, as
+    pmlab reference's median_rel_se) and its luminance."""
     rel, lum = {}, {}
     for row in read(os.path.join(d, name + "_reference.csv"), numbers=False):
         r = max(float(row[f"se_{c}"]) / float(row[f"e_{c}"]) if float(row[f"e_{c}"]) > 0
@@ -71,6 +70,18 @@ def reference_section(d, name):
         region = row.get("region", "all")
         rel.setdefault(region, []).append(r)
         lum.setdefault(region, []).append(sum(float(row[f"e_{c}"]) for c in "rgb"))
+    return rel, lum
+
+
+def median_rel_se(d, name, region):
+    finite = [x for x in reference_noise(d, name)[0].get(region, []) if math.isfinite(x)]
+    return statistics.median(finite) if finite else None
+
+
+def reference_section(d, name):
+    """The reference's noise per region."""
+    j = json.load(open(os.path.join(d, name + "_reference.json")))
+    rel, lum = reference_noise(d, name)
     body = []
     for region, v in rel.items():
         finite = sorted(x for x in v if math.isfinite(x))
@@ -126,6 +137,28 @@ def bias_table(rows, photons, k):
                         [pct(r.get(f"err_rel_rmse_{x}")) for x in REGIONS] +
                         [secs(r["cost_s"])])
     return table(["maps", "maps built", "rel. RMSE"] + [f"bias {x}" for x in REGIONS] +
+                 [f"RMSE {x}" for x in REGIONS] + ["cost"], body)
+
+
+AREAS = ("disc", "hull", "surface")
+SPLIT = ("topology", "merged")  # the modes with several maps that issue 17 compares
+
+
+def area_table(rows):
+    """The area study: every map mode with every area method."""
+    a = [r for r in rows if r["study"] == "area"]
+    body = []
+    for mode in ("single",) + SPLIT:
+        for area in AREAS:
+            r = pick(a, maps=mode, area=area)
+            if r:
+                body.append([mode, area, int(r["map_count"]), pct(r["err_rel_rmse"])] +
+                            [pct(r.get(f"err_rel_bias_{x}"), True) for x in REGIONS] +
+                            [pct(r.get(f"err_rel_rmse_{x}")) for x in REGIONS] +
+                            [secs(r["cost_s"])])
+    if not body:
+        return ""
+    return table(["maps", "area", "maps built", "rel. RMSE"] + [f"bias {x}" for x in REGIONS] +
                  [f"RMSE {x}" for x in REGIONS] + ["cost"], body)
 
 
@@ -189,6 +222,14 @@ def scene_sections(d):
         out.append(f"\n### By map mode at {int(photons):,} photons, k = {int(k)}\n")
         out.append("Bias and RMSE per region, relative to the reference's mean there.\n")
         out.append(bias_table(rows, photons, k))
+        area = area_table(rows)
+        if area:
+            out.append("\n### Area methods and merged maps\n")
+            out.append("The area the photons' power is divided by: the disc pi r^2, the "
+                       "photons' convex hull, or the map's own polygons inside the search ball "
+                       "(surface); merged: topology with maps of fewer than merge_below x k "
+                       "photons merged across their smallest crease.\n")
+            out.append(area)
         pre = precompute_table(rows)
         if pre:
             out.append("\n### Precomputed irradiance (Christensen), with and without normals\n")
@@ -197,8 +238,11 @@ def scene_sections(d):
             out.append(pre)
         out.append(ears_section(d, name))
         g = [r for r in rows if r["study"] == "grid" and r["photons"] == photons and r["k"] == k]
+        a = [r for r in rows if r["study"] == "area"]
+        areas = {(m, x): pick(a, maps=m, area=x) for m in ("single",) + SPLIT for x in AREAS}
+        areas["se_interior"] = median_rel_se(d, name, "interior")
         summary.append((name, single_vs_topology(rows),
-                        {m: pick(g, maps=m) for m in ("single", "topology", "auto")}))
+                        {m: pick(g, maps=m) for m in ("single", "topology", "auto")}, areas))
     return out, summary
 
 
@@ -234,7 +278,7 @@ def answers(summary, d):
            "single's.\n"]
     # 1. Is topology as accurate as single, and does it pay?
     body, same, worse, slow = [], [], [], []
-    for name, ratios, mid in summary:
+    for name, ratios, mid, _ in summary:
         s, t = mid.get("single"), mid.get("topology")
         if not (s and t and ratios):
             continue
@@ -258,7 +302,7 @@ def answers(summary, d):
                f"{', '.join(worse) or 'none'}.\n")
     # 2. Where is each biased?
     body = []
-    for name, _, mid in summary:
+    for name, _, mid, _ in summary:
         row = [name]
         for mode in ("single", "topology"):
             r = mid.get(mode)
@@ -272,7 +316,7 @@ def answers(summary, d):
     signs = {}
     for mode in ("single", "topology"):
         for x in ("crease", "boundary"):
-            v = [mid[mode].get(f"err_rel_bias_{x}") for _, _, mid in summary if mid.get(mode)]
+            v = [mid[mode].get(f"err_rel_bias_{x}") for _, _, mid, _ in summary if mid.get(mode)]
             v = [b for b in v if b is not None]
             if v:
                 signs[(mode, x)] = (sum(b < 0 for b in v), len(v), min(v), max(v))
@@ -283,7 +327,7 @@ def answers(summary, d):
     out.append("\n" + "; ".join(text) + ".\n")
     # 3. Does auto pick the faster without losing accuracy?
     body, good = [], []
-    for name, _, mid in summary:
+    for name, _, mid, _ in summary:
         a, s, t = mid.get("auto"), mid.get("single"), mid.get("topology")
         if not (a and s and t):
             continue
@@ -309,7 +353,7 @@ def answers(summary, d):
                f"or 10 % less accurate, at the middle: {', '.join(slow) or 'nowhere'} (the "
                "photons per map in table 1 show how finely each scene splits).\n")
     # 5. Precomputed photons without a normal on thin curved objects.
-    ears = [name for name, _, _ in summary
+    ears = [name for name, _, _, _ in summary
             if os.path.exists(os.path.join(d, f"{name}_ears_topology_precompute.json"))]
     for name in ears:
         runs = {(m, p): json.load(open(os.path.join(d, f"{name}_ears_{m}_{p}.json")))
@@ -326,7 +370,72 @@ def answers(summary, d):
                    f"and {x2(ratio(rel('single', 'precompute', 'body'), rel('single', 'direct', 'body')))}. "
                    f"{ears_bias_text(rel)}"
                    f"Table in the {name} section.\n")
+    out.append(surface_answer(summary))
     return "\n".join(out)
+
+
+def surface_answer(summary):
+    """Issue 17's question: with the surface area, are several maps at least
+    as accurate as one, at creases and overall, and at what cost? Against its
+    targets: crease |bias| of topology or merged (the better) <= half of
+    topology + hull's (and within 5 % on cornell and room), RMSE <= single's
+    with the surface area, cost <= 1.3 x topology + disc on cornell and room,
+    interior RMSE within 2 median reference se of topology + disc's."""
+    body, lines = [], []
+    for name, _, _, areas in summary:
+        hull, disc = areas.get(("topology", "hull")), areas.get(("topology", "disc"))
+        single = areas.get(("single", "surface"))
+        split = {m: areas.get((m, "surface")) for m in SPLIT if areas.get((m, "surface"))}
+        if not (hull and disc and single and split):
+            continue
+
+        def crease(r):
+            v = r.get("err_rel_bias_crease")
+            return None if v is None else abs(v)
+
+        best_crease = min(split, key=lambda m: crease(split[m]) if crease(split[m]) is not None
+                          else math.inf)
+        best_rmse = min(split, key=lambda m: split[m]["err_rel_rmse"])
+        c, h = crease(split[best_crease]), crease(hull)
+        crease_ok = c is not None and h is not None and c <= h / 2 and (
+            name not in ("cornell", "room") or c <= 0.05)
+        rmse_ok = split[best_rmse]["err_rel_rmse"] <= single["err_rel_rmse"]
+        cost = {m: ratio(r["cost_s"], disc["cost_s"]) for m, r in split.items()}
+        se = areas.get("se_interior")
+        d_int = {m: (r.get("err_rel_rmse_interior") or 0) - (disc.get("err_rel_rmse_interior") or 0)
+                 for m, r in split.items()}
+        int_ok = se is not None and all(v <= 2 * se for v in d_int.values())
+        body.append([name, pct(hull.get("err_rel_bias_crease"), True)] +
+                    [pct(split[m].get("err_rel_bias_crease"), True) if m in split else "–"
+                     for m in SPLIT] +
+                    [pct(single["err_rel_rmse"])] +
+                    [pct(split[m]["err_rel_rmse"]) if m in split else "–" for m in SPLIT] +
+                    [x2(cost.get(m)) for m in SPLIT] +
+                    [" / ".join(pct(d_int[m], True) for m in SPLIT if m in d_int) +
+                     (f" (2 se: {pct(2 * se)})" if se is not None else "")])
+        several = "yes" if crease_ok and rmse_ok else (
+            "overall yes, at creases not to the target" if rmse_ok else
+            "at creases yes, overall no" if crease_ok else "no")
+        lines.append(
+            f"- **{name}**: {several}. Crease |bias| {best_crease} + surface {pct(c)} against "
+            f"topology + hull's {pct(h)} ({'met' if crease_ok else 'missed'}: <= half"
+            f"{', and <= 5 %' if name in ('cornell', 'room') else ''}); rel. RMSE {best_rmse} + "
+            f"surface {pct(split[best_rmse]['err_rel_rmse'])} against single + surface's "
+            f"{pct(single['err_rel_rmse'])} ({'met' if rmse_ok else 'missed'}); cost "
+            + ", ".join(f"{m} {x2(v)} x" for m, v in cost.items()) +
+            f" topology + disc's{' (target <= 1.3)' if name in ('cornell', 'room') else ''}; "
+            f"interior RMSE {'within' if int_ok else 'beyond'} 2 reference se of today's.")
+    if not body:
+        return ""
+    return ("\n**6. With the surface area, are several maps at least as accurate as one?** "
+            "Crease bias of topology + hull and of the split modes with the surface area; "
+            "relative RMSE with the surface area, single against the split modes; cost over "
+            "topology + disc; interior RMSE over topology + disc's (issue 17's targets).\n" +
+            table(["scene", "crease bias topology + hull"] +
+                  [f"crease bias {m} + surface" for m in SPLIT] + ["RMSE single + surface"] +
+                  [f"RMSE {m} + surface" for m in SPLIT] +
+                  [f"cost {m} + surface / topology + disc" for m in SPLIT] +
+                  ["interior RMSE change"], body) + "\n" + "\n".join(lines) + "\n")
 
 
 @section(GROUP, "accuracy_scenes", needs=lambda d: bool(scene_sections(d)[0]))
