@@ -215,7 +215,7 @@ TEST(IrradianceCli, FurnaceTopologyGivesTheAnalyticIrradiance) {
   EXPECT_LT(std::sqrt(diff2 / 150), 0.15);
 }
 
-TEST(IrradianceCli, SingleAutoAndHull) {
+TEST(IrradianceCli, SingleAutoHullAndSurface) {
   const std::string queries = write_file("irr-modes/q.csv", furnace_queries());
   const std::string dir = test::fresh_dir("irr-modes-out");
   const double expected = kPi;
@@ -230,6 +230,8 @@ TEST(IrradianceCli, SingleAutoAndHull) {
       {{"--maps", "auto", "--min-photons", "1000000"}, "auto", "disc", 1},
       {{"--area", "hull"}, "topology", "hull", 6},
       {{"--maps", "single", "--area", "hull", "--index", "nanoflann"}, "single", "hull", 1},
+      {{"--area", "surface"}, "topology", "surface", 6},
+      {{"--maps", "single", "--area", "surface"}, "single", "surface", 1},
   };
   for (const Case& c : cases) {
     SCOPED_TRACE(c.flags[1] + (c.flags.size() > 2 ? " " + c.flags[2] + " " + c.flags[3] : ""));
@@ -341,7 +343,7 @@ TEST(IrradianceCli, UsageErrorsExitTwoBeforeAnyWork) {
   expect_failure(run({"--max-dist", "nan"}), 2, "--max-dist must be a positive distance");
   expect_failure(run({"--max-dist", "inf"}), 2, "--max-dist must be a positive distance");
   expect_failure(run({"--area", "square"}), 2,
-                 "--area: unknown method 'square' (known: disc, hull)");
+                 "--area: unknown method 'square' (known: disc, hull, surface)");
   expect_failure(run({"--stride", "0"}), 2, "--stride must be at least 1");
   expect_failure(run({"--stride", "-4"}), 2, "--stride -4: must not be negative");
   expect_failure(run({"--normal-cos", "2"}), 2, "--normal-cos must be in [-1, 1]");
