@@ -1,0 +1,189 @@
+#include "base/clipped_area.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace pmlab {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+// One edge's share of the area of (polygon ∩ disc), the centre at the
+// origin: the signed area of triangle (centre, A, B) ∩ disc is the triangle
+// over the edge's chord in the disc plus the circular sectors over the parts
+// before and after the chord. Positions s along the edge are measured from
+// the foot F of the perpendicular from the centre, h the line's signed
+// distance (cross(A, u), u the unit direction): a point is F + s u, so the
+// chord is [-w, w] with w = sqrt(r^2 - h^2) whatever the edge's length (no
+// difference of large positions), and for points P, Q at s1 < s2, cross(P, Q)
+// = (s2 - s1) h and dot(P, Q) = h^2 + s1 s2: each sector's orientation is the
+// triangle part's even when h is tiny, and a tangent edge (|h| = r) is a
+// chord of length 0 that needs no special case.
+struct EdgeSums {
+  double twice_triangles = 0;  // twice the triangle parts' signed area
+  double angle = 0;            // the sectors' signed angle
+  bool chord = false;          // some edge runs through the open disc
+};
+
+void add_edge(double ax, double ay, double bx, double by, double r, EdgeSums& sums) {
+  const double dx = bx - ax, dy = by - ay;
+  const double len = std::sqrt(dx * dx + dy * dy);
+  if (!(len > 0)) return;  // a zero-length edge bounds nothing
+  const double ux = dx / len, uy = dy / len;
+  const double h = ax * uy - ay * ux;
+  const double sa = ax * ux + ay * uy, sb = bx * ux + by * uy;
+  if (!(sb > sa)) return;   // shorter than the rounding of its own position
+  double lo = sb, hi = sb;  // no chord: all of [sa, sb] is one sector
+  const double ah = std::fabs(h);
+  if (ah < r) {
+    const double w = std::sqrt((r - ah) * (r + ah));  // (r-h)(r+h): no cancellation near tangency
+    lo = std::clamp(-w, sa, sb);
+    hi = std::clamp(w, sa, sb);
+  }
+  if (hi > lo) {
+    sums.twice_triangles += (hi - lo) * h;
+    sums.chord = true;
+  }
+  const auto sector = [&](double s1, double s2) {
+    if (s2 > s1) sums.angle += std::atan2((s2 - s1) * h, h * h + s1 * s2);
+  };
+  sector(sa, lo);
+  sector(hi, sb);
+}
+
+// The triangle's plane cut of the ball, in a 2D frame of that plane with the
+// centre's projection at the origin: the vertices' coordinates and the disc's
+// radius. False when there is nothing to measure: non-finite input, r <= 0, a
+// degenerate triangle, or a plane that misses the ball (or only touches it).
+bool plane_disc(const Vec3d& a, const Vec3d& b, const Vec3d& c, const Vec3d& centre, double r,
+                double* x, double* y, double& disc_r) {
+  if (!(r > 0) || !std::isfinite(r) || !isfinite(a) || !isfinite(b) || !isfinite(c) ||
+      !isfinite(centre))
+    return false;
+  // The normal from the two edges at the largest angle (the vertex opposite
+  // the longest edge): for a sliver, the cross product of its two long, nearly
+  // parallel edges would lose digits to cancellation.
+  const Vec3d* v[3] = {&a, &b, &c};
+  const double opposite[3] = {length_squared(c - b), length_squared(a - c), length_squared(b - a)};
+  const int k = opposite[0] >= opposite[1] ? (opposite[0] >= opposite[2] ? 0 : 2)
+                                           : (opposite[1] >= opposite[2] ? 1 : 2);
+  const Vec3d& apex = *v[k];
+  const Vec3d e1 = *v[(k + 1) % 3] - apex, e2 = *v[(k + 2) % 3] - apex;
+  const Vec3d normal = cross(e1, e2);
+  const double normal_length = length(normal), e1_length = length(e1);
+  if (!(normal_length > 0) || !std::isfinite(normal_length) || !(e1_length > 0)) return false;
+  const Vec3d nh = normal / normal_length, t1 = e1 / e1_length, t2 = cross(nh, t1);
+  const double d = std::fabs(dot(centre - apex, nh));
+  if (!(d < r)) return false;
+  disc_r = std::sqrt((r - d) * (r + d));
+  for (int i = 0; i < 3; ++i) {
+    const Vec3d w = *v[i] - centre;
+    x[i] = dot(w, t1);
+    y[i] = dot(w, t2);
+  }
+  return true;
+}
+
+// Sutherland-Hodgman against one slab plane: keeps sign * s <= h. Exactly, a
+// line crosses a convex polygon at most twice (one vertex more out than in);
+// even if rounding made the s values zigzag, n in gives at most
+// k + 2 min(k, n - k) out (k kept): 4 from the triangle, 6 from those 4, so
+// the callers' arrays of 8 always suffice.
+size_t clip(const double* x, const double* y, const double* s, size_t count, double sign, double h,
+            double* ox, double* oy, double* os) {
+  size_t m = 0;
+  for (size_t i = 0; i < count; ++i) {
+    const size_t j = i + 1 == count ? 0 : i + 1;
+    const double si = sign * s[i], sj = sign * s[j];
+    const bool in_i = si <= h, in_j = sj <= h;
+    if (in_i) {
+      ox[m] = x[i], oy[m] = y[i], os[m] = s[i];
+      ++m;
+    }
+    if (in_i != in_j) {  // si and sj on either side of h: sj - si is not 0
+      const double t = (h - si) / (sj - si);
+      ox[m] = x[i] + t * (x[j] - x[i]), oy[m] = y[i] + t * (y[j] - y[i]), os[m] = sign * h;
+      ++m;
+    }
+  }
+  return m;
+}
+
+}  // namespace
+
+double convex_polygon_disc_area(const double* x, const double* y, size_t count, double cx,
+                                double cy, double r) {
+  if (count < 3 || !(r > 0) || !std::isfinite(r) || !std::isfinite(cx) || !std::isfinite(cy))
+    return 0;
+  for (size_t i = 0; i < count; ++i)
+    if (!std::isfinite(x[i]) || !std::isfinite(y[i])) return 0;
+  // The polygon's own area, about its first vertex (not the centre, which
+  // may be far away): the bound of the guard below, and the whole answer when
+  // every vertex is in the disc (a convex polygon then lies in it).
+  double twice_polygon = 0;
+  bool inside = true;
+  for (size_t i = 0; i < count; ++i) {
+    const size_t j = i + 1 == count ? 0 : i + 1;
+    twice_polygon += (x[i] - x[0]) * (y[j] - y[0]) - (x[j] - x[0]) * (y[i] - y[0]);
+    const double px = x[i] - cx, py = y[i] - cy;
+    inside = inside && px * px + py * py <= r * r;
+  }
+  const double polygon = 0.5 * std::fabs(twice_polygon);
+  if (!(polygon > 0)) return 0;
+  if (inside) return polygon;
+  EdgeSums sums;
+  for (size_t i = 0; i < count; ++i) {
+    const size_t j = i + 1 == count ? 0 : i + 1;
+    add_edge(x[i] - cx, y[i] - cy, x[j] - cx, y[j] - cy, r, sums);
+  }
+  // No edge in the disc: the disc is inside the polygon (the sectors wind
+  // once around the centre, 2 pi) or outside it (0). Rounding the winding
+  // makes a disc touching an edge from inside or outside exact.
+  const double disc = kPi * r * r;
+  const double sum = sums.chord ? 0.5 * std::fabs(sums.twice_triangles + r * r * sums.angle)
+                                : (std::fabs(sums.angle) > kPi ? disc : 0);
+  // The sum is exact up to rounding; the clamp to [0, min(polygon, pi r^2)]
+  // only guards against rounding past those bounds (and against an overflow
+  // NaN for coordinates near the double range), it corrects nothing else.
+  const double area = std::min({sum, polygon, disc});
+  return area >= 0 ? area : 0;
+}
+
+double triangle_ball_area(const Vec3d& a, const Vec3d& b, const Vec3d& c, const Vec3d& centre,
+                          double r) {
+  double x[3], y[3], disc_r;
+  if (!plane_disc(a, b, c, centre, r, x, y, disc_r)) return 0;
+  return convex_polygon_disc_area(x, y, 3, 0, 0, disc_r);
+}
+
+double triangle_ball_slab_area(const Vec3d& a, const Vec3d& b, const Vec3d& c, const Vec3d& centre,
+                               double r, const Vec3d& n, double h) {
+  if (!(h >= 0)) return 0;  // h < 0 or NaN
+  if (h == std::numeric_limits<double>::infinity()) return triangle_ball_area(a, b, c, centre, r);
+  if (!isfinite(n)) return 0;
+  double x[8], y[8], s[8], disc_r;
+  if (!plane_disc(a, b, c, centre, r, x, y, disc_r)) return 0;
+  const Vec3d w[3] = {a - centre, b - centre, c - centre};
+  double s_min = 0, s_max = 0, extent = 0;
+  for (int i = 0; i < 3; ++i) {
+    s[i] = dot(n, w[i]);
+    s_min = i == 0 ? s[i] : std::min(s_min, s[i]);
+    s_max = i == 0 ? s[i] : std::max(s_max, s[i]);
+    extent = std::max(extent, length(w[i]));
+  }
+  // Parallel to the slab: the spread of s is the rounding of the dot
+  // products alone (a tilt below 1e-13 rad, not a measurable one), and
+  // clipping on it would cut at a position that rounding picks. All or nothing.
+  if (s_max - s_min <= 1e-13 * extent) {
+    const bool kept = std::fabs(0.5 * (s_min + s_max)) <= h;
+    return kept ? convex_polygon_disc_area(x, y, 3, 0, 0, disc_r) : 0;
+  }
+  if (s_min > h || s_max < -h) return 0;
+  double x1[8], y1[8], s1[8];
+  const size_t m = clip(x, y, s, 3, 1, h, x1, y1, s1);       // s <= h: at most 4 vertices
+  const size_t count = clip(x1, y1, s1, m, -1, h, x, y, s);  // s >= -h: at most 5
+  return convex_polygon_disc_area(x, y, count, 0, 0, disc_r);
+}
+
+}  // namespace pmlab
