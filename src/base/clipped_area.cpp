@@ -45,11 +45,18 @@ void add_edge(double ax, double ay, double bx, double by, double r, EdgeSums& su
     sums.twice_triangles += (hi - lo) * h;
     sums.chord = true;
   }
-  const auto sector = [&](double s1, double s2) {
-    if (s2 > s1) sums.angle += std::atan2((s2 - s1) * h, h * h + s1 * s2);
-  };
-  sector(sa, lo);
-  sector(hi, sb);
+  const bool before = lo > sa, after = sb > hi;
+  if (before && after) {
+    // Both sectors in one atan2 (the costly step): each lies off the chord,
+    // so its dot product is at least r^2 > 0 and its angle's tangent finite;
+    // with the chord's they make the angle the edge subtends, under pi, so
+    // the tangent addition gives their sum exactly, sign included.
+    const double t1 = (lo - sa) * h / (h * h + sa * lo), t2 = (sb - hi) * h / (h * h + hi * sb);
+    sums.angle += std::atan2(t1 + t2, 1 - t1 * t2);
+  } else if (before || after) {
+    const double s1 = before ? sa : hi, s2 = before ? lo : sb;
+    sums.angle += std::atan2((s2 - s1) * h, h * h + s1 * s2);
+  }
 }
 
 // The triangle's plane cut of the ball, in a 2D frame of that plane with the
@@ -110,6 +117,32 @@ size_t clip(const double* x, const double* y, const double* s, size_t count, dou
   return m;
 }
 
+// The common cases that need no sector, for a polygon with no vertex in the
+// disc: `disc` (pi r^2) when every edge's line passes at least r from the
+// centre with the centre on the polygon's side (the disc is inside: true of
+// any closed polygon), 0 when an edge line of a triangle has the disc wholly
+// on its far side, -1 otherwise (the full sum decides). Only a triangle is
+// ruled out by one edge: a clipped polygon's rounding may leave a short
+// zigzag edge whose line points anywhere, and its side would decide wrongly.
+double without_sectors(const double* x, const double* y, size_t count, double cx, double cy,
+                       double r2, double orientation, double disc) {
+  bool inside = true;
+  for (size_t i = 0; i < count; ++i) {
+    const size_t j = i + 1 == count ? 0 : i + 1;
+    const double ax = x[i] - cx, ay = y[i] - cy, dx = x[j] - x[i], dy = y[j] - y[i];
+    const double len2 = dx * dx + dy * dy;
+    if (len2 == 0) continue;
+    const double c = orientation * (ax * dy - ay * dx);  // |c| / len: the line's distance
+    if (c * c < r2 * len2) {
+      inside = false;  // the line runs through the disc
+    } else if (c < 0) {
+      if (count == 3) return 0;
+      inside = false;
+    }
+  }
+  return inside ? disc : -1;
+}
+
 }  // namespace
 
 double convex_polygon_disc_area(const double* x, const double* y, size_t count, double cx,
@@ -122,16 +155,23 @@ double convex_polygon_disc_area(const double* x, const double* y, size_t count, 
   // may be far away): the bound of the guard below, and the whole answer when
   // every vertex is in the disc (a convex polygon then lies in it).
   double twice_polygon = 0;
-  bool inside = true;
+  bool all_in = true, none_in = true;
+  const double r2 = r * r;
   for (size_t i = 0; i < count; ++i) {
     const size_t j = i + 1 == count ? 0 : i + 1;
     twice_polygon += (x[i] - x[0]) * (y[j] - y[0]) - (x[j] - x[0]) * (y[i] - y[0]);
-    const double px = x[i] - cx, py = y[i] - cy;
-    inside = inside && px * px + py * py <= r * r;
+    const double px = x[i] - cx, py = y[i] - cy, d2 = px * px + py * py;
+    all_in = all_in && d2 <= r2;
+    none_in = none_in && !(d2 < r2);
   }
   const double polygon = 0.5 * std::fabs(twice_polygon);
   if (!(polygon > 0)) return 0;
-  if (inside) return polygon;
+  if (all_in) return polygon;
+  const double disc = kPi * r2;
+  if (none_in) {
+    const double area = without_sectors(x, y, count, cx, cy, r2, twice_polygon > 0 ? 1 : -1, disc);
+    if (area >= 0) return std::min(area, polygon);
+  }
   EdgeSums sums;
   for (size_t i = 0; i < count; ++i) {
     const size_t j = i + 1 == count ? 0 : i + 1;
@@ -140,7 +180,6 @@ double convex_polygon_disc_area(const double* x, const double* y, size_t count, 
   // No edge in the disc: the disc is inside the polygon (the sectors wind
   // once around the centre, 2 pi) or outside it (0). Rounding the winding
   // makes a disc touching an edge from inside or outside exact.
-  const double disc = kPi * r * r;
   const double sum = sums.chord ? 0.5 * std::fabs(sums.twice_triangles + r * r * sums.angle)
                                 : (std::fabs(sums.angle) > kPi ? disc : 0);
   // The sum is exact up to rounding; the clamp to [0, min(polygon, pi r^2)]

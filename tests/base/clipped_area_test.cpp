@@ -360,6 +360,28 @@ TEST(ClippedArea, MonteCarloBallFarLargerAndFarSmaller) {
   expect_monte_carlo({a, b, c, c + f.e2 * 0.5e-3 + f.e3 * 0.5e-3, 1e-3}, 1000000, 34);
 }
 
+TEST(ClippedArea, MonteCarloObliqueAndNearlyParallelSlabs) {
+  const Frame f = tilted_frame();
+  const Vec3d a = f.at(0, 0), b = f.at(1, 0.1), c = f.at(0.3, 0.9), centre = f.at(0.4, 0.3, 0.3);
+  const double whole = triangle_ball_area(a, b, c, centre, 1);
+  uint64_t seed = 40;
+  // n tilted from the triangle's normal by `tilt`: on the triangle,
+  // s = n . (y - centre) = -0.3 cos(tilt) + sin(tilt) (v - 0.3), and h = |s(v0)|
+  // puts one of the slab's planes across the triangle along v = v0, for a
+  // tilt of 1e-6 as well (s then varies by 1e-6 over the triangle).
+  for (double tilt : {1.2, 0.3, 1e-3, 1e-6}) {
+    const Vec3d n = f.e3 * std::cos(tilt) + f.e2 * std::sin(tilt);
+    for (double v0 : {0.2, 0.45, 0.8}) {
+      const double h = std::fabs(-0.3 * std::cos(tilt) + std::sin(tilt) * (v0 - 0.3));
+      SCOPED_TRACE(testing::Message() << "tilt " << tilt << ", v0 " << v0);
+      const double area = triangle_ball_slab_area(a, b, c, centre, 1, n, h);
+      EXPECT_GT(area, 0);
+      EXPECT_LT(area, whole);
+      expect_monte_carlo({a, b, c, centre, 1, n, h}, 500000, seed++);
+    }
+  }
+}
+
 TEST(ClippedArea, MonteCarloRandomTrianglesBallsAndSlabs) {
   Rng rng(5, 0);
   const auto point = [&](double s) {
