@@ -59,35 +59,38 @@ void add_edge(double ax, double ay, double bx, double by, double r, EdgeSums& su
   }
 }
 
-// The triangle's plane cut of the ball, in a 2D frame of that plane with the
-// centre's projection at the origin: the vertices' coordinates and the disc's
-// radius. False when there is nothing to measure: non-finite input, r <= 0, a
-// degenerate triangle, or a plane that misses the ball (or only touches it).
+// The triangle's plane cut of the ball, in units of r (so that only the
+// triangle's size and distance relative to r, not their magnitudes, must stay
+// in double's range: up to ~1e75 r), in a 2D frame of that plane with the
+// centre's projection at the origin: the vertices relative to the centre (w),
+// their 2D coordinates, and the disc's radius (at most 1). False when there
+// is nothing to measure: non-finite input, r <= 0, a degenerate triangle, or
+// a plane that misses the ball (or only touches it).
 bool plane_disc(const Vec3d& a, const Vec3d& b, const Vec3d& c, const Vec3d& centre, double r,
-                double* x, double* y, double& disc_r) {
+                Vec3d* w, double* x, double* y, double& disc_r) {
   if (!(r > 0) || !std::isfinite(r) || !isfinite(a) || !isfinite(b) || !isfinite(c) ||
       !isfinite(centre))
     return false;
+  const double inv_r = 1 / r;
+  w[0] = (a - centre) * inv_r, w[1] = (b - centre) * inv_r, w[2] = (c - centre) * inv_r;
   // The normal from the two edges at the largest angle (the vertex opposite
   // the longest edge): for a sliver, the cross product of its two long, nearly
   // parallel edges would lose digits to cancellation.
-  const Vec3d* v[3] = {&a, &b, &c};
-  const double opposite[3] = {length_squared(c - b), length_squared(a - c), length_squared(b - a)};
+  const double opposite[3] = {length_squared(w[2] - w[1]), length_squared(w[0] - w[2]),
+                              length_squared(w[1] - w[0])};
   const int k = opposite[0] >= opposite[1] ? (opposite[0] >= opposite[2] ? 0 : 2)
                                            : (opposite[1] >= opposite[2] ? 1 : 2);
-  const Vec3d& apex = *v[k];
-  const Vec3d e1 = *v[(k + 1) % 3] - apex, e2 = *v[(k + 2) % 3] - apex;
+  const Vec3d e1 = w[(k + 1) % 3] - w[k], e2 = w[(k + 2) % 3] - w[k];
   const Vec3d normal = cross(e1, e2);
   const double normal_length = length(normal), e1_length = length(e1);
   if (!(normal_length > 0) || !std::isfinite(normal_length) || !(e1_length > 0)) return false;
   const Vec3d nh = normal / normal_length, t1 = e1 / e1_length, t2 = cross(nh, t1);
-  const double d = std::fabs(dot(centre - apex, nh));
-  if (!(d < r)) return false;
-  disc_r = std::sqrt((r - d) * (r + d));
+  const double d = std::fabs(dot(w[k], nh));
+  if (!(d < 1)) return false;
+  disc_r = std::sqrt((1 - d) * (1 + d));
   for (int i = 0; i < 3; ++i) {
-    const Vec3d w = *v[i] - centre;
-    x[i] = dot(w, t1);
-    y[i] = dot(w, t2);
+    x[i] = dot(w[i], t1);
+    y[i] = dot(w[i], t2);
   }
   return true;
 }
@@ -191,9 +194,10 @@ double convex_polygon_disc_area(const double* x, const double* y, size_t count, 
 
 double triangle_ball_area(const Vec3d& a, const Vec3d& b, const Vec3d& c, const Vec3d& centre,
                           double r) {
+  Vec3d w[3];
   double x[3], y[3], disc_r;
-  if (!plane_disc(a, b, c, centre, r, x, y, disc_r)) return 0;
-  return convex_polygon_disc_area(x, y, 3, 0, 0, disc_r);
+  if (!plane_disc(a, b, c, centre, r, w, x, y, disc_r)) return 0;
+  return r * r * convex_polygon_disc_area(x, y, 3, 0, 0, disc_r);
 }
 
 double triangle_ball_slab_area(const Vec3d& a, const Vec3d& b, const Vec3d& c, const Vec3d& centre,
@@ -201,9 +205,10 @@ double triangle_ball_slab_area(const Vec3d& a, const Vec3d& b, const Vec3d& c, c
   if (!(h >= 0)) return 0;  // h < 0 or NaN
   if (h == std::numeric_limits<double>::infinity()) return triangle_ball_area(a, b, c, centre, r);
   if (!isfinite(n)) return 0;
+  Vec3d w[3];
   double x[8], y[8], s[8], disc_r;
-  if (!plane_disc(a, b, c, centre, r, x, y, disc_r)) return 0;
-  const Vec3d w[3] = {a - centre, b - centre, c - centre};
+  if (!plane_disc(a, b, c, centre, r, w, x, y, disc_r)) return 0;
+  const double hr = h / r;  // in units of r, as w
   double s_min = 0, s_max = 0, extent = 0;
   for (int i = 0; i < 3; ++i) {
     s[i] = dot(n, w[i]);
@@ -211,18 +216,20 @@ double triangle_ball_slab_area(const Vec3d& a, const Vec3d& b, const Vec3d& c, c
     s_max = i == 0 ? s[i] : std::max(s_max, s[i]);
     extent = std::max(extent, length(w[i]));
   }
-  // Parallel to the slab: the spread of s is the rounding of the dot
-  // products alone (a tilt below 1e-13 rad, not a measurable one), and
-  // clipping on it would cut at a position that rounding picks. All or nothing.
+  // Parallel to the slab: the spread of s is what rounding of the dot
+  // products leaves (1e-13 of the vertices' distance from the centre), and
+  // clipping on it would cut where rounding says. All or nothing.
+  size_t count = 3;
   if (s_max - s_min <= 1e-13 * extent) {
-    const bool kept = std::fabs(0.5 * (s_min + s_max)) <= h;
-    return kept ? convex_polygon_disc_area(x, y, 3, 0, 0, disc_r) : 0;
+    if (!(std::fabs(0.5 * (s_min + s_max)) <= hr)) return 0;
+  } else if (s_min > hr || s_max < -hr) {
+    return 0;
+  } else if (s_max > hr || s_min < -hr) {
+    double x1[8], y1[8], s1[8];
+    const size_t m = clip(x, y, s, 3, 1, hr, x1, y1, s1);  // s <= h: at most 4 vertices
+    count = clip(x1, y1, s1, m, -1, hr, x, y, s);          // s >= -h: at most 5
   }
-  if (s_min > h || s_max < -h) return 0;
-  double x1[8], y1[8], s1[8];
-  const size_t m = clip(x, y, s, 3, 1, h, x1, y1, s1);       // s <= h: at most 4 vertices
-  const size_t count = clip(x1, y1, s1, m, -1, h, x, y, s);  // s >= -h: at most 5
-  return convex_polygon_disc_area(x, y, count, 0, 0, disc_r);
+  return r * r * convex_polygon_disc_area(x, y, count, 0, 0, disc_r);
 }
 
 }  // namespace pmlab

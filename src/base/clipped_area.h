@@ -4,7 +4,14 @@
 //
 // Non-finite input (NaN or infinity anywhere, except h = +infinity, which
 // means no slab) gives 0, as do r <= 0 and degenerate triangles or polygons.
-// The result is never NaN or negative for finite input.
+// The result is never NaN or negative for finite input. The triangle
+// functions work in units of r, so any magnitude is fine as long as the
+// triangle's size and distance stay within ~1e75 r (an area beyond double's
+// range is +infinity); the polygon function takes coordinates as they are
+// (keep |x - cx|, |y - cy| and r within ~1e75 of 1, as scene units are).
+// Accuracy: beyond what the inputs' own rounding implies, an absolute error
+// of a few ulps of r^2 (the sectors' size; measured ~1e-16 r^2), so ~1e-15
+// relative unless the area is a thin sliver of the disc.
 #pragma once
 
 #include <cstddef>

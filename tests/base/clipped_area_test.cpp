@@ -498,6 +498,30 @@ TEST(ClippedArea, NeverNegativeNorNaNNorAboveItsBounds) {
           << "case " << i;
     }
   }
+  // Near the ends of the double range: never NaN nor negative; finite
+  // whenever the area itself is (the work is in units of r: only the sizes
+  // relative to r must stay within ~1e75), infinite when it overflows.
+  const double big = 1e300, tiny = 1e-300;
+  for (double s : {big, 1e200, 1e150, 1.0, 1e-150, tiny}) {
+    for (double r : {big, 1e150, 1.0, 1e-150, tiny}) {
+      const Vec3d a{-s, -s, 0}, b{s, -s, 0}, c{0, s, s}, centre{0, 0, 0};
+      for (double area : {triangle_ball_area(a, b, c, centre, r),
+                          triangle_ball_slab_area(a, b, c, centre, r, Vec3d(0, 1, 0), r / 2),
+                          triangle_ball_slab_area(a, b, c, centre, r, Vec3d(0, 0, 1), big)}) {
+        EXPECT_TRUE(area >= 0) << s << " " << r << ": " << area;
+        if (s <= 1e150 && r <= 1e150) {
+          EXPECT_TRUE(std::isfinite(area)) << s << " " << r;
+        }
+      }
+    }
+    // The same triangle and ball at any magnitude: the same area relative to r^2.
+    if (s >= 1e-150 && s <= 1e150) {
+      const Vec3d a{-s, -s, 0}, b{s, -s, 0}, c{0, s, s};
+      EXPECT_NEAR(triangle_ball_area(a, b, c, {0, 0, 0}, s / 2) / (s * s),
+                  triangle_ball_area({-1, -1, 0}, {1, -1, 0}, {0, 1, 1}, {0, 0, 0}, 0.5), 1e-15)
+          << s;
+    }
+  }
 }
 
 }  // namespace
