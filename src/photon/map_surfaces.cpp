@@ -49,14 +49,15 @@ bool add_triangle(RTCPointQueryFunctionArguments* args) {
 }  // namespace
 
 double MapSurfaces::area(const Vec3f& x, float r, int map, const SurfaceFilter* filter) const {
-  AreaQuery q{&mesh_,
-              map_of_triangle_.data(),
-              normals_.data(),
-              map,
-              filter,
-              Vec3d(x),
-              filter ? Vec3d(filter->normal) : Vec3d(),
-              double(r)};
+  AreaQuery q{
+      &mesh_,
+      map_of_triangle_.data(),
+      normals_.data(),
+      map,
+      filter,
+      Vec3d(x),
+      filter ? normalize(Vec3d(filter->normal)) : Vec3d(),  // clipped_area wants it unit in double
+      double(r)};
   RTCPointQuery query;
   query.x = x.x, query.y = x.y, query.z = x.z;
   query.radius = r * (1 + 1e-6f), query.time = 0;  // a touching triangle adds ~0: never miss one
