@@ -28,11 +28,15 @@ void add_pipeline_args(CLI::App& cmd, PipelineArgs& a) {
   add_scene_args(cmd, a.scene);
   add_photon_args(cmd, a.photons);
   cmd.add_option("--maps", a.mode,
-                 "single (one map), topology (one per partition, the paper) or auto (own maps "
-                 "only for partitions of at least --min-photons)");
+                 "single (one map), topology (one per partition, the paper), auto (own maps "
+                 "only for partitions of at least --min-photons) or merged (topology, then maps "
+                 "of fewer than --merge-below x k photons merge across their smallest crease)");
   add_partition_args(cmd, p.partition);
   add_integer_option(cmd, "--min-photons", p.maps.min_photons,
                      "auto: a partition with fewer photons goes to the shared map");
+  cmd.add_option("--merge-below", p.maps.merge_below,
+                 "merged: a map with fewer than ceil(this x --k) photons merges into a neighbour "
+                 "(>= 0; 0 merges nothing); merged maps use the shared-map filters");
   cmd.add_option("--index", p.maps.index, "Index back end of every map (see pmlab knn --help)");
   add_integer_option(cmd, "--k", p.estimate.k, "Photons per estimate");
   a.max_dist_flag =
@@ -110,6 +114,18 @@ Json pipeline_json(const Pipeline& p, const PipelineArgs& a) {
                  {"shared_partitions", c.shared_partitions},
                  {"shared_photons", c.shared_photons}};
   }
+  if (p.merge) {
+    const MergeRecord& m = *p.merge;
+    j["merge"] = {{"merge_below", params.maps.merge_below},
+                  {"min_photons", m.min_photons},
+                  {"partitions", m.partitions},
+                  {"maps_before", m.maps_before},
+                  {"maps_after", m.maps_after},
+                  {"merges", m.merges},
+                  {"empty_merged", m.empty_merged},
+                  {"small_left", m.small_left},
+                  {"largest_crease_deg", m.merges ? Json(m.largest_crease_deg) : Json(nullptr)}};
+  }
   size_t largest = 0;
   for (size_t m = 0; m < maps.maps(); ++m) largest = std::max(largest, maps.map(m).size());
   j["largest_map_photons"] = largest;
@@ -148,6 +164,7 @@ std::string pipeline_summary(const Pipeline& p) {
     << p.partition.maps << " partitions, " << p.maps->maps() << " photon maps ("
     << map_mode_name(p.maps->mode()) << ")";
   if (p.maps->mode() == MapMode::automatic) s << ": " << p.maps->auto_choice().reason;
+  if (p.merge) s << ": " << merge_summary(*p.merge);
   s << "\n";
   return s.str();
 }

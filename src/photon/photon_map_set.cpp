@@ -3,7 +3,10 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
+#include <sstream>
+#include <stdexcept>
 
 #include "base/enum_names.h"
 #include "base/error.h"
@@ -15,7 +18,11 @@ namespace pmlab {
 
 namespace {
 const EnumName<MapMode> kMapModeNames[] = {
-    {MapMode::single, "single"}, {MapMode::topology, "topology"}, {MapMode::automatic, "auto"}};
+    {MapMode::single, "single"},
+    {MapMode::topology, "topology"},
+    {MapMode::automatic, "auto"},
+    {MapMode::merged, "merged"},
+};
 }  // namespace
 
 MapMode parse_map_mode(const std::string& text) {
@@ -26,6 +33,18 @@ MapMode parse_map_mode(const std::string& text) {
 
 const char* map_mode_name(MapMode mode) {
   return enum_name(kMapModeNames, mode);
+}
+
+std::string map_mode_list() {
+  return enum_list(kMapModeNames, " or ");
+}
+
+void check_map_set_params(const MapSetParams& params) {
+  if (!(std::isfinite(params.merge_below) && params.merge_below >= 0)) {
+    std::ostringstream s;
+    s << " must be a finite number >= 0 (a multiple of k), got " << params.merge_below;
+    throw ParamError("merge_below", s.str());
+  }
 }
 
 namespace {
@@ -43,8 +62,12 @@ std::string percent(double part, double whole) {
 
 PhotonMapSet::PhotonMapSet(const std::vector<Photon>& photons,
                            const std::vector<int32_t>& partition_of_polygon, uint32_t partitions,
-                           const MapSetParams& params)
+                           const MapSetParams& params,
+                           const std::vector<uint8_t>& shared_partitions)
     : params_(params), map_of_polygon_(partition_of_polygon.size(), -1) {
+  check_map_set_params(params);
+  if (params.mode == MapMode::merged && shared_partitions.size() != partitions)
+    throw std::invalid_argument("PhotonMapSet: merged mode needs a shared flag per partition");
   const size_t polygons = partition_of_polygon.size();
   std::vector<uint64_t> count(partitions, 0);
   for (const Photon& p : photons) {
@@ -106,11 +129,11 @@ PhotonMapSet::PhotonMapSet(const std::vector<Photon>& photons,
     maps_.clear();
     maps_.emplace_back().shared = true;
     for (uint32_t part = 0; part < partitions; ++part) map_of_partition[part] = 0;
-  } else if (mode == MapMode::topology) {
+  } else if (mode == MapMode::topology || mode == MapMode::merged) {
     for (uint32_t part = 0; part < partitions; ++part)
       if (count[part] > 0) {
         map_of_partition[part] = int32_t(maps_.size());
-        maps_.emplace_back();
+        maps_.emplace_back().shared = mode == MapMode::merged && shared_partitions[part];
       }
   }
   for (size_t poly = 0; poly < polygons; ++poly) {

@@ -1,6 +1,7 @@
 // The photon maps of a scene: one for all photons (`single`, the usual
 // method), one per partition (`topology`, the paper), or `auto`, which gives
-// a partition its own map only when it holds enough photons to be worth one.
+// a partition its own map only when it holds enough photons to be worth one,
+// or `merged`, one per partition after small ones merged (photon/map_merge.h).
 // Every map is a PointIndex of the registry, built in parallel, largest first.
 #pragma once
 
@@ -14,9 +15,11 @@
 
 namespace pmlab {
 
-enum class MapMode { single, topology, automatic };
-MapMode parse_map_mode(const std::string& text);  // "single|topology|auto"; ParamError naming maps
+enum class MapMode { single, topology, automatic, merged };
+// The names of kMapModeNames; ParamError naming maps for another.
+MapMode parse_map_mode(const std::string& text);
 const char* map_mode_name(MapMode mode);
+std::string map_mode_list();  // "single, topology, auto or merged"
 
 struct MapSetParams {
   MapMode mode = MapMode::topology;
@@ -29,7 +32,13 @@ struct MapSetParams {
   // photons would be in such partitions the whole scene uses one map.
   size_t min_photons = 1000;
   double small_fraction = 0.5;
+  // merged: a map with fewer than ceil(merge_below * k) photons merges into
+  // a neighbour (photon/map_merge.h); finite, >= 0 (0 merges nothing).
+  double merge_below = 2;
 };
+
+// ParamError naming merge_below when it is not finite or below 0.
+void check_map_set_params(const MapSetParams& params);
 
 // One map: the photons' payload by local row (the index's build input, in
 // Morton order of the positions, ties in tracer order: photon_map_set.cpp)
@@ -42,7 +51,8 @@ struct PhotonMap {
   std::vector<uint32_t> polygon;  // the polygon it hit (the precomputation's normal)
   std::unique_ptr<PointIndex> index;
   // Holds photons of differently oriented surfaces (single mode, auto's
-  // shared map): lookups add the disc filter, precomputed photons a normal.
+  // shared map, a merged mode's map made of several partitions): lookups add
+  // the disc filter, precomputed photons a normal.
   bool shared = false;
   size_t builds = 0;  // how often its index was built (the partial-rebuild test reads it)
 
@@ -65,9 +75,13 @@ class PhotonMapSet {
  public:
   // partition_of_polygon: a partition id per polygon (-1: none, such as a
   // degenerate polygon), `partitions` ids in all; single mode uses only the
-  // -1s. InputError for a photon on a polygon out of range.
+  // -1s. InputError for a photon on a polygon out of range. merged mode:
+  // the partition is the merged one (MergedPartition), and shared_partitions
+  // (its `merged`, one flag per partition) says which maps are shared;
+  // otherwise it is ignored.
   PhotonMapSet(const std::vector<Photon>& photons, const std::vector<int32_t>& partition_of_polygon,
-               uint32_t partitions, const MapSetParams& params);
+               uint32_t partitions, const MapSetParams& params,
+               const std::vector<uint8_t>& shared_partitions = {});
 
   MapMode mode() const { return params_.mode; }
   const MapSetParams& params() const { return params_; }

@@ -24,7 +24,9 @@ double index_bytes_per_point(const std::string& index_spec) {
 
 size_t maps_bytes_per_photon(const PipelineParams& params) {
   const double index_bytes = index_bytes_per_point(params.maps.index);
-  // The map's payload and index, and a stride-th of a precomputed photon and its index.
+  // The map's payload and index, and a stride-th of a precomputed photon and
+  // its index: with the normal unless no map can be shared (topology; merged
+  // maps may be).
   const size_t pre_payload =
       PrecomputedIrradiance::payload_bytes(params.maps.mode != MapMode::topology);
   return size_t(std::ceil(double(PhotonMap::kPayloadBytes) + index_bytes +
@@ -69,6 +71,7 @@ void check_photon_memory(const TraceParams& trace, size_t extra_bytes_per_photon
 
 void validate(const PipelineParams& params) {
   check_partition_params(params.partition);
+  check_map_set_params(params.maps);
   validate(params.precomputation);
   EstimateParams estimate = params.estimate;
   if (estimate.max_dist == 0) estimate.max_dist = 1;  // the default, resolved with the scene
@@ -109,14 +112,33 @@ Partition partition_stage(const Mesh& mesh, const PartitionParams& params) {
   return partition_polygons(mesh, build_edge_table(mesh), params);
 }
 
+MergedPartition merge_stage(const Mesh& mesh, const EdgeTable& edges, const Partition& partition,
+                            const std::vector<Photon>& photons, const PipelineParams& params) {
+  return merge_small_maps(mesh, edges, partition, photons_per_map(partition, photons),
+                          merge_threshold(params.maps.merge_below, params.estimate.k),
+                          params.partition.unoriented);
+}
+
 void map_stages(Pipeline& p, const PipelineParams& params) {
   Stopwatch partition;
-  p.partition = partition_stage(p.scene.mesh, params.partition);
+  const EdgeTable edges = build_edge_table(p.scene.mesh);
+  p.partition = partition_polygons(p.scene.mesh, edges, params.partition);
   p.seconds["partition"] = partition.seconds();
 
+  MergedPartition merged;
+  const bool merging = params.maps.mode == MapMode::merged;
+  if (merging) {
+    Stopwatch merge;
+    merged = merge_stage(p.scene.mesh, edges, p.partition, p.traced.photons, params);
+    p.merge = merged.record;
+    p.seconds["merge"] = merge.seconds();
+  }
+
   Stopwatch balance;
-  p.maps = std::make_unique<PhotonMapSet>(p.traced.photons, p.partition.map_of_polygon,
-                                          p.partition.maps, params.maps);
+  p.maps = merging ? std::make_unique<PhotonMapSet>(p.traced.photons, merged.partition_of_polygon,
+                                                    merged.partitions, params.maps, merged.merged)
+                   : std::make_unique<PhotonMapSet>(p.traced.photons, p.partition.map_of_polygon,
+                                                    p.partition.maps, params.maps);
   p.seconds["balance"] = balance.seconds();
   p.estimator = std::make_unique<IrradianceEstimator>(*p.maps, params.estimate);
 

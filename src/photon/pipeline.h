@@ -7,11 +7,13 @@
 
 #include <cstddef>
 #include <memory>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
 
 #include "photon/irradiance.h"
+#include "photon/map_merge.h"
 #include "photon/partition.h"
 #include "photon/photon_map_set.h"
 #include "photon/photon_tracer.h"
@@ -82,10 +84,11 @@ struct Pipeline {
   TraceParams trace_params;  // in force (a photon file's own, when read from one)
   TraceResult traced;
   Partition partition;
+  std::optional<MergeRecord> merge;  // merged mode: what the merging did
   std::unique_ptr<PhotonMapSet> maps;
   std::unique_ptr<IrradianceEstimator> estimator;
   std::unique_ptr<PrecomputedIrradiance> precomputed;
-  StageSeconds seconds;         // load, trace, partition, balance, precompute
+  StageSeconds seconds;         // load, trace, partition, merge (merged mode), balance, precompute
   size_t bytes_per_photon = 0;  // maps_bytes_per_photon of the parameters
 };
 
@@ -107,7 +110,14 @@ void trace_stage(Pipeline& p, const PipelineParams& params, const std::string& w
 // The partition of a mesh by the crease rule (edge table included).
 Partition partition_stage(const Mesh& mesh, const PartitionParams& params);
 
-// Partition, maps, estimator and, when params.precompute, the precomputation.
+// merged mode's merging of `partition` (map_merge.h) for these photons, at
+// ceil(params.maps.merge_below * params.estimate.k) photons, creases
+// unoriented as the partition's. InputError for photons of another scene.
+MergedPartition merge_stage(const Mesh& mesh, const EdgeTable& edges, const Partition& partition,
+                            const std::vector<Photon>& photons, const PipelineParams& params);
+
+// Partition, (merged mode) merge, maps, estimator and, when
+// params.precompute, the precomputation.
 void map_stages(Pipeline& p, const PipelineParams& params);
 
 }  // namespace pmlab
