@@ -27,12 +27,14 @@
 #include "base/stopwatch.h"
 #include "indexes/registry.h"
 #include "photon/irradiance.h"
+#include "photon/map_merge.h"
 #include "photon/partition.h"
 #include "photon/photon_map_set.h"
 #include "photon/photon_tracer.h"
 #include "photon/pipeline.h"
 #include "photon/precompute.h"
 #include "photon/surface_queries.h"
+#include "scene/edge_table.h"
 #include "scene/embree_scene.h"
 #include "scene/scene.h"
 #include "study/scene_param.h"
@@ -65,13 +67,18 @@ const ParamTable<ScenePoint>& scene_params() {
                sweep_default(20000)),
       P::param("seed", at(&S::trace, &TraceParams::seed), build, "of the photon paths"),
       P::param("maps", named(at(&S::maps, &MapSetParams::mode), parse_map_mode, map_mode_name),
-               build, "single, topology or auto: one photon map, or one per partition"),
+               build,
+               "single, topology, auto or merged: one photon map, or one per partition (merged: "
+               "after small maps merged, rebuilt for each k)"),
       P::param("alpha", at(&S::partition, &PartitionParams::alpha_deg), build,
                "the partition's crease angle in degrees, in [0, 180]"),
       P::param("seams", at(&S::partition, &PartitionParams::seams), build,
                "also connect boundary edges that overlap along a line"),
       P::param("min_photons", at(&S::maps, &MapSetParams::min_photons), build,
                "auto: a partition with fewer photons goes to one shared map"),
+      P::param("merge_below", at(&S::maps, &MapSetParams::merge_below), build,
+               "merged: a map with fewer than ceil(merge_below * k) photons merges into a "
+               "neighbour across its smallest crease (>= 0)"),
       P::param("index", at(&S::maps, &MapSetParams::index), build,
                "the maps' back end, a registry spec"),
       P::threads(),
@@ -118,7 +125,8 @@ const TimingTable<SceneTimings>& scene_timings() {
       {"trace", &T::trace,
        "traced once per scene, photons, seed and threads, reused by the points that share "
        "them: its one time is the median, min and max"},
-      {"partition", &T::partition, "the partition of the polygons"},
+      {"partition", &T::partition,
+       "the partition of the polygons (merged: and the merge, again for each k)"},
       {"balance", &T::balance, "building the map set's indexes"},
       {"precompute", &T::precompute,
        "Christensen's precomputation, every stride-th photon (empty without precompute)"},
@@ -247,24 +255,17 @@ std::optional<double> rel_rmse(const std::vector<double>& e, const std::vector<d
 class SceneSweepBuild : public SceneKind::Build {
  public:
   SceneSweepBuild(const ScenePoint& p, Traced& traced)
-      : threads_(tbb::global_control::max_allowed_parallelism, size_t(p.threads)), t_(traced) {
-    const Mesh& mesh = t_.scene.mesh;
-    const PartitionParams pp = p.partition;
-    params_ = p.maps;
-    for (long long r = 0; r < p.repetitions; ++r) {
-      Stopwatch partition;
-      partition_ = partition_stage(mesh, pp);
-      partition_s_.push_back(partition.seconds());
-      maps_.reset();
-      Stopwatch balance;
-      maps_ = std::make_unique<PhotonMapSet>(t_.photons.photons, partition_.map_of_polygon,
-                                             partition_.maps, params_);
-      balance_s_.push_back(balance.seconds());
-    }
+      : threads_(tbb::global_control::max_allowed_parallelism, size_t(p.threads)),
+        t_(traced),
+        build_(p) {
+    build_maps(p.estimate.k);
   }
 
   SceneKind::Result run(const ScenePoint& p) override {
     const Mesh& mesh = t_.scene.mesh;
+    // merged: the maps depend on k, a query parameter.
+    if (merging() && merge_threshold(build_.maps.merge_below, p.estimate.k) != threshold_)
+      build_maps(p.estimate.k);
     if (p.index_query)
       for (size_t m = 0; m < maps_->maps(); ++m)
         set_query_params(*maps_->map(m).index, *p.index_query);
@@ -335,17 +336,51 @@ class SceneSweepBuild : public SceneKind::Build {
   }
 
  private:
+  bool merging() const { return build_.maps.mode == MapMode::merged; }
+
+  // The partition (and, merged, the merge at this k) and the maps, each
+  // timed per repetition.
+  void build_maps(size_t k) {
+    const Mesh& mesh = t_.scene.mesh;
+    partition_s_.clear(), balance_s_.clear();
+    brute_same_.reset();
+    for (long long r = 0; r < build_.repetitions; ++r) {
+      Stopwatch partition;
+      const EdgeTable edges = build_edge_table(mesh);
+      partition_ = partition_polygons(mesh, edges, build_.partition);
+      if (merging()) {
+        PipelineParams pp = build_;
+        pp.estimate.k = k;
+        merged_ = merge_stage(mesh, edges, partition_, t_.photons.photons, pp);
+        threshold_ = merged_.record.min_photons;
+      }
+      partition_s_.push_back(partition.seconds());
+      maps_.reset();
+      Stopwatch balance;
+      maps_ = make_maps(build_.maps);
+      balance_s_.push_back(balance.seconds());
+    }
+  }
+
+  std::unique_ptr<PhotonMapSet> make_maps(const MapSetParams& params) const {
+    if (params.mode == MapMode::merged)
+      return std::make_unique<PhotonMapSet>(t_.photons.photons, merged_.partition_of_polygon,
+                                            merged_.partitions, params, merged_.merged);
+    return std::make_unique<PhotonMapSet>(t_.photons.photons, partition_.map_of_polygon,
+                                          partition_.maps, params);
+  }
+
   // Brute force over the same photons, in this build's maps mode or in
-  // single mode: built once, its estimates cached per estimate setting.
+  // single mode: built once (same mode: again when merged maps are rebuilt
+  // for another k), its estimates cached per estimate setting.
   const std::vector<double>& reference(const ScenePoint& p, const std::vector<SurfaceQuery>& qs,
                                        const EstimateParams& ep, bool single) {
     std::unique_ptr<PhotonMapSet>& maps = single ? brute_single_ : brute_same_;
     if (!maps) {
-      MapSetParams bp = params_;
+      MapSetParams bp = build_.maps;
       bp.index = "brute";
       if (single) bp.mode = MapMode::single;
-      maps = std::make_unique<PhotonMapSet>(t_.photons.photons, partition_.map_of_polygon,
-                                            partition_.maps, bp);
+      maps = make_maps(bp);
     }
     const auto key = std::make_tuple(single, ep.k, ep.max_dist, ep.disc, int(ep.area), p.queries,
                                      p.reference.value_or("none"));
@@ -357,8 +392,10 @@ class SceneSweepBuild : public SceneKind::Build {
 
   tbb::global_control threads_;
   Traced& t_;
-  MapSetParams params_;
+  ScenePoint build_;  // the build parameters
   Partition partition_;
+  MergedPartition merged_;  // merged mode
+  uint64_t threshold_ = 0;  // merged mode: the maps' merge threshold
   std::unique_ptr<PhotonMapSet> maps_, brute_same_, brute_single_;
   std::vector<double> partition_s_, balance_s_;
   std::map<std::tuple<bool, size_t, float, float, int, size_t, std::string>, std::vector<double>>
