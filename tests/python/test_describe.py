@@ -10,7 +10,7 @@ from pmlab import describe
 def test_the_scene_kinds_build_parameters(description):
     assert describe.build_params(description, "scene") == {
         "repetitions", "scene", "photons", "seed", "maps", "alpha", "seams", "min_photons",
-        "index", "threads"}
+        "merge_below", "index", "threads"}
     roles = describe.roles(description, "scene")
     assert roles["k"] == "query" and roles["precompute"] == "query"
 

@@ -189,9 +189,9 @@ TEST(SweepConfig, DefaultsStayTheSame) {
        "k=50 max_dist=none radius_cap=max_dist"},
       {"scene",
        "repetitions=3 scene=cornell photons=20000 seed=1 maps=topology alpha=30 seams=false "
-       "min_photons=1000 index=bucketkd threads=7 index_query=none k=200 max_dist=none area=disc "
-       "disc=0.1 precompute=false stride=4 normal_cos=0.9 queries=1000 reference=none "
-       "brute_check=true"},
+       "min_photons=1000 merge_below=2 index=bucketkd threads=7 index_query=none k=200 "
+       "max_dist=none area=disc disc=0.1 precompute=false stride=4 normal_cos=0.9 queries=1000 "
+       "reference=none brute_check=true"},
       {"cachesim",
        "repetitions=3 kernel=balance points=100000 maps=1 index=jensen seed=1 queries=200 k=500 "
        "llc=1048576 llc_ways=16 line=64 d1=49152 d1_ways=12 threads=7"},

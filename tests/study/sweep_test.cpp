@@ -66,8 +66,8 @@ TEST(Sweep, SceneKindColumnsAreStable) {
   std::string header;
   for (const std::string& c : sweep_columns(*kind)) header += (header.empty() ? "" : ",") + c;
   EXPECT_EQ(header,
-            "repetitions,scene,photons,seed,maps,alpha,seams,min_photons,index,threads,"
-            "index_query,k,max_dist,area,disc,precompute,stride,normal_cos,queries,reference,"
+            "repetitions,scene,photons,seed,maps,alpha,seams,min_photons,merge_below,index,"
+            "threads,index_query,k,max_dist,area,disc,precompute,stride,normal_cos,queries,reference,"
             "brute_check,trace_median_s,trace_min_s,trace_max_s,trace_reps_s,partition_median_s,"
             "partition_min_s,partition_max_s,partition_reps_s,balance_median_s,balance_min_s,"
             "balance_max_s,balance_reps_s,precompute_median_s,precompute_min_s,precompute_max_s,"
