@@ -326,7 +326,7 @@ TEST(IrradianceCli, UsageErrorsExitTwoBeforeAnyWork) {
     return irradiance(args);
   };
   expect_failure(run({"--maps", "many"}), 2,
-                 "--maps: unknown mode 'many' (known: single, topology, auto)");
+                 "--maps: unknown mode 'many' (known: single, topology, auto, merged)");
   expect_failure(run({"--index", "octree"}), 2, "unknown back end 'octree' (known: brute");
   expect_failure(run({"--k", "0"}), 2, "--k must be at least 1");
   expect_failure(run({"--k", "-1"}), 2, "--k -1: must not be negative");

@@ -294,10 +294,13 @@ TEST(Sweep, LibraryParamErrorsNameTheKeyFileAndLine) {
   e = point_error(head + "[query]\nk = [1, 0]\n", dir);
   EXPECT_EQ(e.rfind("p.toml:6: k = 0: must be at least 1 (point ", 0), 0u) << e;
   e = point_error(head + "maps = \"two\"\n", dir);
-  EXPECT_EQ(
-      e.rfind("p.toml:5: maps = \"two\": unknown mode 'two' (known: single, topology, auto)", 0),
-      0u)
+  EXPECT_EQ(e.rfind("p.toml:5: maps = \"two\": unknown mode 'two' (known: single, topology, "
+                    "auto, merged)",
+                    0),
+            0u)
       << e;
+  e = point_error(head + "maps = \"merged\"\nmerge_below = -1\n", dir);
+  EXPECT_EQ(e.rfind("p.toml:6: merge_below = -1: must be a finite number >= 0", 0), 0u) << e;
   e = point_error(head + "[query]\nprecompute = true\nnormal_cos = 2\n", dir);
   EXPECT_EQ(e.rfind("p.toml:7: normal_cos = 2: must be in [-1, 1]", 0), 0u) << e;
   // The kind's own checks and the fields' ranges say it the same way.
