@@ -501,6 +501,32 @@ TEST(Sweep, SceneKindMeasuresThePipeline) {
   EXPECT_EQ(row, 4);
 }
 
+// merged maps depend on k, a query parameter: each k gets its own merge, and
+// the brute-force check uses the same maps (Jensen is exact against it).
+TEST(Sweep, SceneKindMergesForEachK) {
+  const std::string dir = test::fresh_dir("sweep_merged");
+  SweepConfig c = parse_sweep_config(
+      "name = \"s\"\nkind = \"scene\"\nrepetitions = 1\n[fixed]\nphotons = 20000\nqueries = 50\n"
+      "threads = 2\nindex = \"jensen\"\n[build]\nmaps = [\"topology\", \"merged\"]\n"
+      "[query]\nk = [25, 400]\n",
+      "s.toml");
+  SweepSummary s = run(c, dir);
+  EXPECT_EQ(s.builds, 2u);
+  EXPECT_EQ(s.run, 4u);
+  CsvReader csv(dir + "/s.csv");
+  std::map<std::string, double> maps;  // by mode and k
+  while (csv.next()) {
+    const std::string key = csv.text(csv.column("maps")) + " " + csv.text(csv.column("k"));
+    EXPECT_EQ(csv.text(csv.column("merge_below")), "2");
+    EXPECT_LT(csv.number(csv.column("rel_rmse")), 1e-5) << key;
+    maps[key] = csv.number(csv.column("map_count"));
+  }
+  ASSERT_EQ(maps.size(), 4u);
+  EXPECT_EQ(maps["topology 25"], maps["topology 400"]);
+  EXPECT_LE(maps["merged 25"], maps["topology 25"]);
+  EXPECT_LT(maps["merged 400"], maps["merged 25"]);  // 800 photons a map: more merges
+}
+
 // A reference file for the furnace (faces 0..5: x_min, x_max, y_min, y_max,
 // z_min, z_max of [-0.5, 0.5]^3, normals inward), whose indirect irradiance
 // is pi Le rho / (1 - rho) everywhere: pi at le = 1, rho = 0.5. A 4 x 4 grid
