@@ -66,8 +66,8 @@ TEST(Sweep, SceneKindColumnsAreStable) {
   std::string header;
   for (const std::string& c : sweep_columns(*kind)) header += (header.empty() ? "" : ",") + c;
   EXPECT_EQ(header,
-            "repetitions,scene,photons,seed,maps,alpha,seams,min_photons,index,threads,"
-            "index_query,k,max_dist,area,disc,precompute,stride,normal_cos,queries,reference,"
+            "repetitions,scene,photons,seed,maps,alpha,seams,min_photons,merge_below,index,"
+            "threads,index_query,k,max_dist,area,disc,precompute,stride,normal_cos,queries,reference,"
             "brute_check,trace_median_s,trace_min_s,trace_max_s,trace_reps_s,partition_median_s,"
             "partition_min_s,partition_max_s,partition_reps_s,balance_median_s,balance_min_s,"
             "balance_max_s,balance_reps_s,precompute_median_s,precompute_min_s,precompute_max_s,"
@@ -294,10 +294,13 @@ TEST(Sweep, LibraryParamErrorsNameTheKeyFileAndLine) {
   e = point_error(head + "[query]\nk = [1, 0]\n", dir);
   EXPECT_EQ(e.rfind("p.toml:6: k = 0: must be at least 1 (point ", 0), 0u) << e;
   e = point_error(head + "maps = \"two\"\n", dir);
-  EXPECT_EQ(
-      e.rfind("p.toml:5: maps = \"two\": unknown mode 'two' (known: single, topology, auto)", 0),
-      0u)
+  EXPECT_EQ(e.rfind("p.toml:5: maps = \"two\": unknown mode 'two' (known: single, topology, "
+                    "auto, merged)",
+                    0),
+            0u)
       << e;
+  e = point_error(head + "maps = \"merged\"\nmerge_below = -1\n", dir);
+  EXPECT_EQ(e.rfind("p.toml:6: merge_below = -1: must be a finite number >= 0", 0), 0u) << e;
   e = point_error(head + "[query]\nprecompute = true\nnormal_cos = 2\n", dir);
   EXPECT_EQ(e.rfind("p.toml:7: normal_cos = 2: must be in [-1, 1]", 0), 0u) << e;
   // The kind's own checks and the fields' ranges say it the same way.
@@ -496,6 +499,32 @@ TEST(Sweep, SceneKindMeasuresThePipeline) {
     ++row;
   }
   EXPECT_EQ(row, 4);
+}
+
+// merged maps depend on k, a query parameter: each k gets its own merge, and
+// the brute-force check uses the same maps (Jensen is exact against it).
+TEST(Sweep, SceneKindMergesForEachK) {
+  const std::string dir = test::fresh_dir("sweep_merged");
+  SweepConfig c = parse_sweep_config(
+      "name = \"s\"\nkind = \"scene\"\nrepetitions = 1\n[fixed]\nphotons = 20000\nqueries = 50\n"
+      "threads = 2\nindex = \"jensen\"\n[build]\nmaps = [\"topology\", \"merged\"]\n"
+      "[query]\nk = [25, 400]\n",
+      "s.toml");
+  SweepSummary s = run(c, dir);
+  EXPECT_EQ(s.builds, 2u);
+  EXPECT_EQ(s.run, 4u);
+  CsvReader csv(dir + "/s.csv");
+  std::map<std::string, double> maps;  // by mode and k
+  while (csv.next()) {
+    const std::string key = csv.text(csv.column("maps")) + " " + csv.text(csv.column("k"));
+    EXPECT_EQ(csv.text(csv.column("merge_below")), "2");
+    EXPECT_LT(csv.number(csv.column("rel_rmse")), 1e-5) << key;
+    maps[key] = csv.number(csv.column("map_count"));
+  }
+  ASSERT_EQ(maps.size(), 4u);
+  EXPECT_EQ(maps["topology 25"], maps["topology 400"]);
+  EXPECT_LE(maps["merged 25"], maps["topology 25"]);
+  EXPECT_LT(maps["merged 400"], maps["merged 25"]);  // 800 photons a map: more merges
 }
 
 // A reference file for the furnace (faces 0..5: x_min, x_max, y_min, y_max,
