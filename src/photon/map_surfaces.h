@@ -41,6 +41,7 @@ class MapSurfaces {
   const Mesh& mesh_;
   const EmbreeScene& scene_;
   std::vector<int32_t> map_of_triangle_;
+  std::vector<double> triangle_area_;
   std::vector<Vec3f> normals_;  // per polygon
 };
 
