@@ -170,4 +170,14 @@ std::string stray_files(const std::string& dir) {
   return list;
 }
 
+std::string cornell_queries() {
+  return "x,y,z,nx,ny,nz,face\n"
+         "278,0,279,0,1,0,0\n"
+         "100,0,450,0,1,0,-1\n"
+         "150,548.8,150,0,-1,0,1\n"
+         "278,274,559.2,0,0,-1,-1\n"
+         "0,274,279,1,0,0,3\n"
+         "185,165,169,0,1,0,-1\n";
+}
+
 }  // namespace pmlab::test

@@ -23,6 +23,11 @@ std::string fresh_dir(const std::string& name);
 // The whole file ("" when it cannot be read).
 std::string read_file(const std::string& path);
 
+// A surface query CSV of cornell (builtin_scenes.cpp): points on the floor
+// (polygon 0), ceiling 1, back wall 2, green wall 3 and the short block's
+// top 5; some with face -1, found by their ray.
+std::string cornell_queries();
+
 struct RunResult {
   int exit_code = -1;  // -1 when killed by a signal
   int signal = 0;

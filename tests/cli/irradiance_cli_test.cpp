@@ -58,17 +58,7 @@ std::string furnace_queries() {
   return s.str();
 }
 
-// Points of cornell (builtin_scenes.cpp): floor 0, ceiling 1, back wall 2,
-// green wall 3, the short block's top 5; some found by their ray.
-std::string cornell_queries() {
-  return "x,y,z,nx,ny,nz,face\n"
-         "278,0,279,0,1,0,0\n"
-         "100,0,450,0,1,0,-1\n"
-         "150,548.8,150,0,-1,0,1\n"
-         "278,274,559.2,0,0,-1,-1\n"
-         "0,274,279,1,0,0,3\n"
-         "185,165,169,0,1,0,-1\n";
-}
+using test::cornell_queries;
 
 struct Row {
   std::vector<std::string> fields;

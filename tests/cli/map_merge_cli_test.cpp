@@ -19,24 +19,13 @@ using test::RunResult;
 using test::write_file;
 using Args = std::vector<std::string>;
 
-// Points on cornell's floor, ceiling, walls and the short block's top; some
-// found by their ray.
-const char* const kQueries =
-    "x,y,z,nx,ny,nz,face\n"
-    "278,0,279,0,1,0,0\n"
-    "100,0,450,0,1,0,-1\n"
-    "150,548.8,150,0,-1,0,1\n"
-    "278,274,559.2,0,0,-1,-1\n"
-    "0,274,279,1,0,0,3\n"
-    "185,165,169,0,1,0,-1\n";
-
 struct Outcome {
   nlohmann::json json;
   std::string csv;
 };
 
 Outcome irradiance(const std::string& name, const Args& flags) {
-  const std::string queries = write_file("merge-cli/q.csv", kQueries);
+  const std::string queries = write_file("merge-cli/q.csv", test::cornell_queries());
   const std::string out = test::temp_dir() + "/merge-cli-" + name + ".csv";
   Args args{"irradiance", "--scene",   "cornell", "--photons", "20000", "--k",
             "50",         "--queries", queries,   "--out",     out,     "--json"};
@@ -94,7 +83,7 @@ TEST(MapMergeCli, ALargeThresholdMergesEveryConnectedPart) {
 }
 
 TEST(MapMergeCli, TheSummarySaysWhatMerged) {
-  const std::string queries = write_file("merge-cli/q.csv", kQueries);
+  const std::string queries = write_file("merge-cli/q.csv", test::cornell_queries());
   RunResult r = run_pmlab({"irradiance", "--scene", "cornell", "--photons", "20000", "--k", "50",
                            "--maps", "merged", "--queries", queries, "--out",
                            test::temp_dir() + "/merge-cli-text.csv"});
@@ -105,7 +94,7 @@ TEST(MapMergeCli, TheSummarySaysWhatMerged) {
 }
 
 TEST(MapMergeCli, BadValuesExitTwoNamingTheFlag) {
-  const std::string queries = write_file("merge-cli/q.csv", kQueries);
+  const std::string queries = write_file("merge-cli/q.csv", test::cornell_queries());
   for (const char* bad : {"-1", "nan", "inf"}) {
     RunResult r = run_pmlab({"irradiance", "--scene", "cornell", "--photons", "1000", "--maps",
                              "merged", "--merge-below", bad, "--queries", queries, "--out",

@@ -20,26 +20,14 @@
 #include "scene/mesh.h"
 #include "scene/polygon_soup.h"
 
+#include "mesh_builder.h"
+
 namespace pmlab {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-struct Builder {
-  PolygonSoup soup;
-  uint32_t material = soup.material_id("white");
-  uint32_t group = soup.group_id("test");
-
-  void polygon(const std::vector<Vec3d>& ring) {
-    std::vector<uint32_t> ids;
-    for (const Vec3d& p : ring) ids.push_back(soup.add_vertex(p));
-    soup.add_polygon(ids, material, group);
-  }
-  void quad(const Vec3d& c, const Vec3d& u, const Vec3d& v) {
-    polygon({c - u - v, c + u - v, c + u + v, c - u + v});
-  }
-  Mesh mesh() const { return build_mesh(soup); }
-};
+using test::Builder;
 
 // A strip of unit quads folded along x: quad i runs from profile point i to
 // i + 1 in the y-z plane, heading turns[0] + ... + turns[i] degrees, so the
