@@ -2,6 +2,7 @@
 
 #include <embree3/rtcore.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "base/clipped_area.h"
@@ -22,6 +23,22 @@ MapSurfaces::MapSurfaces(const Mesh& mesh, const EmbreeScene& scene, const Photo
     triangle_area_[t] = 0.5 * length(cross(b - a, c - a));
   }
   for (size_t p = 0; p < normals_.size(); ++p) normals_[p] = Vec3f(mesh.normals[p]);
+  // A counting sort of the triangles by map, in triangle order within each.
+  first_.assign(maps.maps() + 2, 0);
+  for (int32_t m : map_of_triangle_)
+    if (m >= 0) ++first_[size_t(m) + 2];
+  for (size_t m = 2; m < first_.size(); ++m) first_[m] += first_[m - 1];
+  triangles_.resize(first_.back());
+  centre_.resize(mesh.triangles.size()), radius_.resize(mesh.triangles.size());
+  for (uint32_t t = 0; t < map_of_triangle_.size(); ++t) {
+    if (map_of_triangle_[t] >= 0) triangles_[first_[size_t(map_of_triangle_[t]) + 1]++] = t;
+    const auto& v = mesh.triangles[t];
+    const Vec3d a(mesh.positions[v[0]]), b(mesh.positions[v[1]]), c(mesh.positions[v[2]]);
+    centre_[t] = (a + b + c) / 3.0;
+    radius_[t] = std::sqrt(std::max({length_squared(a - centre_[t]), length_squared(b - centre_[t]),
+                                     length_squared(c - centre_[t])}));
+  }
+  first_.pop_back();
 }
 
 namespace {
@@ -38,14 +55,10 @@ struct AreaQuery {
   double sum = 0;
 };
 
-// Embree calls this for every triangle whose bounds meet the ball; it never
-// shrinks the ball (returns false).
-bool add_triangle(RTCPointQueryFunctionArguments* args) {
-  auto& q = *static_cast<AreaQuery*>(args->userPtr);
-  const uint32_t t = args->primID;
-  if (q.map_of_triangle[t] != q.map) return false;
+// Adds triangle t of the query's map.
+void add(AreaQuery& q, uint32_t t) {
   const uint32_t polygon = q.mesh->triangle_polygon[t];
-  if (q.filter && dot(q.normals[polygon], q.filter->normal) < q.filter->normal_cos) return false;
+  if (q.filter && dot(q.normals[polygon], q.filter->normal) < q.filter->normal_cos) return;
   const auto& v = q.mesh->triangles[t];
   const Vec3d a(q.mesh->positions[v[0]]), b(q.mesh->positions[v[1]]), c(q.mesh->positions[v[2]]);
   // A triangle wholly inside the ball (and the slab: both are convex) adds
@@ -61,12 +74,24 @@ bool add_triangle(RTCPointQueryFunctionArguments* args) {
   }
   if (inside) {
     q.sum += q.triangle_area[t];
-    return false;
+    return;
   }
   q.sum += q.filter ? triangle_ball_slab_area(a, b, c, q.x, q.r, q.n, q.filter->half_width)
                     : triangle_ball_area(a, b, c, q.x, q.r);
+}
+
+// Embree calls this for every triangle whose bounds meet the ball; it never
+// shrinks the ball (returns false).
+bool add_triangle(RTCPointQueryFunctionArguments* args) {
+  auto& q = *static_cast<AreaQuery*>(args->userPtr);
+  if (q.map_of_triangle[args->primID] == q.map) add(q, args->primID);
   return false;
 }
+
+// Up to this many triangles a map is searched by a loop: Embree's point
+// query costs microseconds on a finely meshed scene's BVH (Sponza's maps
+// hold 49 triangles on average, its scene 66k).
+constexpr uint32_t kLoopTriangles = 64;
 
 }  // namespace
 
@@ -81,6 +106,16 @@ double MapSurfaces::area(const Vec3f& x, float r, int map, const SurfaceFilter* 
       Vec3d(x),
       filter ? normalize(Vec3d(filter->normal)) : Vec3d(),  // clipped_area wants it unit in double
       double(r)};
+  if (map < 0 || size_t(map) + 1 >= first_.size()) return 0;
+  const uint32_t begin = first_[size_t(map)], end = first_[size_t(map) + 1];
+  if (end - begin <= kLoopTriangles) {
+    for (uint32_t i = begin; i < end; ++i) {
+      const uint32_t t = triangles_[i];
+      const double reach = q.r + radius_[t];
+      if (length_squared(centre_[t] - q.x) <= reach * reach) add(q, t);
+    }
+    return q.sum;
+  }
   RTCPointQuery query;
   query.x = x.x, query.y = x.y, query.z = x.z;
   query.radius = r * (1 + 1e-6f), query.time = 0;  // a touching triangle adds ~0: never miss one

@@ -1,8 +1,8 @@
 // The surfaces each photon map's photons lie on, for `--area surface`: the
 // area of a map's triangles inside the search ball (and, for a shared map,
 // inside the disc filter's slab and facing like the query), found by an
-// Embree point query over the scene's BVH. No structure of its own beyond a
-// map id per triangle: the ray tracer's BVH already holds the triangles.
+// Embree point query over the scene's BVH (the ray tracer's, which already
+// holds the triangles), or for a map of few triangles a loop over them.
 #pragma once
 
 #include <cstdint>
@@ -43,6 +43,12 @@ class MapSurfaces {
   std::vector<int32_t> map_of_triangle_;
   std::vector<double> triangle_area_;
   std::vector<Vec3f> normals_;  // per polygon
+  // Each map's triangles (map m's are triangles_[first_[m] .. first_[m + 1]))
+  // and each triangle's bounding sphere: a map of few triangles is searched
+  // by a loop over them, without the BVH's traversal of the other maps'.
+  std::vector<uint32_t> first_, triangles_;
+  std::vector<Vec3d> centre_;
+  std::vector<double> radius_;
 };
 
 }  // namespace pmlab
