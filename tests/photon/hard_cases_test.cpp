@@ -20,6 +20,7 @@
 #include "check_report.h"
 #include "estimate_helpers.h"
 #include "photon/irradiance.h"
+#include "photon/map_surfaces.h"
 #include "photon/partition.h"
 #include "photon/photon_map_set.h"
 #include "photon/photon_tracer.h"
@@ -106,8 +107,9 @@ std::vector<SurfaceQuery> surface_points(const Mesh& mesh, int per_triangle = 1,
 }
 
 std::vector<Rgb> estimates(const PhotonMapSet& maps, const EstimateParams& ep,
-                           const std::vector<SurfaceQuery>& queries, Tally* tally = nullptr) {
-  IrradianceEstimator est(maps, ep);
+                           const std::vector<SurfaceQuery>& queries, Tally* tally = nullptr,
+                           const MapSurfaces* surfaces = nullptr) {
+  IrradianceEstimator est(maps, ep, surfaces);
   EstimateScratch scratch;
   QueryStats stats;
   std::vector<Rgb> e;
@@ -123,7 +125,7 @@ double relative_difference(const Rgb& a, const Rgb& b) {
   return std::max({std::fabs(a.r - b.r), std::fabs(a.g - b.g), std::fabs(a.b - b.b)}) / scale;
 }
 
-// Every mode x (brute + exact back ends) x area method: the tally, the worst
+// Every mode x (brute + exact back ends) x area method (disc, hull, surface): the tally, the worst
 // relative difference of an exact back end from brute's (same mode, same
 // area), how many estimates were not bit-equal to brute's, and the maps.
 struct Sweep {
@@ -141,12 +143,12 @@ struct Sweep {
   }
 };
 
-Sweep sweep(const std::vector<Photon>& photons, const Partition& partition,
-            const std::vector<SurfaceQuery>& queries, EstimateParams ep,
+Sweep sweep(const Mesh& mesh, const EmbreeScene& embree, const std::vector<Photon>& photons,
+            const Partition& partition, const std::vector<SurfaceQuery>& queries, EstimateParams ep,
             const std::vector<MapMode>& modes = {std::begin(kModes), std::end(kModes)}) {
   Sweep s;
   for (MapMode mode : modes) {
-    std::vector<std::vector<Rgb>> brute(2);
+    std::vector<std::vector<Rgb>> brute(3);
     for (const char* index : {"brute", "jensen", "nanoflann", "flann-single", "embree"}) {
       MapSetParams mp;
       mp.mode = mode;
@@ -154,10 +156,11 @@ Sweep sweep(const std::vector<Photon>& photons, const Partition& partition,
       PhotonMapSet maps(photons, partition.map_of_polygon, partition.maps, mp);
       if (mode == MapMode::topology) s.topology_maps = maps.maps();
       if (mode == MapMode::automatic) s.auto_chose = maps.auto_choice().chose;
-      for (AreaMethod area : {AreaMethod::disc, AreaMethod::hull}) {
+      const MapSurfaces surfaces(mesh, embree, maps);
+      for (AreaMethod area : {AreaMethod::disc, AreaMethod::hull, AreaMethod::surface}) {
         ep.area = area;
-        std::vector<Rgb> e = estimates(maps, ep, queries, &s.tally);
-        std::vector<Rgb>& oracle = brute[area == AreaMethod::hull];
+        std::vector<Rgb> e = estimates(maps, ep, queries, &s.tally, &surfaces);
+        std::vector<Rgb>& oracle = brute[size_t(area)];
         if (oracle.empty()) {
           oracle = e;
           continue;
@@ -281,7 +284,7 @@ TEST(HardCase, ScenesScaledBy1eMinus4And1e4) {
 TEST(HardCase, CoincidentAndCollinearPhotons) {
   CheckReport report(
       "300 coincident photons (r = 0) and 300 collinear ones (a degenerate hull) on furnace face "
-      "0, every mode x brute and exact back ends x disc/hull, k = 200",
+      "0, every mode x brute and exact back ends x disc/hull/surface, k = 200",
       "finite, non-negative; coincident: exactly the floor radius's value 200 P / (pi (1e-3 "
       "max_dist)^2) within 1e-5; exact back ends equal brute within 1e-5");
   Scene scene = load_scene("furnace");
@@ -297,7 +300,8 @@ TEST(HardCase, CoincidentAndCollinearPhotons) {
   ep.max_dist = 0.1f;
   std::vector<SurfaceQuery> queries = {test::face_query(scene.mesh, 0, 0.1f, 0.1f),
                                        test::face_query(scene.mesh, 0, -0.2f, -0.29f)};
-  Sweep s = sweep(photons, partition, queries, ep);
+  const EmbreeScene embree(scene.mesh);
+  Sweep s = sweep(scene.mesh, embree, photons, partition, queries, ep);
   MapSetParams mp;
   PhotonMapSet maps(photons, part, 6, mp);
   const float r = kMinRadiusFraction * ep.max_dist;
@@ -313,7 +317,7 @@ TEST(HardCase, CoincidentAndCollinearPhotons) {
 TEST(HardCase, KLargerThanTheMapsPhotonCount) {
   CheckReport report(
       "k = stored + 1 > every map's photon count (cornell, 2000 photons), max-dist the whole "
-      "diagonal and 5 % of it, every mode x exact back end x disc/hull, 2 points per triangle",
+      "diagonal and 5 % of it, every mode x exact back end x disc/hull/surface, 2 points per triangle",
       "finite, non-negative; every exact back end bit-equal to brute (same photons, the sum in "
       "double is exact)");
   auto t = trace(load_scene("cornell"), 2000);
@@ -323,7 +327,7 @@ TEST(HardCase, KLargerThanTheMapsPhotonCount) {
   for (float fraction : {1.0f, 0.05f}) {
     EstimateParams ep = params_for(t->scene.mesh, k);
     ep.max_dist = fraction * float(length(t->scene.mesh.bbox_max - t->scene.mesh.bbox_min));
-    Sweep s = sweep(t->traced.photons, t->partition, queries, ep);
+    Sweep s = sweep(t->scene.mesh, *t->embree, t->traced.photons, t->partition, queries, ep);
     all.tally.estimates += s.tally.estimates, all.tally.nan += s.tally.nan;
     all.tally.inf += s.tally.inf, all.tally.negative += s.tally.negative;
     all.worst_vs_brute = std::max(all.worst_vs_brute, s.worst_vs_brute);
@@ -423,7 +427,7 @@ double min_angle_deg(const Mesh& mesh, const std::array<uint32_t, 3>& t) {
 TEST(HardCase, SliverTriangles) {
   CheckReport report(
       "a closed box whose floor is a fan of 2000 sliver triangles (min angle < 0.1 deg), 20k "
-      "photons, k = 50, every mode x brute and exact back ends x disc/hull at every sliver's "
+      "photons, k = 50, every mode x brute and exact back ends x disc/hull/surface at every sliver's "
       "centroid and one more point",
       "finite, non-negative; exact back ends equal brute within 1e-5 (summation order only)");
   Scene scene;
@@ -440,7 +444,8 @@ TEST(HardCase, SliverTriangles) {
   for (uint32_t p = 0; p < 2000; ++p) floor_up += scene.mesh.normals[p].y > 0.999;
   auto t = trace(std::move(scene), 20000);
   std::vector<SurfaceQuery> queries = surface_points(t->scene.mesh, 2);
-  Sweep s = sweep(t->traced.photons, t->partition, queries, params_for(t->scene.mesh, 50));
+  Sweep s = sweep(t->scene.mesh, *t->embree, t->traced.photons, t->partition, queries,
+                  params_for(t->scene.mesh, 50));
   report.outcome(
       strprintf("%zu slivers (largest min angle %.3f deg, %zu facing up), %zu "
                 "points; %s",
@@ -477,7 +482,8 @@ TEST(HardCase, ZeroAreaPolygons) {
   std::vector<SurfaceQuery> queries = surface_points(mesh, 7);
   for (uint32_t p = 16; p < 19; ++p)  // asked on the degenerate polygons directly
     queries.push_back({Vec3f(Vec3d(150, 100, 100) - mesh.offset), Vec3f(0, 1, 0), p});
-  Sweep s = sweep(t->traced.photons, t->partition, queries, params_for(mesh));
+  Sweep s =
+      sweep(t->scene.mesh, *t->embree, t->traced.photons, t->partition, queries, params_for(mesh));
   Tally tally;
   MapSetParams mp;
   std::vector<Rgb> e = estimates(
@@ -515,7 +521,8 @@ std::string real_scene_sweep(Scene scene, size_t photons, Sweep& s, size_t limit
       scene.mesh.polygon_count(), degenerate, edges.nonmanifold, edges.inconsistent);
   auto t = trace(std::move(scene), photons);
   std::vector<SurfaceQuery> queries = surface_points(t->scene.mesh, 3, limit);
-  s = sweep(t->traced.photons, t->partition, queries, params_for(t->scene.mesh));
+  s = sweep(t->scene.mesh, *t->embree, t->traced.photons, t->partition, queries,
+            params_for(t->scene.mesh));
   return counts + strprintf(", %zu points; ", queries.size()) + s.str();
 }
 
@@ -650,7 +657,7 @@ TEST(HardCase, FractalTerrainSplitsIntoManySmallMaps) {
   CheckReport report(
       "the built-in terrain:n=64,rough=0.6,seed=1 (8192 small, sharply angled triangles in a "
       "closed box), alpha = 30, 50k photons, k = 100; every mode x brute and exact back ends x "
-      "disc/hull at a point of every 4th triangle",
+      "disc/hull/surface at a point of every 4th triangle",
       "the partition splits the terrain into many small maps (over 100); every estimate finite "
       "and non-negative in every mode; exact back ends equal brute within 1e-5; what auto "
       "chose recorded");
@@ -664,7 +671,8 @@ TEST(HardCase, FractalTerrainSplitsIntoManySmallMaps) {
   mp.mode = MapMode::automatic;
   PhotonMapSet automatic(t->traced.photons, t->partition.map_of_polygon, t->partition.maps, mp);
   std::vector<SurfaceQuery> queries = surface_points(t->scene.mesh, 1, 2048);
-  Sweep s = sweep(t->traced.photons, t->partition, queries, params_for(t->scene.mesh));
+  Sweep s = sweep(t->scene.mesh, *t->embree, t->traced.photons, t->partition, queries,
+                  params_for(t->scene.mesh));
   report.outcome(strprintf(
       "%u maps (largest %u polygons), photons per map: median %llu, max %llu, %zu below auto's "
       "%zu, %zu empty; auto: %zu own maps, %zu partitions shared (%s: %s); %zu points; %s",
