@@ -474,17 +474,18 @@ TEST(Sweep, SceneKindMeasuresThePipeline) {
   SweepConfig c = parse_sweep_config(
       "name = \"s\"\nkind = \"scene\"\nrepetitions = 1\n[fixed]\nphotons = 20000\nqueries = 50\n"
       "threads = 2\n[build]\nmaps = [\"single\", \"topology\"]\n[query]\nk = [50]\n"
-      "precompute = [false, true]\n",
+      "precompute = [false, true]\narea = [\"disc\", \"surface\"]\n",
       "s.toml");
   SweepSummary s = run(c, dir);
   EXPECT_EQ(s.builds, 2u);
-  EXPECT_EQ(s.run, 4u);
+  EXPECT_EQ(s.run, 8u);
   CsvReader csv(dir + "/s.csv");
   int row = 0;
   while (csv.next()) {
     const bool pre = csv.text(csv.column("precompute")) == "true";
     const bool single = csv.text(csv.column("maps")) == "single";
-    // Jensen is exact: the same answer as brute, to rounding.
+    // Jensen is exact: the same answer as brute, to rounding (with the
+    // surface area too: brute's maps get their own MapSurfaces).
     if (!pre) {
       EXPECT_LT(csv.number(csv.column("rel_rmse")), 1e-5) << row;
     }
@@ -498,7 +499,7 @@ TEST(Sweep, SceneKindMeasuresThePipeline) {
     EXPECT_GT(csv.number(csv.column("trace_median_s")), 0);
     ++row;
   }
-  EXPECT_EQ(row, 4);
+  EXPECT_EQ(row, 8);
 }
 
 // merged maps depend on k, a query parameter: each k gets its own merge, and
