@@ -107,7 +107,7 @@ class Context:
         applied with --quick), or the CONFIG given, its CSV to OUT/NAME.csv,
         its config to OUT/NAME.json, and its figure when it has one. With
         SHARDS > 1 the grid runs as that many processes at once (for
-        single-threaded valgrind runs), their CSVs joined in shard order."""
+        single-threaded valgrind runs), their CSVs joined by pmlab sweep --join."""
         quick = ["--quick"] if self.quick and config is None else []
         config = config or self.root / "experiments" / f"{name}.toml"
         dirs = [self.tmp / f"{name}.{i}" for i in range(shards)]
@@ -128,14 +128,15 @@ class Context:
         written = [d for d in dirs if (d / f"{name}.csv").exists()]
         if not written:
             raise Failed(f"{name}: no shard wrote a row")
-        joined = self.tmp / f"{name}.csv"
-        with open(joined, "w") as out:
-            for i, d in enumerate(written):
-                with open(d / f"{name}.csv") as f:
-                    header = f.readline()
-                    if i == 0:
-                        out.write(header)
-                    shutil.copyfileobj(f, out)
+        if len(written) == 1:
+            joined = written[0] / f"{name}.csv"
+        else:
+            # pmlab sweep --join: every point in exactly one shard, rows in point order.
+            shutil.rmtree(self.tmp / f"{name}.joined", ignore_errors=True)
+            self.run([str(self.pmlab), "sweep", str(config), *quick, "--out",
+                      str(self.tmp / f"{name}.joined"), "--join",
+                      *[str(d / f"{name}.csv") for d in written]], stdout=subprocess.DEVNULL)
+            joined = self.tmp / f"{name}.joined" / f"{name}.csv"
         os.replace(written[0] / f"{name}.json", self.out / f"{name}.json")
         os.replace(joined, self.out / f"{name}.csv")
         figures.plot(name, self.out / f"{name}.csv", self.out / f"{name}.png")

@@ -16,6 +16,7 @@
 #include <iostream>
 #include <sstream>
 #include <thread>
+#include <vector>
 
 #include "base/error.h"
 #include "base/progress.h"
@@ -33,6 +34,7 @@ constexpr double kLongSweepSeconds = 3600;
 
 struct SweepArgs {
   std::string config, out, shard = "0/1";
+  std::vector<std::string> join;
   bool resume = false, dry_run = false, describe = false, quick = false, force = false;
 };
 
@@ -48,7 +50,33 @@ std::string duration(double s) {
   return o.str();
 }
 
+// --join: the shards' CSVs into one, checked (study/sweep.h).
+void join(const SweepArgs& a, const OutputArgs& out) {
+  if (a.resume || a.dry_run || a.shard != "0/1")
+    throw UsageError(
+        "sweep: --join writes a new CSV from finished shards: no --resume, "
+        "--dry-run or --shard with it");
+  const SweepConfig config = load_sweep_config(a.config, a.quick);
+  std::unique_ptr<SweepKind> kind = make_sweep_kind(config.kind);
+  const std::string dir = a.out.empty() ? "results/sweeps/" + config.name : a.out;
+  const size_t points = join_sweep_shards(config, *kind, a.join, dir, out.threads);
+  const std::string csv = (std::filesystem::path(dir) / (config.name + ".csv")).string();
+  if (out.json) {
+    Json j;
+    j["command"] = "sweep";
+    j["name"] = config.name;
+    j["joined"] = a.join;
+    j["points"] = points;
+    j["csv"] = csv;
+    return print_json(j);
+  }
+  std::cerr << "sweep " << config.name << ": " << points << " points joined from " << a.join.size()
+            << (a.join.size() == 1 ? " file" : " files") << "\n"
+            << csv << "\n";
+}
+
 void run(const SweepArgs& a, const OutputArgs& out) {
+  if (!a.join.empty()) return join(a, out);
   Stopwatch total;
   SweepOptions options;
   parse_shard(a.shard, options.shard, options.shards);
@@ -133,6 +161,11 @@ void add_sweep_command(CLI::App& app) {
                 "Run (or, with --dry-run, list) a grid of more than 10^6 points; without it "
                 "such a grid is refused (exit 2) with its count");
   cmd->add_option("--shard", args->shard, "i/n: run the points whose number % n == i (0-based)");
+  cmd->add_option("--join", args->join,
+                  "CSV...: join the CSVs of this config's shards (run apart, e.g. as a job "
+                  "array) into <out>/<name>.csv in point order, after checking that every "
+                  "point is in exactly one of them; runs nothing")
+      ->expected(1, -1);
   cmd->add_flag("--describe", args->describe,
                 "Print each kind's parameters, timings and figures (--json: as JSON); no config");
   cmd->add_flag("--quick", args->quick,

@@ -559,4 +559,63 @@ SweepSummary run_sweep(const SweepConfig& config, SweepKind& kind, const SweepOp
   return summary;
 }
 
+size_t join_sweep_shards(const SweepConfig& config, const SweepKind& kind,
+                         const std::vector<std::string>& csvs, const std::string& out_dir,
+                         int threads_default) {
+  const Grid grid(config, threads_default);
+  check_grid_limit(config, grid, true);
+  const std::vector<std::string> header = sweep_columns(kind);
+  const size_t param_columns = kind.params().size();
+  std::map<std::string, uint64_t> index;  // a point's key: its number
+  for (uint64_t b = 0; b < grid.builds(); ++b)
+    grid.for_each_in_build(b,
+                           [&](const GridPoint& p) { index.emplace(key_of(p.params), p.index); });
+  struct Row {
+    std::string line, where;
+  };
+  std::vector<std::optional<Row>> rows(grid.size());
+  for (const std::string& path : csvs) {
+    CsvReader csv(path);
+    if (csv.columns() != header) header_mismatch(path, csv.columns(), header);
+    while (csv.next()) {
+      std::vector<std::string> cells(header.size());
+      for (size_t c = 0; c < header.size(); ++c) cells[c] = csv.text(c);
+      const auto it = index.find(
+          key_of(std::vector<std::string>(cells.begin(), cells.begin() + param_columns)));
+      const std::string where = path + ":" + std::to_string(csv.line());
+      if (it == index.end())
+        throw InputError(where + ": a row of no point of " + config.path +
+                         " (another config, its [quick] values, or another thread count: "
+                         "`threads` is a parameter, so give --threads as the shards ran)");
+      std::optional<Row>& row = rows[size_t(it->second)];
+      if (row)
+        throw InputError(where + ": point " + std::to_string(it->second) + " again (also " +
+                         row->where + "): the shards overlap");
+      row = Row{csv_line(cells), where};
+    }
+  }
+  std::vector<uint64_t> missing;
+  for (uint64_t i = 0; i < rows.size(); ++i)
+    if (!rows[size_t(i)]) missing.push_back(i);
+  if (!missing.empty()) {
+    std::string first;
+    for (size_t i = 0; i < std::min<size_t>(missing.size(), 10); ++i)
+      first += (i ? ", " : "") + std::to_string(missing[i]);
+    throw InputError(std::to_string(missing.size()) + " of " + std::to_string(rows.size()) +
+                     " points of " + config.path + " are in no file given (" + first +
+                     (missing.size() > 10 ? ", ..." : "") +
+                     "): run their shards (--resume completes one), or add their CSVs");
+  }
+  std::error_code ec;
+  fs::create_directories(out_dir, ec);
+  const std::string out = (fs::path(out_dir) / (config.name + ".csv")).string();
+  if (fs::exists(out))
+    throw UsageError(out + ": exists: the joined CSV is written new (remove it, or another --out)");
+  AtomicFile file(out);
+  file.stream() << csv_line(header);
+  for (const std::optional<Row>& row : rows) file.stream() << row->line;
+  file.commit();
+  return rows.size();
+}
+
 }  // namespace pmlab

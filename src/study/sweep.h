@@ -260,6 +260,19 @@ struct SweepSummary {
 SweepSummary run_sweep(const SweepConfig& config, SweepKind& kind, const SweepOptions& options,
                        const Environment& env);
 
+// Joins the CSVs that shards of one sweep wrote (--shard i/n, in separate
+// jobs: a job array) into out_dir/<name>.csv, every row as written, in
+// point order: the file one process would have written, rows aside from
+// their times and host. Checked first, nothing written otherwise: every
+// file has this sweep's header (UsageError as run_sweep's), every row is a
+// point of the grid (InputError naming file and line) and no point is in two
+// rows (naming both), and every point of the grid is there (InputError
+// counting the missing and naming the first ones). UsageError when the
+// output exists. Returns the points joined.
+size_t join_sweep_shards(const SweepConfig& config, const SweepKind& kind,
+                         const std::vector<std::string>& csvs, const std::string& out_dir,
+                         int threads_default);
+
 // "i/n", 0 <= i < n: UsageError naming --shard otherwise.
 void parse_shard(const std::string& text, size_t& shard, size_t& shards);
 

@@ -60,6 +60,58 @@ TEST(SweepCli, RunsAndReportsJson) {
   EXPECT_EQ(nlohmann::json::parse(r.out)["skipped"], 6);
 }
 
+// A job array's form: shards run apart, then --join checks that every point
+// is in exactly one CSV and writes the one-process CSV's rows in point order.
+TEST(SweepCli, JoinShardsIntoOneCsvInPointOrder) {
+  const std::string cfg = test::write_file("cli/j.toml", kConfig);
+  const std::string dir = test::fresh_dir("cli_join");
+  std::vector<std::string> csvs;
+  for (const char* shard : {"0/3", "1/3", "2/3"}) {
+    const std::string out = dir + "/shard" + std::string(1, shard[0]);
+    test::RunResult r = run_pmlab({"sweep", cfg, "--out", out, "--shard", shard, "--threads", "1"});
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    csvs.push_back(out + "/c.csv");
+  }
+  // Given in any order; the rows come out by point number.
+  std::vector<std::string> args = {"sweep", cfg,      "--out", dir + "/all", "--json", "--threads",
+                                   "1",     "--join", csvs[2], csvs[0],      csvs[1]};
+  test::RunResult r = run_pmlab(args);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  nlohmann::json j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["points"], 6);
+  EXPECT_EQ(j["csv"], dir + "/all/c.csv");
+  const std::vector<std::string> joined = lines(test::read_file(dir + "/all/c.csv"));
+  ASSERT_EQ(joined.size(), 7u);
+  EXPECT_EQ(joined[0], lines(test::read_file(csvs[0]))[0]);  // the header
+  for (size_t point = 0; point < 6; ++point) {
+    // Point p is the (p / 3 + 1)-th row of shard p % 3, copied as written.
+    EXPECT_EQ(joined[point + 1], lines(test::read_file(csvs[point % 3]))[point / 3 + 1]) << point;
+  }
+  // Refused, writing nothing: the output exists; a shard missing (the
+  // points named); a shard twice; a CSV of another config; with --shard.
+  r = run_pmlab(args);
+  test::expect_failure(r, 2, "c.csv: exists");
+  r = run_pmlab(
+      {"sweep", cfg, "--out", dir + "/two", "--threads", "1", "--join", csvs[0], csvs[1]});
+  test::expect_failure(r, 1, "2 of 6 points of " + cfg + " are in no file given (2, 5)");
+  r = run_pmlab({"sweep", cfg, "--out", dir + "/dup", "--threads", "1", "--join", csvs[0], csvs[1],
+                 csvs[2], csvs[1]});
+  test::expect_failure(r, 1, csvs[1] + ":2: point 1 again (also " + csvs[1] + ":2)");
+  std::string other_config = kConfig;
+  other_config.replace(other_config.find("points = 1000"), 13, "points = 2000");
+  const std::string other = test::write_file("cli/j2.toml", other_config);
+  r = run_pmlab({"sweep", other, "--out", dir + "/other", "--threads", "1", "--join", csvs[0],
+                 csvs[1], csvs[2]});
+  test::expect_failure(r, 1, csvs[0] + ":2: a row of no point of " + other);
+  // Shards that ran on one thread are not the points of a run on two.
+  r = run_pmlab({"sweep", cfg, "--out", dir + "/t2", "--threads", "2", "--join", csvs[0]});
+  test::expect_failure(r, 1, csvs[0] + ":2: a row of no point of " + cfg);
+  r = run_pmlab({"sweep", cfg, "--out", dir + "/s", "--shard", "1/2", "--join", csvs[0]});
+  test::expect_failure(r, 2, "--join writes a new CSV from finished shards");
+  for (const char* d : {"/two", "/dup", "/other", "/t2", "/s"})
+    EXPECT_FALSE(fs::exists(dir + d + "/c.csv"));
+}
+
 TEST(SweepCli, DryRunPrintsPointsAndWritesNothing) {
   const std::string cfg = test::write_file("cli/d.toml", kConfig);
   const std::string out = test::temp_dir() + "/dry_out";

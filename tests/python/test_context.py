@@ -1,5 +1,5 @@
 """A sweep as the driver runs it: sharded across processes, its CSVs joined
-in shard order, its config and figure beside it."""
+by pmlab sweep --join in point order, its config and figure beside it."""
 import pathlib
 
 from pmlab import csvio
@@ -23,12 +23,12 @@ def run(pmlab, tmp_path, shards):
     return [{k: r[k] for k in DETERMINISTIC} for r in csvio.read(str(out / "shards.csv"))]
 
 
-def test_shards_join_in_shard_order(pmlab, tmp_path):
+def test_shards_join_in_point_order(pmlab, tmp_path):
     one = run(pmlab, tmp_path, 1)
     three = run(pmlab, tmp_path, 3)
     assert len(one) == 6
-    # Shard i holds points i, i + 3: joined, shard 0's rows come first.
-    assert three == [one[i] for i in (0, 3, 1, 4, 2, 5)]
+    # Shard i holds points i, i + 3; joined, the rows are as one process wrote them.
+    assert three == one
 
 
 def test_a_failing_sweep_stops_the_run(pmlab, tmp_path):
