@@ -251,16 +251,13 @@ TopPlan plan_top(const Vec3f* pts, size_t n) {
       box.lo[a] = std::min(box.lo[a], sample[j][a]), box.hi[a] = std::max(box.hi[a], sample[j][a]);
   plan.axis.resize((size_t(1) << depth) - 1);
   plan.split.resize(plan.axis.size());
-  // NaN last, so that the order stays strict and weak (std::nth_element
-  // reads out of bounds otherwise).
   bool ok = true;
   auto plan_node = [&](auto& self, size_t i, Item* s, size_t m, Box b, int d) -> void {
     if (d == depth || !ok) return;
     const int axis = kd::largest_axis(b.lo, b.hi);
-    auto less = [axis](const Item& x, const Item& y) {
-      return x[axis] < y[axis] || (y[axis] != y[axis] && x[axis] == x[axis]);
-    };
-    std::nth_element(s, s + m / 2, s + m, less);
+    std::nth_element(s, s + m / 2, s + m, [axis](const Item& x, const Item& y) {
+      return kd::nan_last_less(x[axis], y[axis]);
+    });
     const float split = s[m / 2][axis];
     Item* mid = std::partition(s, s + m, [&](const Item& x) { return x[axis] < split; });
     const size_t left = size_t(mid - s);
@@ -304,10 +301,7 @@ std::unique_ptr<BucketKd::Top> BucketKd::split_top(Item* a, Item* spare, uint32_
   constexpr int kSample = 255;
   float sample[kSample];
   for (int j = 0; j < kSample; ++j) sample[j] = a[(uint64_t(2 * j + 1) * m) / (2 * kSample)][axis];
-  // NaN last, so that the order stays strict and weak (std::nth_element
-  // reads out of bounds otherwise).
-  std::nth_element(sample, sample + kSample / 2, sample + kSample,
-                   [](float x, float y) { return x < y || (y != y && x == x); });
+  std::nth_element(sample, sample + kSample / 2, sample + kSample, kd::nan_last_less);
   float split = sample[kSample / 2];
   uint32_t left = uint32_t(partition_into(axis, a, spare, m, split, m > parallel_above));
   if (left < m / 4 || left > m - m / 4) {  // many equal coordinates: the exact median

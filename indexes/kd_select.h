@@ -19,6 +19,12 @@ inline int largest_axis(const float lo[3], const float hi[3]) {
   return e1 > e2 ? 1 : 2;
 }
 
+// x < y with NaN after every number: a strict weak order, which
+// std::nth_element needs (with NaN compared as is it reads out of bounds).
+inline bool nan_last_less(float x, float y) {
+  return x < y || (y != y && x == x);
+}
+
 // A point during the build: x, y, z and the bits of its input row, as one
 // 16-byte vector (a GCC/Clang extension) so that every move is one load and
 // one store. A struct copy gets split into pieces, and a 16-byte load of

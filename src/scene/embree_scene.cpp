@@ -5,21 +5,6 @@
 
 namespace pmlab {
 
-namespace {
-RTCRay make_ray(const Vec3f& origin, const Vec3f& direction, float tnear, float tfar) {
-  RTCRay ray;
-  ray.org_x = origin.x, ray.org_y = origin.y, ray.org_z = origin.z;
-  ray.dir_x = direction.x, ray.dir_y = direction.y, ray.dir_z = direction.z;
-  ray.tnear = tnear;
-  ray.tfar = tfar;
-  ray.time = 0;
-  ray.mask = ~0u;
-  ray.id = 0;
-  ray.flags = 0;
-  return ray;
-}
-}  // namespace
-
 EmbreeScene::EmbreeScene(const Mesh& mesh) : mesh_(mesh) {
   device_ = new_embree_device(error_);
   scene_ = rtcNewScene(device_);
@@ -68,18 +53,12 @@ void EmbreeScene::check(const char* what) {
 
 std::optional<Hit> EmbreeScene::intersect(const Vec3f& origin, const Vec3f& direction, float tnear,
                                           float tfar) const {
-  RTCIntersectContext context;
-  rtcInitIntersectContext(&context);
-  RTCRayHit rh;
-  rh.ray = make_ray(origin, direction, tnear, tfar);
-  rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-  rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
-  rtcIntersect1(scene_, &context, &rh);
-  if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return std::nullopt;
+  TriangleHit t;
+  if (!intersect_triangle(origin, direction, t, tnear, tfar)) return std::nullopt;
   Hit hit;
-  hit.t = rh.ray.tfar;
+  hit.t = t.t;
   hit.point = origin + direction * hit.t;
-  hit.polygon = mesh_.triangle_polygon[rh.hit.primID];
+  hit.polygon = mesh_.triangle_polygon[t.triangle];
   hit.normal = Vec3f(mesh_.normals[hit.polygon]);
   return hit;
 }

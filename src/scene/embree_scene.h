@@ -41,14 +41,12 @@ class EmbreeScene {
   // and without intersect()'s polygon and normal lookups, for the photon
   // tracer's inner loop, which keeps what it reads per triangle in one table
   // (intersect() out of line cost ~70 instructions a ray beside Embree's ~600).
-  bool intersect_triangle(const Vec3f& origin, const Vec3f& direction, TriangleHit& hit) const {
+  bool intersect_triangle(const Vec3f& origin, const Vec3f& direction, TriangleHit& hit,
+                          float tnear = 0, float tfar = INFINITY) const {
     RTCIntersectContext context;
     rtcInitIntersectContext(&context);
     RTCRayHit rh;
-    rh.ray.org_x = origin.x, rh.ray.org_y = origin.y, rh.ray.org_z = origin.z;
-    rh.ray.dir_x = direction.x, rh.ray.dir_y = direction.y, rh.ray.dir_z = direction.z;
-    rh.ray.tnear = 0, rh.ray.tfar = INFINITY, rh.ray.time = 0;
-    rh.ray.mask = ~0u, rh.ray.id = 0, rh.ray.flags = 0;
+    rh.ray = make_ray(origin, direction, tnear, tfar);
     rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
     rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
     rtcIntersect1(scene_, &context, &rh);
@@ -67,6 +65,14 @@ class EmbreeScene {
   RTCScene handle() const { return scene_; }
 
  private:
+  static RTCRay make_ray(const Vec3f& origin, const Vec3f& direction, float tnear, float tfar) {
+    RTCRay ray;
+    ray.org_x = origin.x, ray.org_y = origin.y, ray.org_z = origin.z;
+    ray.dir_x = direction.x, ray.dir_y = direction.y, ray.dir_z = direction.z;
+    ray.tnear = tnear, ray.tfar = tfar, ray.time = 0;
+    ray.mask = ~0u, ray.id = 0, ray.flags = 0;
+    return ray;
+  }
   void attach_triangles();
   void check(const char* what);  // constructor only: releases and throws
 

@@ -563,7 +563,6 @@ size_t join_sweep_shards(const SweepConfig& config, const SweepKind& kind,
                          const std::vector<std::string>& csvs, const std::string& out_dir,
                          int threads_default) {
   const Grid grid(config, threads_default);
-  check_grid_limit(config, grid, true);
   const std::vector<std::string> header = sweep_columns(kind);
   const size_t param_columns = kind.params().size();
   std::map<std::string, uint64_t> index;  // a point's key: its number

@@ -276,7 +276,7 @@ class SceneSweepBuild : public SceneKind::Build {
     const std::vector<SurfaceQuery> qs =
         ref ? ref->queries : sample_surface_queries(mesh, p.queries, kSurfaceQuerySeed);
     const EstimateParams ep = estimate_params(p, mesh);
-    const IrradianceEstimator est(*maps_, ep, surfaces_.get());
+    const IrradianceEstimator est(*maps_, ep, surfaces_for(*maps_, surfaces_, ep));
     const long long reps = p.repetitions;
     SceneKind::Result m;
     m.timings.trace = {t_.trace_s};
@@ -346,7 +346,8 @@ class SceneSweepBuild : public SceneKind::Build {
   void build_maps(size_t k) {
     const Mesh& mesh = t_.scene.mesh;
     partition_s_.clear(), balance_s_.clear();
-    brute_same_.reset(), brute_same_surfaces_.reset();
+    // What was made of the maps before (surfaces_for makes them again).
+    surfaces_.reset(), brute_same_.reset(), brute_same_surfaces_.reset();
     for (long long r = 0; r < build_.repetitions; ++r) {
       Stopwatch partition;
       const EdgeTable edges = build_edge_table(mesh);
@@ -363,8 +364,15 @@ class SceneSweepBuild : public SceneKind::Build {
       maps_ = make_maps(build_.maps);
       balance_s_.push_back(balance.seconds());
     }
-    // For area = surface; a map id per triangle, cheap beside the maps.
-    surfaces_ = std::make_unique<MapSurfaces>(mesh, *t_.embree, *maps_);
+  }
+
+  // The maps' surfaces for area = surface, made on first use (nullptr for
+  // the other areas: a sweep of disc and hull builds none).
+  const MapSurfaces* surfaces_for(const PhotonMapSet& maps, std::unique_ptr<MapSurfaces>& surfaces,
+                                  const EstimateParams& ep) const {
+    if (ep.area != AreaMethod::surface) return nullptr;
+    if (!surfaces) surfaces = std::make_unique<MapSurfaces>(t_.scene.mesh, *t_.embree, maps);
+    return surfaces.get();
   }
 
   std::unique_ptr<PhotonMapSet> make_maps(const MapSetParams& params) const {
@@ -387,13 +395,16 @@ class SceneSweepBuild : public SceneKind::Build {
       bp.index = "brute";
       if (single) bp.mode = MapMode::single;
       maps = make_maps(bp);
-      surfaces = std::make_unique<MapSurfaces>(t_.scene.mesh, *t_.embree, *maps);
     }
     const auto key = std::make_tuple(single, ep.k, ep.max_dist, ep.disc, int(ep.area),
                                      ep.normal_cos, p.queries, p.reference.value_or("none"));
     auto it = refs_.find(key);
     if (it == refs_.end())
-      it = refs_.emplace(key, estimates(IrradianceEstimator(*maps, ep, surfaces.get()), qs)).first;
+      it = refs_
+               .emplace(
+                   key,
+                   estimates(IrradianceEstimator(*maps, ep, surfaces_for(*maps, surfaces, ep)), qs))
+               .first;
     return it->second;
   }
 
