@@ -8,6 +8,8 @@
 #include <stdexcept>
 #include <utility>
 
+#include "base/union_find.h"
+
 namespace pmlab {
 
 std::string merge_summary(const MergeRecord& r) {
@@ -68,9 +70,9 @@ MergedPartition merge_small_maps(const Mesh& mesh, const EdgeTable& edges,
   std::vector<uint64_t> count = photons_per_partition;
   for (uint64_t c : count) rec.maps_before += c > 0;
 
-  // into[a]: the partition a merged into (a itself while it stands).
-  std::vector<uint32_t> into(n);
-  for (uint32_t a = 0; a < n; ++a) into[a] = a;
+  // The groups merged so far; which partitions stand (keep their own
+  // creases and counts) is the loop's business, not the sets'.
+  UnionFind groups(n);
   // The standing partitions below the threshold, fewest photons first, then lowest id.
   std::set<std::pair<uint64_t, uint32_t>> small;
   for (uint32_t a = 0; a < n; ++a)
@@ -93,7 +95,7 @@ MergedPartition merge_small_maps(const Mesh& mesh, const EdgeTable& edges,
     rec.largest_crease_deg = std::max(rec.largest_crease_deg, deg);
     count[b] += count[a];
     count[a] = 0;
-    into[a] = b;
+    groups.unite(a, b);
     std::map<uint32_t, double> from = std::move(crease[a]);
     crease[a].clear();
     crease[b].erase(a);
@@ -107,18 +109,12 @@ MergedPartition merge_small_maps(const Mesh& mesh, const EdgeTable& edges,
   }
 
   // Dense new ids in order of each group's lowest polygon.
-  auto root = [&](uint32_t a) {
-    uint32_t r = a;
-    while (into[r] != r) r = into[r];
-    while (into[a] != r) a = std::exchange(into[a], r);  // chains of merges are walked once
-    return r;
-  };
   std::vector<int32_t> new_id(n, -1);
   std::vector<uint32_t> members;
   out.partition_of_polygon.assign(part_of.size(), -1);
   for (size_t poly = 0; poly < part_of.size(); ++poly) {
     if (part_of[poly] < 0) continue;
-    int32_t& id = new_id[root(uint32_t(part_of[poly]))];
+    int32_t& id = new_id[groups.find(uint32_t(part_of[poly]))];
     if (id < 0) {
       id = int32_t(out.partitions++);
       out.photons.push_back(0);
@@ -128,7 +124,7 @@ MergedPartition merge_small_maps(const Mesh& mesh, const EdgeTable& edges,
   }
   // Partitions own at least one polygon each, so every one has a group.
   for (uint32_t a = 0; a < n; ++a) {
-    const int32_t id = new_id[root(a)];
+    const int32_t id = new_id[groups.find(a)];
     if (id < 0) continue;
     ++members[size_t(id)];
     out.photons[size_t(id)] += photons_per_partition[a];
