@@ -86,9 +86,23 @@ endfunction()
 # files, progress, union-find, Morton order, memory budget, aligned storage.
 # The Embree device is its own target, linked by the Embree users only.
 file(GLOB PMLAB_BASE_SOURCES CONFIGURE_DEPENDS src/base/*.cpp)
-list(FILTER PMLAB_BASE_SOURCES EXCLUDE REGEX "/embree_device\\.cpp$")
-pmlab_layer(pmlab_base SOURCES ${PMLAB_BASE_SOURCES} PUBLIC TBB::tbb PRIVATE PkgConfig::STB)
+list(FILTER PMLAB_BASE_SOURCES EXCLUDE REGEX "/(embree_device|mpi_comm)\\.cpp$")
+pmlab_layer(pmlab_base SOURCES ${PMLAB_BASE_SOURCES} PUBLIC TBB::tbb ${CMAKE_DL_LIBS}
+  PRIVATE PkgConfig::STB)
 pmlab_layer(pmlab_embree_device SOURCES src/base/embree_device.cpp PUBLIC embree)
+
+# MPI (base/comm.h): a module next to pmlab that init_world loads only when an
+# MPI launcher started the process, so that a plain pmlab neither links
+# libmpi nor pays for MPI_Init.
+set(MPI_CXX_SKIP_MPICXX ON)  # the C API only: no libmpi_cxx
+find_package(MPI REQUIRED COMPONENTS CXX)
+add_library(pmlab-mpi MODULE src/base/mpi_comm.cpp)
+target_include_directories(pmlab-mpi PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(pmlab-mpi PRIVATE MPI::MPI_CXX)
+set_target_properties(pmlab-mpi PROPERTIES PREFIX "" LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+if(NOT PMLAB_SANITIZE AND NOT PMLAB_FUZZ)
+  target_link_options(pmlab-mpi PRIVATE -Wl,--no-undefined)
+endif()
 
 # indexes: the index interface, the registry and one back end per file.
 file(GLOB PMLAB_INDEX_SOURCES CONFIGURE_DEPENDS indexes/*.cpp)
@@ -192,6 +206,7 @@ set_source_files_properties(src/study/environment.cpp PROPERTIES COMPILE_DEFINIT
 file(GLOB PMLAB_CLI_SOURCES CONFIGURE_DEPENDS src/cli/*.cpp)
 add_executable(pmlab ${PMLAB_CLI_SOURCES})
 target_link_libraries(pmlab PRIVATE pmlab_study CLI11::CLI11 tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json)
+add_dependencies(pmlab pmlab-mpi)
 
 find_package(benchmark REQUIRED)
 add_executable(pmlab-bench experiments/index_bench.cpp experiments/index_bench_ratios.cpp)
@@ -238,6 +253,15 @@ if(PMLAB_TESTS)
                  DIR ${CMAKE_BINARY_DIR}/test-plugins)
     target_compile_definitions(pmlab-plugin-broken-${mode} PRIVATE PMLAB_BROKEN_${mode})
     list(APPEND PMLAB_TEST_PLUGINS pmlab-plugin-broken-${mode})
+  endforeach()
+  # Comm over MPI, under tests/mpirun at 1 to 3 ranks (next to pmlab-mpi.so,
+  # which init_world looks for beside the executable).
+  add_executable(pmlab-mpi-check tests/mpi/comm_check.cpp)
+  target_link_libraries(pmlab-mpi-check PRIVATE pmlab_base)
+  add_dependencies(pmlab-mpi-check pmlab-mpi)
+  foreach(ranks 1 2 3)
+    add_test(NAME MpiComm.Ranks${ranks}
+             COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tests/mpirun -np ${ranks} $<TARGET_FILE:pmlab-mpi-check> ${ranks})
   endforeach()
   # One test program per layer, linked to that layer alone (and so to the
   # ones below it): a test that needs a higher layer does not link.
