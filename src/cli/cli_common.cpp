@@ -89,6 +89,12 @@ void add_output_args(CLI::App& cmd, OutputArgs& args) {
   add_max_memory_arg(cmd);
 }
 
+void add_distributed_flag(CLI::App& cmd, bool& distributed) {
+  cmd.add_flag("--distributed", distributed,
+               "Under an MPI launcher (mpirun, srun): divide the work among the ranks, the "
+               "outputs equal to one process's (without one: the distributed code on one rank)");
+}
+
 void add_max_memory_arg(CLI::App& cmd) {
   const CLI::Validator size(
       [](std::string& text) {

@@ -40,6 +40,10 @@ struct OutputArgs {
 };
 // --json, --threads and --max-memory.
 void add_output_args(CLI::App& cmd, OutputArgs& args);
+// --distributed: under an MPI launcher, divide the command's work among the
+// ranks (without a launcher: the distributed code on one rank).
+void add_distributed_flag(CLI::App& cmd, bool& distributed);
+
 // --max-memory SIZE (base/memory_budget.h), which sets the process's memory
 // budget; a bad PMLAB_MAX_MEMORY exits 2 once the command line is parsed.
 void add_max_memory_arg(CLI::App& cmd);

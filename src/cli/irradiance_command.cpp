@@ -4,18 +4,17 @@
 // (photon/estimate_file.h), the query columns plus e_r,e_g,e_b,n_found,r2;
 // with --precompute n_found is 1 when a precomputed photon answered (0
 // otherwise) and r2 its squared distance.
-#include <tbb/enumerable_thread_specific.h>
-#include <tbb/parallel_for.h>
-
 #include <iostream>
 #include <optional>
 
 #include "base/atomic_file.h"
-#include "base/progress.h"
+#include "base/comm.h"
 #include "base/stopwatch.h"
 #include "cli/cli_common.h"
 #include "cli/pipeline.h"
 #include "photon/estimate_file.h"
+#include "photon/query_answer.h"
+#include "photon/query_routing.h"
 #include "photon/surface_queries.h"
 
 namespace pmlab::cli {
@@ -37,42 +36,41 @@ void run(IrradianceArgs& a, const OutputArgs& out) {
   inputs.push_back({"--queries", a.queries});
   check_outputs_are_not_inputs({{"--out", a.out}}, inputs);
   std::unique_ptr<Pipeline> p = load_stage(a.pipeline);
-  AtomicFile file(a.out);  // an unwritable path fails before the work
+  // A distributed run: rank 0 reads the queries and writes the answers.
+  const bool writer = world().rank() == 0 || !a.pipeline.distributed;
+  std::optional<AtomicFile> file;
+  if (writer) file.emplace(a.out);  // an unwritable path fails before the work
   Stopwatch read;
-  SurfaceQueryFile queries =
-      read_surface_queries(a.queries, p->scene.mesh, *p->embree, estimate_columns());
+  SurfaceQueryFile queries;
+  if (writer)
+    queries = read_surface_queries(a.queries, p->scene.mesh, *p->embree, estimate_columns());
   p->seconds["load"] += read.seconds();
   run_photon_stages(*p, a.pipeline);
 
   Stopwatch estimate;
   const size_t n = queries.queries.size();
-  std::vector<Estimate> results(n);
-  struct Local {
-    EstimateScratch scratch;
-    QueryStats stats;
-  };
-  tbb::enumerable_thread_specific<Local> locals;
-  Progress progress("irradiance", n, "queries");
-  tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 64), [&](const tbb::blocked_range<size_t>& r) {
-    Local& local = locals.local();
-    for (size_t i = r.begin(); i != r.end(); ++i) {
-      const SurfaceQuery& q = queries.queries[i];
-      if (p->precomputed) {
-        PrecomputedLookup l = p->precomputed->lookup(q, local.scratch.found, local.stats);
-        results[i] = {l.irradiance, l.found ? 1u : 0u, l.dist2};
-      } else {
-        results[i] = p->estimator->estimate(q, local.scratch, local.stats);
-      }
-    }
-    progress.add(r.size());
-  });
-  progress.finish();
   QueryStats stats;
-  for (const Local& l : locals) stats += l.stats;
+  const PrecomputedIrradiance* pre = p->precomputed.get();
+  std::vector<Estimate> results;
+  if (p->distributed) {
+    results = answer_distributed(world(), *p->maps, p->distributed->owner, *p->estimator, pre,
+                                 queries.queries, stats, "irradiance");
+    const std::vector<uint64_t> sum = all_sum(
+        world(), std::vector<uint64_t>{stats.queries, stats.nodes_visited, stats.distances});
+    stats = {sum[0], sum[1], sum[2]};
+  } else {
+    results = answer_queries(*p->estimator, pre, queries.queries, stats, "irradiance");
+  }
   p->seconds["estimate"] = estimate.seconds();
+  Json distributed;
+  if (p->distributed) {
+    p->distributed->mine.estimate = p->seconds["estimate"];
+    distributed = distributed_json(*p);
+  }
+  if (!writer) return;
 
-  write_estimate_csv(file.stream(), queries, results);
-  file.commit();
+  write_estimate_csv(file->stream(), queries, results);
+  file->commit();
 
   Json j;
   j["command"] = "irradiance";
@@ -84,6 +82,7 @@ void run(IrradianceArgs& a, const OutputArgs& out) {
   j["estimate_us_per_query"] = 1e6 * p->seconds["estimate"] / double(n);
   p->seconds["total"] = total.seconds();
   j["time_s"] = stage_seconds_json(p->seconds);
+  if (p->distributed) j["distributed"] = distributed;
   if (out.json) {
     std::cerr << pipeline_summary(*p);
     return print_json(j);

@@ -3,9 +3,12 @@
 #include <cmath>
 #include <sstream>
 
+#include "base/comm.h"
 #include "base/error.h"
+#include "base/resident_memory.h"
 #include "base/stopwatch.h"
 #include "cli/integer_option.h"
+#include "photon/photon_exchange.h"
 
 namespace pmlab::cli {
 
@@ -57,15 +60,28 @@ void add_pipeline_args(CLI::App& cmd, PipelineArgs& a) {
                      "Estimates from fewer contributing photons are zero");
   add_integer_option(cmd, "--stride", p.precomputation.stride,
                      "Precompute the irradiance at every stride-th photon (tracer order)");
+  add_distributed_flag(cmd, a.distributed);
   cmd.add_option("--normal-cos", p.estimate.normal_cos,
                  "Shared maps: a precomputed photon answers a lookup when n . n_query >= this; "
                  "with --area surface, photons and polygons count when their polygon's n . "
                  "n_query >= this");
 }
 
+void check_distribution(const PipelineArgs& a) {
+  const int ranks = world().size();
+  if (ranks > 1 && !a.distributed)
+    throw UsageError("this command runs under an MPI launcher with " + std::to_string(ranks) +
+                     " ranks: add --distributed to divide its work among them");
+  if (ranks > 1 && a.params.maps.mode == MapMode::single)
+    throw UsageError("--maps single cannot be distributed over " + std::to_string(ranks) +
+                     " ranks: one map cannot be split by partition (use --maps topology, auto or "
+                     "merged; docs/pipeline.md, \"Distributed maps\")");
+}
+
 std::unique_ptr<Pipeline> load_stage(PipelineArgs& a) {
   PipelineParams& p = a.params;
   p.maps.mode = parse_map_mode(a.mode);
+  check_distribution(a);
   p.estimate.area = parse_area_method(a.area);
   p.scene = a.scene.scene;
   p.scene_options = a.scene.options();
@@ -82,6 +98,21 @@ std::unique_ptr<Pipeline> load_stage(PipelineArgs& a) {
 }
 
 void run_photon_stages(Pipeline& p, const PipelineArgs& a) {
+  if (a.distributed) {
+    Comm& comm = world();
+    Stopwatch trace;
+    TracedShare share = a.photons.photons_in.empty()
+                            ? trace_distributed_checked(
+                                  comm, p.scene, *p.embree, a.photons.params, p.bytes_per_photon,
+                                  "--photons " + std::to_string(a.photons.params.photons))
+                            : share_of(comm, obtain_photons(p.scene, *p.embree, a.photons,
+                                                            p.bytes_per_photon, &p.trace_params));
+    if (a.photons.photons_in.empty()) p.trace_params = a.photons.params;
+    const double traced = p.seconds["trace"] = trace.seconds();
+    distributed_map_stages(comm, p, a.params, std::move(share));
+    p.distributed->mine.trace = traced;
+    return;
+  }
   Stopwatch trace;
   p.traced = obtain_photons(p.scene, *p.embree, a.photons, p.bytes_per_photon, &p.trace_params);
   p.seconds["trace"] = trace.seconds();
@@ -102,7 +133,8 @@ Json pipeline_json(const Pipeline& p, const PipelineArgs& a) {
   Json j;
   j["scene"] = p.scene.source;
   j["mode"] = map_mode_name(params.maps.mode);
-  j["index"] = maps.maps() ? maps.map(0).index->spec() : params.maps.index;
+  const MapFigures& f = p.figures;
+  j["index"] = f.index_spec;
   j["alpha"] = params.partition.alpha_deg;
   j["seams"] = params.partition.seams;
   j["maps"] = maps.maps();
@@ -130,30 +162,78 @@ Json pipeline_json(const Pipeline& p, const PipelineArgs& a) {
                   {"small_left", m.small_left},
                   {"largest_crease_deg", m.merges ? Json(m.largest_crease_deg) : Json(nullptr)}};
   }
-  size_t largest = 0;
-  for (size_t m = 0; m < maps.maps(); ++m) largest = std::max(largest, maps.map(m).size());
-  j["largest_map_photons"] = largest;
+  j["largest_map_photons"] = f.largest_map;
   j["k"] = params.estimate.k;
   j["max_dist"] = params.estimate.max_dist;
   j["area"] = area_method_name(params.estimate.area);
   j["trace"] = trace_json(p.traced.stats);
-  const size_t n = maps.photons();
-  j["bytes_per_photon"] = {
-      {"index", per_photon(double(maps.index_bytes()), n)},
-      {"payload", per_photon(double(maps.payload_bytes()), n)},
-      {"total", per_photon(double(maps.index_bytes() + maps.payload_bytes()), n)}};
+  const size_t n = f.photons;
+  j["bytes_per_photon"] = {{"index", per_photon(double(f.index_bytes), n)},
+                           {"payload", per_photon(double(f.payload_bytes), n)},
+                           {"total", per_photon(double(f.index_bytes + f.payload_bytes), n)}};
   if (p.precomputed) {
-    const PrecomputedIrradiance& pre = *p.precomputed;
+    const size_t pre = f.precomputed;
     j["precompute"] = {{"stride", params.precomputation.stride},
-                       {"photons", pre.count()},
+                       {"photons", pre},
                        {"payload_bytes_per_photon",
                         {{"single", PrecomputedIrradiance::payload_bytes(true)},
                          {"topology", PrecomputedIrradiance::payload_bytes(false)}}},
                        {"bytes_per_photon",
-                        {{"index", per_photon(double(pre.index_bytes()), pre.count())},
-                         {"payload", per_photon(double(pre.payload_bytes()), pre.count())}}}};
+                        {{"index", per_photon(double(f.precomputed_index_bytes), pre)},
+                         {"payload", per_photon(double(f.precomputed_payload_bytes), pre)}}}};
   }
   return j;
+}
+
+namespace {
+
+// A rank's figures on the wire (every field 8 bytes: no padding).
+struct RankFigures {
+  RankRecord record;
+  uint64_t bytes_sent, bytes_received, peak_rss;
+};
+
+}  // namespace
+
+Json distributed_json(const Pipeline& p) {
+  Comm& comm = *p.distributed->comm;
+  const std::optional<size_t> peak = peak_resident_bytes();
+  const RankFigures mine{p.distributed->mine, comm.bytes_sent(), comm.bytes_received(),
+                         peak.value_or(0)};
+  const std::vector<RankFigures> all = all_gather_value(comm, mine);
+  const std::string& host = comm.host();
+  const std::vector<Bytes> hosts = comm.all_gather(Bytes(host.begin(), host.end()));
+  if (comm.rank() != 0) return nullptr;
+  Json per_rank = Json::array();
+  uint64_t most_owned = 0, owned = 0, largest_peak = 0;
+  for (size_t r = 0; r < all.size(); ++r) {
+    const RankRecord& m = all[r].record;
+    per_rank.push_back({{"rank", r},
+                        {"host", std::string(hosts[r].begin(), hosts[r].end())},
+                        {"photons_traced", m.photons_traced},
+                        {"photons_received", m.photons_received},
+                        {"maps_owned", m.maps_owned},
+                        {"photons_owned", m.photons_owned},
+                        {"map_bytes", m.map_bytes},
+                        {"bytes_sent", all[r].bytes_sent},
+                        {"bytes_received", all[r].bytes_received},
+                        {"peak_rss_bytes", all[r].peak_rss},
+                        {"time_s",
+                         {{"trace", m.trace},
+                          {"exchange", m.exchange},
+                          {"balance", m.balance},
+                          {"precompute", m.precompute},
+                          {"estimate", m.estimate}}}});
+    most_owned = std::max(most_owned, m.photons_owned);
+    owned += m.photons_owned;
+    largest_peak = std::max(largest_peak, all[r].peak_rss);
+  }
+  const double mean = double(owned) / double(all.size());
+  return {
+      {"ranks", all.size()},
+      {"per_rank", per_rank},
+      {"photons_owned_max_over_mean", mean > 0 ? Json(double(most_owned) / mean) : Json(nullptr)},
+      {"largest_rank_peak_rss_bytes", largest_peak}};
 }
 
 Json stage_seconds_json(const StageSeconds& seconds) {

@@ -23,6 +23,7 @@ struct PipelineArgs {
   std::string mode = "topology";  // --maps
   std::string area = "disc";      // --area
   const CLI::Option* max_dist_flag = nullptr;
+  bool distributed = false;  // --distributed (photon/pipeline.h, distributed_map_stages)
 };
 
 // The partitioner's flags (pmlab partition has them too).
@@ -38,8 +39,20 @@ void add_pipeline_args(CLI::App& cmd, PipelineArgs& args);
 std::unique_ptr<Pipeline> load_stage(PipelineArgs& args);
 
 // Photons (read with --photons-in, else traced), partition, maps, estimator
-// and, with args.params.precompute, the precomputation.
+// and, with args.params.precompute, the precomputation. With --distributed,
+// on every rank of world() (trace_distributed_checked, or a --photons-in
+// file's share, then distributed_map_stages).
 void run_photon_stages(Pipeline& p, const PipelineArgs& args);
+
+// UsageError unless the ranks can run this: under a launcher with N > 1
+// without --distributed, or --maps single at N > 1. load_stage calls it.
+void check_distribution(const PipelineArgs& args);
+
+// The JSON's "distributed" object of a distributed run (collective: every
+// rank calls it, after p.distributed->mine.estimate is set): every rank's
+// record, host, bytes sent and received and peak resident memory, the
+// photons owned max / mean and the largest rank's peak. Null on ranks but 0.
+Json distributed_json(const Pipeline& p);
 
 // The figures every photon-map command reports: maps, partitions, emitted,
 // stored, auto (for --maps auto), trace, memory, precompute.

@@ -6,6 +6,7 @@
 #include <iostream>
 
 #include "base/atomic_file.h"
+#include "base/comm.h"
 #include "base/error.h"
 #include "base/image.h"
 #include "base/memory_budget.h"
@@ -13,6 +14,9 @@
 #include "cli/cli_common.h"
 #include "cli/integer_option.h"
 #include "cli/pipeline.h"
+#include "photon/distributed_render.h"
+#include "photon/query_answer.h"
+#include "photon/query_routing.h"
 #include "photon/render.h"
 #include "scene/camera.h"
 
@@ -46,23 +50,47 @@ void run(RenderArgs& a, const OutputArgs& out) {
   std::unique_ptr<Pipeline> p = load_stage(a.pipeline);
   Camera camera = default_camera(p->scene);
   if (!a.camera.empty()) camera = parse_camera(a.camera, camera);
+  const bool writer = world().rank() == 0 || !a.pipeline.distributed;
   // After every usage check (exit 2 first), before the work.
-  check_writable(a.out);  // an unwritable path fails here
+  if (writer) check_writable(a.out);  // an unwritable path fails here
   run_photon_stages(*p, a.pipeline);
 
   tbb::enumerable_thread_specific<EstimateScratch> scratch;
   const Pipeline& pl = *p;
+  const PrecomputedIrradiance* pre = pl.precomputed.get();
   IrradianceLookup indirect = [&](const SurfacePoint& x) {
     EstimateScratch& s = scratch.local();
     QueryStats stats;
-    SurfaceQuery q{x.position, x.normal, x.polygon};
-    if (pl.precomputed) return pl.precomputed->lookup(q, s.found, stats).irradiance;
-    return pl.estimator->estimate(q, s, stats).irradiance;
+    return answer_query(*pl.estimator, pre, {x.position, x.normal, x.polygon}, s, stats).irradiance;
   };
   Stopwatch render;
-  Image image = pmlab::render(p->scene.mesh, *p->embree, camera, a.render, indirect,
-                              p->maps->map_of_polygon());
-  p->seconds["render"] = render.seconds();
+  Image image;
+  Json distributed;
+  if (p->distributed) {
+    // Each round's lookups answered by their maps' owners.
+    const ResolveLookups resolve = [&](const std::vector<SurfacePoint>& points) {
+      std::vector<SurfaceQuery> queries(points.size());
+      for (size_t i = 0; i < points.size(); ++i)
+        queries[i] = {points[i].position, points[i].normal, points[i].polygon};
+      QueryStats stats;
+      const std::vector<Estimate> answers = answer_distributed(
+          world(), *pl.maps, pl.distributed->owner, *pl.estimator, pre, queries, stats, "lookups");
+      std::vector<Rgb> e(answers.size());
+      for (size_t i = 0; i < answers.size(); ++i) e[i] = answers[i].irradiance;
+      return e;
+    };
+    const PixelRenderer renderer(p->scene.mesh, *p->embree, camera, a.render,
+                                 p->maps->map_of_polygon());
+    image = render_distributed(world(), renderer, a.render, resolve, 0);
+    p->seconds["render"] = render.seconds();
+    p->distributed->mine.estimate = p->seconds["render"];
+    distributed = distributed_json(*p);
+    if (!writer) return;
+  } else {
+    image = pmlab::render(p->scene.mesh, *p->embree, camera, a.render, indirect,
+                          p->maps->map_of_polygon());
+    p->seconds["render"] = render.seconds();
+  }
   write_image(a.out, image, image_exposure(a.render));
 
   Json j;
@@ -77,6 +105,7 @@ void run(RenderArgs& a, const OutputArgs& out) {
   j["show"] = show_name(a.render.show);
   j["indirect"] = shaded ? (p->precomputed ? "precomputed" : "estimate") : "none";
   j["out"] = a.out;
+  if (p->distributed) j["distributed"] = distributed;
   p->seconds["total"] = total.seconds();
   j["time_s"] = stage_seconds_json(p->seconds);
   if (out.json) {

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <numeric>
 #include <sstream>
 #include <stdexcept>
 
@@ -60,14 +61,9 @@ std::string percent(double part, double whole) {
 
 }  // namespace
 
-PhotonMapSet::PhotonMapSet(const std::vector<Photon>& photons,
-                           const std::vector<int32_t>& partition_of_polygon, uint32_t partitions,
-                           const MapSetParams& params,
-                           const std::vector<uint8_t>& shared_partitions)
-    : params_(params), map_of_polygon_(partition_of_polygon.size(), -1) {
-  check_map_set_params(params);
-  if (params.mode == MapMode::merged && shared_partitions.size() != partitions)
-    throw std::invalid_argument("PhotonMapSet: merged mode needs a shared flag per partition");
+std::vector<uint64_t> PhotonMapSet::count_photons(const std::vector<Photon>& photons,
+                                                  const std::vector<int32_t>& partition_of_polygon,
+                                                  uint32_t partitions) {
   const size_t polygons = partition_of_polygon.size();
   std::vector<uint64_t> count(partitions, 0);
   for (const Photon& p : photons) {
@@ -80,12 +76,34 @@ PhotonMapSet::PhotonMapSet(const std::vector<Photon>& photons,
                        ", which is degenerate and has no map (photons of another scene?)");
     ++count[size_t(part)];
   }
+  return count;
+}
+
+PhotonMapSet::PhotonMapSet(const std::vector<Photon>& photons,
+                           const std::vector<int32_t>& partition_of_polygon, uint32_t partitions,
+                           const MapSetParams& params,
+                           const std::vector<uint8_t>& shared_partitions)
+    : PhotonMapSet(count_photons(photons, partition_of_polygon, partitions), partition_of_polygon,
+                   params, shared_partitions) {
+  fill(photons);
+}
+
+PhotonMapSet::PhotonMapSet(const std::vector<uint64_t>& count,
+                           const std::vector<int32_t>& partition_of_polygon,
+                           const MapSetParams& params,
+                           const std::vector<uint8_t>& shared_partitions)
+    : params_(params), map_of_polygon_(partition_of_polygon.size(), -1) {
+  check_map_set_params(params);
+  const uint32_t partitions = uint32_t(count.size());
+  if (params.mode == MapMode::merged && shared_partitions.size() != partitions)
+    throw std::invalid_argument("PhotonMapSet: merged mode needs a shared flag per partition");
+  const size_t polygons = partition_of_polygon.size();
 
   // map_of_partition[part]: its map, or -1.
   std::vector<int32_t> map_of_partition(partitions, -1);
   MapMode mode = params.mode;
   if (mode == MapMode::automatic) {
-    uint64_t small = 0, total = photons.size();
+    uint64_t small = 0, total = std::accumulate(count.begin(), count.end(), uint64_t(0));
     for (uint64_t c : count)
       if (c > 0 && c < params.min_photons) small += c, ++auto_.shared_partitions;
     auto_.shared_photons = small;
@@ -140,15 +158,34 @@ PhotonMapSet::PhotonMapSet(const std::vector<Photon>& photons,
     int32_t part = partition_of_polygon[poly];
     if (part >= 0) map_of_polygon_[poly] = map_of_partition[size_t(part)];
   }
-
-  std::vector<uint8_t> wanted(maps_.size(), 1);
-  gather(photons, wanted);
-  std::vector<uint32_t> all(maps_.size());
-  for (uint32_t m = 0; m < all.size(); ++m) all[m] = m;
-  build(all);
+  planned_.assign(maps_.size(), 0);
+  for (uint32_t part = 0; part < partitions; ++part)
+    if (map_of_partition[part] >= 0) planned_[size_t(map_of_partition[part])] += count[part];
 }
 
-void PhotonMapSet::gather(const std::vector<Photon>& photons, const std::vector<uint8_t>& wanted) {
+void PhotonMapSet::fill(const std::vector<Photon>& photons,
+                        const std::vector<uint32_t>& tracer_index,
+                        const std::vector<uint8_t>& owned) {
+  if (!tracer_index.empty() && tracer_index.size() != photons.size())
+    throw std::invalid_argument("PhotonMapSet::fill: a tracer index per photon");
+  std::vector<uint8_t> wanted = owned.empty() ? std::vector<uint8_t>(maps_.size(), 1) : owned;
+  if (wanted.size() != maps_.size())
+    throw std::invalid_argument("PhotonMapSet::fill: an owned flag per map");
+  gather(photons, wanted, tracer_index);
+  std::vector<uint32_t> which;
+  for (uint32_t m = 0; m < maps_.size(); ++m)
+    if (wanted[m]) {
+      if (maps_[m].size() != planned_[m])
+        throw std::logic_error("PhotonMapSet::fill: map " + std::to_string(m) + " got " +
+                               std::to_string(maps_[m].size()) + " photons, the layout counted " +
+                               std::to_string(planned_[m]));
+      which.push_back(m);
+    }
+  build(which);
+}
+
+void PhotonMapSet::gather(const std::vector<Photon>& photons, const std::vector<uint8_t>& wanted,
+                          const std::vector<uint32_t>& tracer_index) {
   // A parallel counting sort, chunk by chunk: count each chunk's photons per
   // map, give each (chunk, map) its range in chunk order, scatter their
   // positions and tracer indices. Every map gets its photons in the tracer's
@@ -195,6 +232,7 @@ void PhotonMapSet::gather(const std::vector<Photon>& photons, const std::vector<
     }
   });
 
+  // (map.photon holds the local index until the Morton pass below.)
   // Then each map in Morton order of its positions (ties in tracer order): an
   // estimate reads the payload of its neighbours by row, and in tracer order
   // rows are spatially random, about one cache miss a neighbour; in Morton
@@ -212,9 +250,9 @@ void PhotonMapSet::gather(const std::vector<Photon>& photons, const std::vector<
             // The photons are read in a random order: ask for one kPrefetch rows ahead.
             if (r + kPrefetch < range.end())
               __builtin_prefetch(&photons[map.photon[order[r + kPrefetch]]]);
-            const uint32_t i = map.photon[order[r]];  // the photon for row r, by its tracer index
+            const uint32_t i = map.photon[order[r]];  // the photon for row r, by its local index
             const Photon& p = photons[i];
-            order[r] = i;  // order becomes the photon column
+            order[r] = tracer_index.empty() ? i : tracer_index[i];  // becomes the photon column
             map.positions[r] = p.position;
             map.power[r] = p.power;
             map.direction[r] = p.direction;

@@ -83,6 +83,32 @@ class PhotonMapSet {
                uint32_t partitions, const MapSetParams& params,
                const std::vector<uint8_t>& shared_partitions = {});
 
+  // The layout alone, decided from the photons per partition (a distributed
+  // run's, summed over its ranks): which maps exist, which polygon searches
+  // which, auto's choice. No map holds photons until fill(). The arguments
+  // are the constructor's, partition_photons.size() partitions.
+  PhotonMapSet(const std::vector<uint64_t>& partition_photons,
+               const std::vector<int32_t>& partition_of_polygon, const MapSetParams& params,
+               const std::vector<uint8_t>& shared_partitions = {});
+
+  // Gathers and builds the maps m with owned[m] (every map when owned is
+  // empty) from `photons`, photons[i] being the tracer's photon
+  // tracer_index[i] (increasing; empty: i), which the maps' photon column
+  // holds. A distributed run's rank fills the maps it owns, each from all of
+  // its photons, and the others stay empty, without an index.
+  // std::logic_error when an owned map's photons are not the layout's count.
+  void fill(const std::vector<Photon>& photons, const std::vector<uint32_t>& tracer_index = {},
+            const std::vector<uint8_t>& owned = {});
+
+  // Photons per partition (InputError for a photon on a polygon out of
+  // range or without a partition: photons of another scene).
+  static std::vector<uint64_t> count_photons(const std::vector<Photon>& photons,
+                                             const std::vector<int32_t>& partition_of_polygon,
+                                             uint32_t partitions);
+
+  // Photons per map as the layout counted them (the whole run's, filled or not).
+  const std::vector<uint64_t>& planned_photons() const { return planned_; }
+
   MapMode mode() const { return params_.mode; }
   const MapSetParams& params() const { return params_; }
   size_t maps() const { return maps_.size(); }
@@ -105,12 +131,14 @@ class PhotonMapSet {
   size_t payload_bytes() const;
 
  private:
-  void gather(const std::vector<Photon>& photons, const std::vector<uint8_t>& wanted);
+  void gather(const std::vector<Photon>& photons, const std::vector<uint8_t>& wanted,
+              const std::vector<uint32_t>& tracer_index = {});
   void build(const std::vector<uint32_t>& which);
 
   MapSetParams params_;
   std::vector<int32_t> map_of_polygon_;
   std::vector<PhotonMap> maps_;
+  std::vector<uint64_t> planned_;  // per map
   AutoChoice auto_;
 };
 

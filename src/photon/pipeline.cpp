@@ -2,10 +2,13 @@
 
 #include <cmath>
 
+#include "base/error.h"
 #include "base/memory_budget.h"
 #include "base/points_csv.h"
 #include "base/stopwatch.h"
 #include "indexes/registry.h"
+#include "photon/map_assignment.h"
+#include "photon/photon_exchange.h"
 #include "scene/edge_table.h"
 
 namespace pmlab {
@@ -119,6 +122,46 @@ MergedPartition merge_stage(const Mesh& mesh, const EdgeTable& edges, const Part
                           params.partition.unoriented);
 }
 
+namespace {
+
+// The area's surfaces, the estimator and, when asked, the precomputation
+// over p.maps (the maps this rank filled).
+void estimator_stages(Pipeline& p, const PipelineParams& params) {
+  if (params.estimate.area == AreaMethod::surface)
+    p.surfaces = std::make_unique<MapSurfaces>(p.scene.mesh, *p.embree, *p.maps);
+  p.estimator = std::make_unique<IrradianceEstimator>(*p.maps, params.estimate, p.surfaces.get());
+
+  if (params.precompute) {
+    Stopwatch pre;
+    p.precomputed =
+        std::make_unique<PrecomputedIrradiance>(*p.estimator, p.scene.mesh, params.precomputation);
+    p.seconds["precompute"] = pre.seconds();
+  }
+}
+
+// The figures of the maps this process holds (index_spec and largest_map
+// from the layout: every rank has it).
+MapFigures local_figures(const Pipeline& p, const PipelineParams& params) {
+  MapFigures f;
+  const PhotonMapSet& maps = *p.maps;
+  // As the back end names itself (a rank may own no map 0 and build it).
+  f.index_spec = maps.maps() == 0    ? params.maps.index
+                 : maps.map(0).index ? maps.map(0).index->spec()
+                                     : make_index(params.maps.index)->spec();
+  for (uint64_t n : maps.planned_photons()) f.largest_map = std::max(f.largest_map, n);
+  f.photons = maps.photons();
+  f.index_bytes = maps.index_bytes();
+  f.payload_bytes = maps.payload_bytes();
+  if (p.precomputed) {
+    f.precomputed = p.precomputed->count();
+    f.precomputed_index_bytes = p.precomputed->index_bytes();
+    f.precomputed_payload_bytes = p.precomputed->payload_bytes();
+  }
+  return f;
+}
+
+}  // namespace
+
 void map_stages(Pipeline& p, const PipelineParams& params) {
   Stopwatch partition;
   const EdgeTable edges = build_edge_table(p.scene.mesh);
@@ -140,16 +183,88 @@ void map_stages(Pipeline& p, const PipelineParams& params) {
                    : std::make_unique<PhotonMapSet>(p.traced.photons, p.partition.map_of_polygon,
                                                     p.partition.maps, params.maps);
   p.seconds["balance"] = balance.seconds();
-  if (params.estimate.area == AreaMethod::surface)
-    p.surfaces = std::make_unique<MapSurfaces>(p.scene.mesh, *p.embree, *p.maps);
-  p.estimator = std::make_unique<IrradianceEstimator>(*p.maps, params.estimate, p.surfaces.get());
+  estimator_stages(p, params);
+  p.figures = local_figures(p, params);
+}
 
-  if (params.precompute) {
-    Stopwatch pre;
-    p.precomputed =
-        std::make_unique<PrecomputedIrradiance>(*p.estimator, p.scene.mesh, params.precomputation);
-    p.seconds["precompute"] = pre.seconds();
+TracedShare trace_distributed_checked(Comm& comm, const Scene& scene, const EmbreeScene& embree,
+                                      const TraceParams& trace, size_t extra_bytes_per_photon,
+                                      const std::string& what) {
+  validate(trace);
+  check_traceable(scene);
+  TraceParams share = trace;
+  share.photons = (trace.photons + size_t(comm.size()) - 1) / size_t(comm.size());
+  check_photon_memory(share, extra_bytes_per_photon,
+                      what + " (" + std::to_string(share.photons) + " on each of " +
+                          std::to_string(comm.size()) + " ranks)");
+  return trace_photons_distributed(comm, scene.mesh, embree, trace);
+}
+
+void distributed_map_stages(Comm& comm, Pipeline& p, const PipelineParams& params,
+                            TracedShare share) {
+  if (params.maps.mode == MapMode::single && comm.size() > 1)
+    throw UsageError(
+        "--maps single cannot be distributed: one map cannot be split by partition "
+        "(use --maps topology, auto or merged; docs/pipeline.md, \"Distributed maps\")");
+  DistributedRun run;
+  run.comm = &comm;
+  run.mine.photons_traced = share.photons.size();
+  p.traced.photons.clear();
+  p.traced.stats = share.stats;
+
+  Stopwatch partition;
+  const EdgeTable edges = build_edge_table(p.scene.mesh);
+  p.partition = partition_polygons(p.scene.mesh, edges, params.partition);
+  // The whole run's photons per partition: what one process counts.
+  std::vector<uint64_t> count = all_sum(
+      comm,
+      PhotonMapSet::count_photons(share.photons, p.partition.map_of_polygon, p.partition.maps));
+  p.seconds["partition"] = partition.seconds();
+
+  const std::vector<int32_t>* partition_of_polygon = &p.partition.map_of_polygon;
+  MergedPartition merged;
+  if (params.maps.mode == MapMode::merged) {
+    Stopwatch merge;
+    merged = merge_small_maps(p.scene.mesh, edges, p.partition, count,
+                              merge_threshold(params.maps.merge_below, params.estimate.k),
+                              params.partition.unoriented);
+    p.merge = merged.record;
+    partition_of_polygon = &merged.partition_of_polygon;
+    count = merged.photons;
+    p.seconds["merge"] = merge.seconds();
   }
+  p.maps = std::make_unique<PhotonMapSet>(count, *partition_of_polygon, params.maps, merged.merged);
+  run.owner = assign_maps(p.maps->planned_photons(), comm.size());
+
+  Stopwatch exchange;
+  OwnedPhotons owned = exchange_photons(comm, share, p.maps->map_of_polygon(), run.owner);
+  share = TracedShare();  // sent: its memory goes back before the maps fill
+  run.mine.exchange = p.seconds["exchange"] = exchange.seconds();
+  run.mine.photons_received = owned.received;
+
+  Stopwatch balance;
+  std::vector<uint8_t> mine(p.maps->maps(), 0);
+  for (size_t m = 0; m < mine.size(); ++m)
+    if (run.owner[m] == comm.rank()) mine[m] = 1, ++run.mine.maps_owned;
+  p.maps->fill(owned.photons, owned.tracer_index, mine);
+  owned = OwnedPhotons();
+  run.mine.balance = p.seconds["balance"] = balance.seconds();
+  estimator_stages(p, params);
+  run.mine.precompute = params.precompute ? p.seconds["precompute"] : 0;
+
+  // The run's figures: this rank's, summed over the ranks.
+  const MapFigures f = local_figures(p, params);
+  run.mine.photons_owned = f.photons;
+  run.mine.map_bytes =
+      f.index_bytes + f.payload_bytes + f.precomputed_index_bytes + f.precomputed_payload_bytes;
+  const std::vector<uint64_t> sum =
+      all_sum(comm, std::vector<uint64_t>{f.photons, f.index_bytes, f.payload_bytes, f.precomputed,
+                                          f.precomputed_index_bytes, f.precomputed_payload_bytes});
+  p.figures = f;
+  p.figures.photons = sum[0], p.figures.index_bytes = sum[1], p.figures.payload_bytes = sum[2];
+  p.figures.precomputed = sum[3], p.figures.precomputed_index_bytes = sum[4];
+  p.figures.precomputed_payload_bytes = sum[5];
+  p.distributed = std::move(run);
 }
 
 }  // namespace pmlab

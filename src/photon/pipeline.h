@@ -12,6 +12,8 @@
 #include <utility>
 #include <vector>
 
+#include "base/comm.h"
+#include "photon/distributed_trace.h"
 #include "photon/irradiance.h"
 #include "photon/map_merge.h"
 #include "photon/partition.h"
@@ -77,6 +79,30 @@ struct StageSeconds {
   }
 };
 
+// The maps' figures the reports show, the whole run's (a distributed run's
+// ranks sum theirs, map_figures_stage).
+struct MapFigures {
+  std::string index_spec;  // the maps' back end, as it names itself
+  uint64_t photons = 0, largest_map = 0, index_bytes = 0, payload_bytes = 0;
+  uint64_t precomputed = 0, precomputed_index_bytes = 0, precomputed_payload_bytes = 0;
+};
+
+// What one rank of a distributed run did, for the JSON's per_rank.
+struct RankRecord {
+  uint64_t photons_traced = 0;    // stored by this rank's tracing
+  uint64_t photons_received = 0;  // from other ranks, for the maps it owns
+  uint64_t maps_owned = 0, photons_owned = 0;
+  uint64_t map_bytes = 0;  // index + payload (+ precomputation) of its maps
+  double trace = 0, exchange = 0, balance = 0, precompute = 0, estimate = 0;  // seconds
+};
+
+// A distributed run (issue 18): maps owned by ranks (photon/map_assignment.h).
+struct DistributedRun {
+  Comm* comm = nullptr;
+  std::vector<int> owner;  // per map
+  RankRecord mine;
+};
+
 // The state of one run of the pipeline, filled stage by stage.
 struct Pipeline {
   Scene scene;
@@ -89,8 +115,11 @@ struct Pipeline {
   std::unique_ptr<MapSurfaces> surfaces;  // with the surface area only
   std::unique_ptr<IrradianceEstimator> estimator;
   std::unique_ptr<PrecomputedIrradiance> precomputed;
-  StageSeconds seconds;         // load, trace, partition, merge (merged mode), balance, precompute
+  // load, trace, partition, merge (merged mode), exchange (distributed), balance, precompute
+  StageSeconds seconds;
   size_t bytes_per_photon = 0;  // maps_bytes_per_photon of the parameters
+  MapFigures figures;           // set by map_stages and distributed_map_stages
+  std::optional<DistributedRun> distributed;
 };
 
 // Validates, loads the scene (its warnings in scene.warnings), checks it is
@@ -120,5 +149,21 @@ MergedPartition merge_stage(const Mesh& mesh, const EdgeTable& edges, const Part
 // Partition, (merged mode) merge, maps, estimator and, when
 // params.precompute, the precomputation.
 void map_stages(Pipeline& p, const PipelineParams& params);
+
+// trace_checked's checks for a distributed run (memory for this rank's
+// share, ceil(photons / N)), then trace_photons_distributed.
+TracedShare trace_distributed_checked(Comm& comm, const Scene& scene, const EmbreeScene& embree,
+                                      const TraceParams& trace, size_t extra_bytes_per_photon,
+                                      const std::string& what);
+
+// map_stages for one rank of a distributed run (collective; docs/pipeline.md,
+// "Distributed maps"): every rank partitions (and merges) alike from the
+// photon counts per partition summed over the ranks, the maps are assigned
+// to ranks (assign_maps), each photon of `share` goes to its map's owner
+// (exchange_photons) and each rank fills, balances and precomputes the maps
+// it owns, each as in one process. p.distributed records it; p.traced keeps
+// the run's stats and no photons. UsageError for single maps at N > 1.
+void distributed_map_stages(Comm& comm, Pipeline& p, const PipelineParams& params,
+                            TracedShare share);
 
 }  // namespace pmlab

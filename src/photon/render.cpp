@@ -55,17 +55,20 @@ bool near_edge(const Mesh& mesh, uint32_t polygon, const Vec3f& eye, const Vec3f
   return false;
 }
 
-struct Renderer {
+}  // namespace
+
+struct PixelRenderer::Renderer {
   const Mesh& mesh;
   const EmbreeScene& scene;
-  const RenderParams& params;
-  const IrradianceLookup& indirect;
+  const RenderParams params;
   const std::vector<int32_t>& map_of_polygon;
   CameraRays rays;
   LightSampler lights;
   float offset;
 
-  Rgb lookup(const SurfacePoint& sp) const { return indirect ? indirect(sp) : Rgb(); }
+  static Rgb lookup(const IrradianceLookup& indirect, const SurfacePoint& sp) {
+    return indirect ? indirect(sp) : Rgb();
+  }
 
   Rgb direct(const Vec3f& x, const Vec3f& n, int count, Rng& rng) const {
     if (lights.empty() || count <= 0) return {};
@@ -75,7 +78,7 @@ struct Renderer {
     return sum * (1.0f / count);
   }
 
-  Rgb gather(const Vec3f& x, const Vec3f& n, Rng& rng) const {
+  Rgb gather(const Vec3f& x, const Vec3f& n, Rng& rng, const IrradianceLookup& indirect) const {
     Rgb sum;
     Vec3f from = x + n * offset;
     for (int i = 0; i < params.final_gather; ++i) {
@@ -83,21 +86,21 @@ struct Renderer {
       auto hit = scene.intersect(from, dir);
       if (!hit) continue;
       Vec3f ny = dot(hit->normal, dir) < 0 ? hit->normal : -hit->normal;
-      Rgb e = direct(hit->point, ny, 1, rng) + lookup({hit->point, ny, hit->polygon});
+      Rgb e = direct(hit->point, ny, 1, rng) + lookup(indirect, {hit->point, ny, hit->polygon});
       sum += mesh.material_of(hit->polygon).albedo * e;  // pi * rho/pi * E
     }
     return sum * (1.0f / params.final_gather);
   }
 
-  Rgb shade(const Vec3f& dir, Rng& rng) const {
+  Rgb shade(const Vec3f& dir, Rng& rng, const IrradianceLookup& indirect) const {
     auto hit = scene.intersect(rays.origin(), dir);
     if (!hit) return {};
     const Material& material = mesh.material_of(hit->polygon);
     bool front = dot(hit->normal, dir) < 0;
     Vec3f n = front ? hit->normal : -hit->normal;
     Rgb e = direct(hit->point, n, params.light_samples, rng);
-    e += params.final_gather > 0 ? gather(hit->point, n, rng)
-                                 : lookup({hit->point, n, hit->polygon});
+    e += params.final_gather > 0 ? gather(hit->point, n, rng, indirect)
+                                 : lookup(indirect, {hit->point, n, hit->polygon});
     Rgb radiance = material.albedo * e * (1 / kPi);
     if (front) radiance += material.emission;
     if (params.show == Show::wireframe &&
@@ -112,17 +115,19 @@ struct Renderer {
     return map_colour(map_of_polygon[hit->polygon]);
   }
 
-  Rgb pixel(int x, int y) const {
+  Rgb pixel(int x, int y, const IrradianceLookup& indirect) const {
     if (params.show == Show::partitions) return partition_colour(x, y);
     Rng rng(params.seed, uint64_t(y) * params.width + x);
     Rgb sum;
     for (int s = 0; s < params.samples; ++s) {
       float jx = rng.uniform(), jy = rng.uniform();
-      sum += shade(rays.direction(x + jx, y + jy), rng);
+      sum += shade(rays.direction(x + jx, y + jy), rng, indirect);
     }
     return sum * (1.0f / params.samples);
   }
 };
+
+namespace {
 
 void require(bool ok, const std::string& param, const std::string& what, double value) {
   if (!ok) {
@@ -197,30 +202,38 @@ Rgb map_colour(int32_t id) {
   return {float(r), float(g), float(b)};
 }
 
-Image render(const Mesh& mesh, const EmbreeScene& scene, const Camera& camera,
-             const RenderParams& params, const IrradianceLookup& indirect,
-             const std::vector<int32_t>& map_of_polygon) {
+PixelRenderer::PixelRenderer(const Mesh& mesh, const EmbreeScene& scene, const Camera& camera,
+                             const RenderParams& params,
+                             const std::vector<int32_t>& map_of_polygon) {
   check_render_params(params);
   if (!map_of_polygon.empty() && map_of_polygon.size() != mesh.polygon_count())
     throw std::invalid_argument("render: map_of_polygon has " +
                                 std::to_string(map_of_polygon.size()) + " entries for " +
                                 std::to_string(mesh.polygon_count()) + " polygons");
   double diagonal = length(mesh.bbox_max - mesh.bbox_min);
-  Renderer r{mesh,
-             scene,
-             params,
-             indirect,
-             map_of_polygon,
-             CameraRays(camera, mesh.offset, params.width, params.height),
-             LightSampler(mesh),
-             float(kRayOffset * (diagonal > 0 ? diagonal : 1))};
+  r_ = std::make_unique<Renderer>(
+      Renderer{mesh, scene, params, map_of_polygon,
+               CameraRays(camera, mesh.offset, params.width, params.height), LightSampler(mesh),
+               float(kRayOffset * (diagonal > 0 ? diagonal : 1))});
+}
 
+PixelRenderer::~PixelRenderer() = default;
+
+Rgb PixelRenderer::pixel(int x, int y, const IrradianceLookup& indirect) const {
+  return r_->pixel(x, y, indirect);
+}
+
+Image render(const Mesh& mesh, const EmbreeScene& scene, const Camera& camera,
+             const RenderParams& params, const IrradianceLookup& indirect,
+             const std::vector<int32_t>& map_of_polygon) {
+  const PixelRenderer r(mesh, scene, camera, params, map_of_polygon);
   Image image(params.width, params.height);
   Progress progress("render", uint64_t(params.height), "rows");
   tbb::parallel_for(tbb::blocked_range<int>(0, params.height),
                     [&](const tbb::blocked_range<int>& rows) {
                       for (int y = rows.begin(); y < rows.end(); ++y) {
-                        for (int x = 0; x < params.width; ++x) image.at(x, y) = r.pixel(x, y);
+                        for (int x = 0; x < params.width; ++x)
+                          image.at(x, y) = r.pixel(x, y, indirect);
                         progress.add(1);
                       }
                     });

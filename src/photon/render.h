@@ -6,6 +6,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -77,6 +78,25 @@ Rgb map_colour(int32_t id);
 // (one random stream per pixel); a progress bar counts rows. Throws what
 // check_render_params throws, and std::invalid_argument when map_of_polygon
 // is neither empty nor one per polygon.
+// render()'s pixels one at a time, for a driver that splits the image (the
+// distributed render, photon/distributed_render.h): pixel (x, y) depends on
+// the lookup's answers alone, and calls it in the same sequence whatever
+// the answers (they are only summed into the radiance), so a first pass can
+// record the lookups and a second answer them from a list.
+class PixelRenderer {
+ public:
+  // Throws what render() throws for its parameters. The arguments must outlive this.
+  PixelRenderer(const Mesh& mesh, const EmbreeScene& scene, const Camera& camera,
+                const RenderParams& params, const std::vector<int32_t>& map_of_polygon);
+  ~PixelRenderer();
+  // Thread-safe when `indirect` is.
+  Rgb pixel(int x, int y, const IrradianceLookup& indirect) const;
+
+ private:
+  struct Renderer;
+  std::unique_ptr<Renderer> r_;
+};
+
 Image render(const Mesh& mesh, const EmbreeScene& scene, const Camera& camera,
              const RenderParams& params, const IrradianceLookup& indirect,
              const std::vector<int32_t>& map_of_polygon);
