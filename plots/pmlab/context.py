@@ -91,12 +91,21 @@ class Context:
 
     def pmlab_json(self, *args):
         """pmlab's --json output of a command (its stderr dropped)."""
-        cmd = [str(self.pmlab), *map(str, args)]
+        return self.pmlab_json_of([str(self.pmlab), *map(str, args)])
+
+    def pmlab_json_of(self, cmd):
         r = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True,
                            env=environment(cmd), cwd=self.root)
         if r.returncode != 0:
             raise Failed(f"{' '.join(cmd)}: failed (exit {status(r.returncode)})", status(r.returncode))
         return json.loads(r.stdout)
+
+    def launched_json(self, ranks, *args):
+        """pmlab's --json output of a command run on RANKS MPI ranks by
+        tests/mpirun (oversubscribed, unbound, as root where needed): rank 0
+        prints it."""
+        return self.pmlab_json_of([str(self.root / "tests" / "mpirun"), "-np", str(ranks),
+                                   str(self.pmlab), *map(str, args)])
 
     def build_target(self, target):
         self.run(["cmake", "--build", self.build, f"-j{cores()}", "--target", target],

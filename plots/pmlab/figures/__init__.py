@@ -51,4 +51,4 @@ def main(argv=None):
     plot(a.name, a.csv, a.png)
 
 
-from . import paper, cache, accuracy, libraries, performance  # noqa: E402,F401  (they register their figures)
+from . import paper, cache, accuracy, libraries, performance, scale  # noqa: E402,F401  (they register their figures)

@@ -64,4 +64,4 @@ def main(argv=None):
 
 
 # The groups, in the order their reports are written.
-from . import paper, cache, accuracy, libraries, performance  # noqa: E402,F401
+from . import paper, cache, accuracy, libraries, performance, scale  # noqa: E402,F401

@@ -1,3 +1,3 @@
 """The experiments that are not sweeps, registered by name with
 @experiment(group) (pmlab.experiments), one module a group."""
-from . import paper, cache, accuracy, libraries, performance  # noqa: F401
+from . import paper, cache, accuracy, libraries, performance, scale  # noqa: F401
