@@ -1,11 +1,14 @@
 #include "photon/photon_exchange.h"
 
+#include <algorithm>
+#include <cstddef>
 #include <cstring>
 #include <limits>
 #include <stdexcept>
 #include <string>
 
 #include "base/error.h"
+#include "base/huge_pages.h"
 
 namespace pmlab {
 
@@ -26,51 +29,87 @@ OwnedPhotons exchange_photons(Comm& comm, const TracedShare& share,
   if (share.stats.stored > std::numeric_limits<uint32_t>::max())
     throw InputError("distributed maps hold at most 2^32 photons, the run stored " +
                      std::to_string(share.stats.stored));
-  const size_t ranks = size_t(comm.size());
+  const size_t ranks = size_t(comm.size()), self = size_t(comm.rank());
   auto owner_of = [&](const Photon& p) {
     const int32_t m = p.polygon < map_of_polygon.size() ? map_of_polygon[p.polygon] : -1;
     if (m < 0) throw std::logic_error("exchange_photons: a photon on a polygon without a map");
     return size_t(owner[size_t(m)]);
   };
+  // The photons this rank keeps do not travel: their rows in the share and
+  // their indices. Where a 4 KiB page fault costs microseconds, every
+  // buffer touched costs time (base/huge_pages.h): the big ones get huge pages.
   std::vector<size_t> count(ranks, 0);
   for (const Photon& p : share.photons) ++count[owner_of(p)];
   std::vector<Bytes> out(ranks);
-  std::vector<Sent*> next(ranks);
+  std::vector<unsigned char*> next(ranks);
   for (size_t r = 0; r < ranks; ++r) {
+    if (r == self) continue;
+    out[r].reserve(count[r] * sizeof(Sent));
+    advise_huge_pages(out[r].data(), out[r].capacity());
     out[r].resize(count[r] * sizeof(Sent));
-    next[r] = reinterpret_cast<Sent*>(out[r].data());
+    next[r] = out[r].data();
   }
+  std::vector<uint32_t> kept_row, kept_index;
+  kept_row.reserve(count[self]), kept_index.reserve(count[self]);
   for (const PhotonChunk& c : share.chunks)
     for (size_t j = 0; j < c.count; ++j) {
       const Photon& p = share.photons[c.begin + j];
-      Sent s{p, uint32_t(c.first + j)};
-      std::memcpy(next[owner_of(p)]++, &s, sizeof s);
+      const size_t to = owner_of(p);
+      if (to == self) {
+        kept_row.push_back(uint32_t(c.begin + j));
+        kept_index.push_back(uint32_t(c.first + j));
+        continue;
+      }
+      const Sent s{p, uint32_t(c.first + j)};
+      std::memcpy(next[to], &s, sizeof s);
+      next[to] += sizeof s;
     }
   std::vector<Bytes> in = comm.all_to_all(std::move(out));
 
-  // The N sorted streams merged by index (N is small: a linear minimum).
-  OwnedPhotons owned;
+  // The N sorted streams merged by index, a run of one stream up to the
+  // next head of the others at a time (a tracer's chunks make long runs).
+  std::vector<size_t> size(ranks), at(ranks, 0);
   size_t total = 0;
-  for (const Bytes& b : in) total += b.size() / sizeof(Sent);
+  for (size_t r = 0; r < ranks; ++r)
+    total += size[r] = r == self ? kept_row.size() : in[r].size() / sizeof(Sent);
+  OwnedPhotons owned;
+  owned.received = total - size[self];
   owned.photons.reserve(total), owned.tracer_index.reserve(total);
-  owned.received = total - in[size_t(comm.rank())].size() / sizeof(Sent);
-  std::vector<size_t> at(ranks, 0);
-  auto sent = [&](size_t r, size_t i) {
-    Sent s;
-    std::memcpy(&s, in[r].data() + i * sizeof(Sent), sizeof s);
-    return s;
+  advise_huge_pages(owned.photons.data(), total * sizeof(Photon));
+  advise_huge_pages(owned.tracer_index.data(), total * sizeof(uint32_t));
+  owned.photons.resize(total), owned.tracer_index.resize(total);
+  auto index = [&](size_t r, size_t i) {
+    if (r == self) return kept_index[i];
+    uint32_t v;
+    std::memcpy(&v, in[r].data() + i * sizeof(Sent) + offsetof(Sent, index), sizeof v);
+    return v;
   };
-  for (size_t k = 0; k < total; ++k) {
+  for (size_t k = 0; k < total;) {
     size_t best = ranks;
-    uint32_t best_index = 0;
+    uint64_t bound = uint64_t(1) << 32;  // the other streams' smallest head
     for (size_t r = 0; r < ranks; ++r) {
-      if (at[r] * sizeof(Sent) >= in[r].size()) continue;
-      const uint32_t i = sent(r, at[r]).index;
-      if (best == ranks || i < best_index) best = r, best_index = i;
+      if (at[r] == size[r]) continue;
+      const uint64_t head = index(r, at[r]);
+      if (best == ranks || head < index(best, at[best])) {
+        if (best != ranks) bound = std::min(bound, uint64_t(index(best, at[best])));
+        best = r;
+      } else {
+        bound = std::min(bound, head);
+      }
     }
-    const Sent s = sent(best, at[best]++);
-    owned.photons.push_back(s.photon);
-    owned.tracer_index.push_back(s.index);
+    size_t end = at[best];
+    while (end < size[best] && index(best, end) < bound) ++end;
+    for (size_t i = at[best]; i < end; ++i, ++k) {
+      if (best == self) {
+        owned.photons[k] = share.photons[kept_row[i]];
+        owned.tracer_index[k] = kept_index[i];
+        continue;
+      }
+      const unsigned char* sent = in[best].data() + i * sizeof(Sent);
+      std::memcpy(&owned.photons[k], sent + offsetof(Sent, photon), sizeof(Photon));
+      std::memcpy(&owned.tracer_index[k], sent + offsetof(Sent, index), sizeof(uint32_t));
+    }
+    at[best] = end;
   }
   return owned;
 }
