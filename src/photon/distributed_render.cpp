@@ -21,35 +21,48 @@ Image render_distributed(Comm& comm, const PixelRenderer& renderer, const Render
   for (int round = 0; round < rounds; ++round) {
     const int first = std::min(my_rows, round * round_rows);
     const int count = std::min(my_rows, first + round_rows) - first;
-    std::vector<std::vector<SurfacePoint>> recorded(size_t(std::max(count, 0)));
+    // Pass one: each row's lookups, pixel by pixel (begin[x] .. begin[x + 1]).
+    struct Row {
+      std::vector<SurfacePoint> points;
+      std::vector<size_t> begin;
+    };
+    std::vector<Row> recorded(size_t(std::max(count, 0)));
     tbb::parallel_for(0, count, [&](int j) {
       const int y = rank + (first + j) * ranks;
-      std::vector<SurfacePoint>& points = recorded[size_t(j)];
+      Row& row = recorded[size_t(j)];
       const IrradianceLookup record = [&](const SurfacePoint& sp) {
-        points.push_back(sp);
+        row.points.push_back(sp);
         return Rgb();
       };
-      for (int x = 0; x < width; ++x) renderer.pixel(x, y, record);
+      Rgb* out = mine.data() + size_t(first + j) * size_t(width);
+      for (int x = 0; x < width; ++x) {
+        row.begin.push_back(row.points.size());
+        out[x] = renderer.pixel(x, y, record);  // final where it made no lookup
+      }
+      row.begin.push_back(row.points.size());
     });
     std::vector<SurfacePoint> points;
     std::vector<size_t> row_begin;
-    for (const auto& row : recorded) {
+    for (const Row& row : recorded) {
       row_begin.push_back(points.size());
-      points.insert(points.end(), row.begin(), row.end());
+      points.insert(points.end(), row.points.begin(), row.points.end());
     }
-    row_begin.push_back(points.size());
-    recorded.clear();
     const std::vector<Rgb> answers = resolve(points);
     if (answers.size() != points.size())
       throw std::logic_error("render_distributed: an answer per lookup");
+    // Pass two: the pixels that made lookups, shaded again with the answers.
     tbb::parallel_for(0, count, [&](int j) {
       const int y = rank + (first + j) * ranks;
-      size_t next = row_begin[size_t(j)];
-      const IrradianceLookup replay = [&](const SurfacePoint&) { return answers[next++]; };
+      const Row& row = recorded[size_t(j)];
       Rgb* out = mine.data() + size_t(first + j) * size_t(width);
-      for (int x = 0; x < width; ++x) out[x] = renderer.pixel(x, y, replay);
-      if (next != row_begin[size_t(j) + 1])
-        throw std::logic_error("render_distributed: the replay asked another number of lookups");
+      for (int x = 0; x < width; ++x) {
+        if (row.begin[size_t(x)] == row.begin[size_t(x) + 1]) continue;
+        size_t next = row_begin[size_t(j)] + row.begin[size_t(x)];
+        const IrradianceLookup replay = [&](const SurfacePoint&) { return answers[next++]; };
+        out[x] = renderer.pixel(x, y, replay);
+        if (next != row_begin[size_t(j)] + row.begin[size_t(x) + 1])
+          throw std::logic_error("render_distributed: the replay asked another number of lookups");
+      }
     });
   }
 

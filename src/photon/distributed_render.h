@@ -3,10 +3,11 @@
 // picture) and each irradiance lookup answered by its map's owner. Pass one
 // shades a round of rows with a lookup that records its points and answers
 // zero; the points go to their owners (the collective `resolve`) and the
-// answers come back; pass two shades the rows again answering each lookup
-// from the list. PixelRenderer calls the lookups in the same sequence
-// whatever they answer, so the image is render()'s, bit for bit, at the
-// cost of tracing each camera and shadow ray twice.
+// answers come back; pass two shades the pixels that made lookups again,
+// answering each from the list (the others' first value is final).
+// PixelRenderer calls the lookups in the same sequence whatever they
+// answer, so the image is render()'s, bit for bit, at the cost of tracing
+// the camera and shadow rays of lit pixels twice.
 #pragma once
 
 #include <functional>

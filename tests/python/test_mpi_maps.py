@@ -80,6 +80,16 @@ def test_final_gather_png_same_at_2_ranks(pmlab, mpi, tmp_path):
     assert two.read_bytes() == one.read_bytes()
 
 
+def test_photon_file_and_merged_maps_same_at_2_ranks(pmlab, mpi, queries, tmp_path):
+    photons = tmp_path / "p.pmph"
+    run([pmlab, "trace", "--scene", "room", "--photons", "6000", "--out", photons])
+    flags = ["--scene", "room", "--photons-in", photons, "--maps", "merged", "--queries", queries]
+    one, two = tmp_path / "one.csv", tmp_path / "two.csv"
+    run([pmlab, "irradiance", *flags, "--out", one])
+    mpi(2, "irradiance", *flags, "--out", two, "--distributed")
+    assert two.read_bytes() == one.read_bytes()
+
+
 def test_single_map_and_missing_flag_refused_at_2_ranks(mpi, queries, tmp_path):
     out = tmp_path / "out.csv"
     r = mpi(2, "irradiance", *SCENE, "--maps", "single", "--queries", queries, "--out", out,
