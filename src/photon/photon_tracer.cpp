@@ -7,6 +7,7 @@
 #include <array>
 #include <atomic>
 #include <cmath>
+#include <memory>
 
 #include "base/enum_names.h"
 #include "base/error.h"
@@ -44,7 +45,9 @@ struct PathEnd {
 // A cache line each: two threads filling neighbouring slots would otherwise
 // share the line that holds their vectors' end pointers.
 struct alignas(64) Batch {
-  uint64_t index = 0;  // in issue order: the batch's paths start at index * batch
+  uint64_t index = 0;  // in issue order
+  uint64_t first = 0;  // its paths: first .. first + count - 1
+  uint32_t count = 0;
   // Traced when every earlier batch was merged: its photons went straight
   // into the result, up to the path that completes the count (`photons` unused).
   bool direct = false;
@@ -131,19 +134,18 @@ struct Tracer {
   }
 
   // Stores into `out`, and ends before a path once the photons merged so far
-  // (`merged`: all from earlier batches) and this batch's own reach the count:
-  // the path that completes it is behind, and no later one would be taken.
-  // `merged` is read again every 32 paths (it is constant for a direct batch).
-  void trace_batch(Batch& batch, std::vector<Photon>& out,
+  // (`merged`: all from earlier batches of the run) and this batch's own reach
+  // `want`: the path that completes it is behind, and no later one would be
+  // taken. `merged` is read again every 32 paths (it is constant for a direct
+  // batch).
+  void trace_batch(Batch& batch, std::vector<Photon>& out, uint64_t want,
                    const std::atomic<uint64_t>& merged) const {
-    const uint64_t first = batch.index * params.batch, start = out.size();
-    auto own_limit = [&] {
-      return params.photons - std::min<uint64_t>(params.photons, merged.load());
-    };
-    batch.paths.resize(params.batch);
+    const uint64_t first = batch.first, start = out.size();
+    auto own_limit = [&] { return want - std::min<uint64_t>(want, merged.load()); };
+    batch.paths.resize(batch.count);
     uint64_t rays = 0, escaped = 0, depth_capped = 0, own = 0, limit = own_limit();
     uint32_t i = 0;
-    for (; i < params.batch && own < limit; ++i) {
+    for (; i < batch.count && own < limit; ++i) {
       const PathEnd end = trace_path(first + i, out);
       batch.paths[i] = end;
       own = end.photon_end - start;
@@ -194,24 +196,35 @@ void validate(const TraceParams& params) {
                      "or --max-depth >= 1)");
 }
 
-TraceResult trace_photons(const Mesh& mesh, const EmbreeScene& scene, const TraceParams& params) {
-  validate(params);
-  Stopwatch clock;
-  const Tracer tracer(mesh, scene, params);
-  if (tracer.lights.empty())
-    throw InputError("no emitting polygon: photons need an area light (check_traceable)");
+struct PhotonPaths::Impl {
+  TraceParams params;
+  Tracer tracer;
+  Impl(const Mesh& mesh, const EmbreeScene& scene, const TraceParams& p)
+      : params(p), tracer(mesh, scene, params) {}
+};
 
-  TraceResult result;
-  TraceStats& stats = result.stats;
-  // A path stores at most max_depth + 1 photons, so this is enough.
-  result.photons.reserve(params.photons + size_t(params.max_depth) + 1);
-  advise_huge_pages(result.photons.data(), result.photons.capacity() * sizeof(Photon));
+PhotonPaths::PhotonPaths(const Mesh& mesh, const EmbreeScene& scene, const TraceParams& params)
+    : impl_(std::make_unique<Impl>(mesh, scene, params)) {
+  if (impl_->tracer.lights.empty())
+    throw InputError("no emitting polygon: photons need an area light (check_traceable)");
+}
+
+PhotonPaths::~PhotonPaths() = default;
+
+PhotonPaths::Run PhotonPaths::trace(uint64_t first, uint64_t end, uint64_t want,
+                                    std::vector<Photon>& out, uint64_t barren_paths,
+                                    std::vector<PathCounts>* batch_ends, Progress* progress) const {
+  const Tracer& tracer = impl_->tracer;
+  const TraceParams& params = impl_->params;
+  Run run;
+  PathCounts& stats = run.counts;
+  if (first >= end || want == 0) return run;
+  const size_t base = out.size();  // this run's photons start here
   const size_t tokens = trace_batches_in_flight();
   const double batch = params.batch;
   // Tokens leave the in-order merge in the order they entered, at most
   // `tokens` at a time, so token k can use slot k % tokens.
   std::vector<Batch> slots(tokens);
-  Progress progress("trace", params.photons, "photons");
 
   // Written by the merge, read by the input stage to size what it issues.
   std::atomic<uint64_t> merged_stored{0}, merged_paths{0}, merged_batches{0};
@@ -221,8 +234,12 @@ TraceResult trace_photons(const Mesh& mesh, const EmbreeScene& scene, const Trac
 
   auto issue = [&](tbb::flow_control& flow) -> Batch* {
     const uint64_t stored = merged_stored, paths = merged_paths;
-    if (done || (stored == 0 && paths >= kMaxBarrenPaths)) {
+    if (done || (stored == 0 && paths >= barren_paths)) {
       barren = !done;
+      flow.stop();
+      return nullptr;
+    }
+    if (issued * params.batch >= end - first) {  // the whole range is issued
       flow.stop();
       return nullptr;
     }
@@ -231,13 +248,16 @@ TraceResult trace_photons(const Mesh& mesh, const EmbreeScene& scene, const Trac
     if (stored > 0) {
       const double rate = double(stored) / double(paths);
       const double in_flight = double(issued - merged_batches) * batch * rate;
-      if (double(stored) + in_flight >= double(params.photons) + kIssueMargin * batch * rate) {
+      if (double(stored) + in_flight >= double(want) + kIssueMargin * batch * rate) {
         flow.stop();
         return nullptr;
       }
     }
     Batch* b = &slots[issued % tokens];
-    b->index = issued++;
+    b->index = issued;
+    b->first = first + issued * params.batch;
+    b->count = uint32_t(std::min<uint64_t>(params.batch, end - b->first));
+    ++issued;
     return b;
   };
   // In batch order, up to the first path that completes the count: exactly
@@ -247,20 +267,22 @@ TraceResult trace_photons(const Mesh& mesh, const EmbreeScene& scene, const Trac
       stats.rays += b.rays;
       stats.escaped += b.escaped;
       stats.depth_capped += b.depth_capped;
-      stats.emitted += b.paths.size();
-      progress.add(result.photons.size() - stats.stored);
-      stats.stored = result.photons.size();
-      done = stats.stored >= params.photons;
+      stats.paths += b.paths.size();
+      const uint64_t stored = out.size() - base;
+      if (progress) progress->add(stored - stats.stored);
+      stats.stored = stored;
+      done = stats.stored >= want || b.first + b.count == end;
     } else {
       size_t take_paths = b.paths.size();
       size_t take_photons = b.photons.size();
-      if (stats.stored + take_photons < params.photons) {
+      if (stats.stored + take_photons < want) {
         stats.rays += b.rays;
         stats.escaped += b.escaped;
         stats.depth_capped += b.depth_capped;
+        done = b.first + b.count == end;
       } else {
         take_paths = 0;
-        while (stats.stored + b.paths[take_paths].photon_end < params.photons) ++take_paths;
+        while (stats.stored + b.paths[take_paths].photon_end < want) ++take_paths;
         take_photons = size_t(b.paths[take_paths++].photon_end);
         done = true;
         for (size_t i = 0; i < take_paths; ++i) {
@@ -270,28 +292,28 @@ TraceResult trace_photons(const Mesh& mesh, const EmbreeScene& scene, const Trac
           stats.depth_capped += p.outcome == Outcome::depth_capped;
         }
       }
-      stats.emitted += take_paths;
+      stats.paths += take_paths;
       stats.stored += take_photons;
-      result.photons.insert(result.photons.end(), b.photons.begin(),
-                            b.photons.begin() + long(take_photons));
-      progress.add(take_photons);
+      out.insert(out.end(), b.photons.begin(), b.photons.begin() + long(take_photons));
+      if (progress) progress->add(take_photons);
     }
-    merged_paths = stats.emitted;
+    if (batch_ends) batch_ends->push_back(stats);
+    merged_paths = stats.paths;
     merged_stored = stats.stored;
     b.merged = true;
     ++merged_batches;  // last: the next batch may merge from here on
   };
   auto trace = [&](Batch* b) {
-    // Every earlier batch merged? Then nothing else touches the result until
+    // Every earlier batch merged? Then nothing else touches `out` until
     // this one is merged, and the count merged is exact: the batch stores
-    // straight into the result (no copy) and stops at the path that
-    // completes the count. On one thread every batch does. The others stop
-    // once the count is certain to be complete before them (a batch still
-    // tracing when an earlier one completes it).
+    // straight into `out` (no copy) and stops at the path that completes
+    // the count. On one thread every batch does. The others stop once the
+    // count is certain to be complete before them (a batch still tracing
+    // when an earlier one completes it).
     b->direct = merged_batches == b->index;
     b->merged = false;
     if (!b->direct) b->photons.clear();
-    tracer.trace_batch(*b, b->direct ? result.photons : b->photons, merged_stored);
+    tracer.trace_batch(*b, b->direct ? out : b->photons, want, merged_stored);
     // Next in line by now? Then it merges here, its photons copied from this
     // thread's cache, rather than in the serial merge stage.
     if (!done && merged_batches == b->index) merge_batch(*b);
@@ -306,22 +328,59 @@ TraceResult trace_photons(const Mesh& mesh, const EmbreeScene& scene, const Trac
         tokens, tbb::make_filter<void, Batch*>(tbb::filter_mode::serial_in_order, issue) &
                     tbb::make_filter<Batch*, Batch*>(tbb::filter_mode::parallel, trace) &
                     tbb::make_filter<Batch*, void>(tbb::filter_mode::serial_in_order, merge));
-    if (barren)
-      throw InputError("no photon stored after " + std::to_string(stats.emitted) +
-                       " paths: do the lights face any surface?" +
-                       (params.map == MapKind::indirect
-                            ? " (--map indirect needs a bounce; --map global keeps direct hits)"
-                            : ""));
+    if (barren) {
+      run.barren = true;
+      break;
+    }
   }
+  return run;
+}
+
+std::string barren_message(uint64_t paths, MapKind map) {
+  return "no photon stored after " + std::to_string(paths) +
+         " paths: do the lights face any surface?" +
+         (map == MapKind::indirect
+              ? " (--map indirect needs a bounce; --map global keeps direct hits)"
+              : "");
+}
+
+void normalise_powers(Photon* begin, Photon* end, uint64_t emitted) {
+  const double scale = 1.0 / double(emitted);
+  for (Photon* p = begin; p != end; ++p)
+    p->power = Rgb(float(p->power.r * scale), float(p->power.g * scale), float(p->power.b * scale));
+}
+
+void add_powers(const Photon* begin, const Photon* end, double sum[3]) {
+  for (const Photon* p = begin; p != end; ++p)
+    sum[0] += p->power.r, sum[1] += p->power.g, sum[2] += p->power.b;
+}
+
+TraceResult trace_photons(const Mesh& mesh, const EmbreeScene& scene, const TraceParams& params) {
+  validate(params);
+  Stopwatch clock;
+  const PhotonPaths paths(mesh, scene, params);
+
+  TraceResult result;
+  TraceStats& stats = result.stats;
+  // A path stores at most max_depth + 1 photons, so this is enough.
+  result.photons.reserve(params.photons + size_t(params.max_depth) + 1);
+  advise_huge_pages(result.photons.data(), result.photons.capacity() * sizeof(Photon));
+  Progress progress("trace", params.photons, "photons");
+  const PhotonPaths::Run run = paths.trace(0, UINT64_MAX, params.photons, result.photons,
+                                           kMaxBarrenPaths, nullptr, &progress);
+  if (run.barren) throw InputError(barren_message(run.counts.paths, params.map));
   progress.finish();
+  stats.emitted = run.counts.paths;
+  stats.stored = run.counts.stored;
+  stats.rays = run.counts.rays;
+  stats.escaped = run.counts.escaped;
+  stats.depth_capped = run.counts.depth_capped;
 
   // Power normalisation, now that emitted is known; stored power in double.
-  const double scale = 1.0 / double(stats.emitted);
+  Photon* const photons = result.photons.data();
+  normalise_powers(photons, photons + result.photons.size(), stats.emitted);
   double sum[3] = {0, 0, 0};
-  for (Photon& p : result.photons) {
-    p.power = Rgb(float(p.power.r * scale), float(p.power.g * scale), float(p.power.b * scale));
-    sum[0] += p.power.r, sum[1] += p.power.g, sum[2] += p.power.b;
-  }
+  add_powers(photons, photons + result.photons.size(), sum);
   stats.stored_power = Rgb(float(sum[0]), float(sum[1]), float(sum[2]));
   stats.emitted_power = emitted_power(mesh);
   stats.seconds = clock.seconds();

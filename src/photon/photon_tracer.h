@@ -35,6 +35,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -44,6 +45,8 @@
 #include "scene/mesh.h"
 
 namespace pmlab {
+
+class Progress;
 
 enum class MapKind { indirect, global };
 
@@ -91,6 +94,47 @@ void validate(const TraceParams& params);
 TraceResult trace_photons(const Mesh& mesh, const EmbreeScene& scene, const TraceParams& params);
 
 constexpr uint64_t kMaxBarrenPaths = 1000000;
+
+// The InputError's message when no photon is stored after `paths` paths.
+std::string barren_message(uint64_t paths, MapKind map);
+
+// The tracer's machinery, shared by trace_photons and the distributed tracer
+// (distributed_trace.h), which traces ranges of paths on each rank.
+
+// The counts of a run of consecutive paths.
+struct PathCounts {
+  uint64_t paths = 0, stored = 0, rays = 0, escaped = 0, depth_capped = 0;
+};
+
+class PhotonPaths {
+ public:
+  // InputError when the mesh has no emitting polygon.
+  PhotonPaths(const Mesh& mesh, const EmbreeScene& scene, const TraceParams& params);
+  ~PhotonPaths();
+
+  struct Run {
+    PathCounts counts;    // of the paths taken, from `first`
+    bool barren = false;  // stopped: nothing stored after barren_paths paths
+  };
+  // Traces paths first, first + 1, ... (before `end`) in batches of
+  // params.batch through the TBB pipeline and appends their photons
+  // (unnormalised power) in path order to `out`, up to the first path at
+  // which `want` photons are stored by this run, or to `end`. batch_ends
+  // (may be null) receives the counts so far after each batch, so that a
+  // count can be cut inside one batch later by tracing that batch again.
+  // progress (may be null) counts the photons stored.
+  Run trace(uint64_t first, uint64_t end, uint64_t want, std::vector<Photon>& out,
+            uint64_t barren_paths, std::vector<PathCounts>* batch_ends, Progress* progress) const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+// Scales the powers by 1 / emitted (in double, rounded to float), and adds
+// them to sum in order, as trace_photons does for stored_power.
+void normalise_powers(Photon* begin, Photon* end, uint64_t emitted);
+void add_powers(const Photon* begin, const Photon* end, double sum[3]);
 
 // Batches the tracer keeps in flight under the current TBB arena: a few per
 // thread that can run (this_task_arena::max_concurrency, which TBB caps at
