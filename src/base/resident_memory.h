@@ -18,6 +18,11 @@ namespace pmlab {
 std::optional<size_t> resident_anonymous_bytes(
     const std::string& smaps_rollup = "/proc/self/smaps_rollup");
 
+// The process's peak resident set ("VmHWM:" of a /proc/PID/status file) in
+// bytes: what a run needed at most, heap, mappings and code alike; nullopt
+// when it cannot be read.
+std::optional<size_t> peak_resident_bytes(const std::string& status = "/proc/self/status");
+
 // malloc_trim(0), then resident_anonymous_bytes() of this process.
 std::optional<size_t> trimmed_resident_anonymous_bytes();
 

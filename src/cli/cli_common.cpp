@@ -89,6 +89,12 @@ void add_output_args(CLI::App& cmd, OutputArgs& args) {
   add_max_memory_arg(cmd);
 }
 
+void add_distributed_flag(CLI::App& cmd, bool& distributed) {
+  cmd.add_flag("--distributed", distributed,
+               "Divide the work among the ranks of an MPI launcher (mpirun, srun); without one, "
+               "the same code at one rank");
+}
+
 void add_max_memory_arg(CLI::App& cmd) {
   const CLI::Validator size(
       [](std::string& text) {

@@ -40,6 +40,11 @@ struct OutputArgs {
 };
 // --json, --threads and --max-memory.
 void add_output_args(CLI::App& cmd, OutputArgs& args);
+// --distributed: under an MPI launcher, the command's work is divided among
+// the ranks (without one it runs the same code at one rank). Shared by trace,
+// irradiance and render.
+void add_distributed_flag(CLI::App& cmd, bool& distributed);
+
 // --max-memory SIZE (base/memory_budget.h), which sets the process's memory
 // budget; a bad PMLAB_MAX_MEMORY exits 2 once the command line is parsed.
 void add_max_memory_arg(CLI::App& cmd);

@@ -24,6 +24,17 @@ TEST(ResidentMemory, ReadsTheAnonymousFigureOfARecordedFile) {
   EXPECT_EQ(resident_anonymous_bytes(test::temp_dir() + "/smaps/missing"), std::nullopt);
 }
 
+TEST(ResidentMemory, ReadsThePeakOfARecordedStatusFile) {
+  const std::string path = test::write_file(
+      "status/self", "Name:\tpmlab\nVmPeak:\t  900 kB\nVmHWM:\t    5120 kB\nVmRSS:\t 4000 kB\n");
+  EXPECT_EQ(peak_resident_bytes(path), size_t(5120) * 1024);
+  EXPECT_EQ(peak_resident_bytes(test::write_file("status/none", "VmRSS: 10 kB\n")), std::nullopt);
+  // This process's own: at least what it holds now.
+  const std::optional<size_t> peak = peak_resident_bytes();
+  ASSERT_TRUE(peak);
+  EXPECT_GE(*peak, resident_anonymous_bytes().value_or(0));
+}
+
 // Not under AddressSanitizer: its allocator keeps freed memory in quarantine
 // (resident) and malloc_trim does not reach it.
 #if defined(__SANITIZE_ADDRESS__)
