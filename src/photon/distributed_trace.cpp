@@ -21,6 +21,9 @@ constexpr uint64_t kProbeBatches = 4;
 // Rounds aim this many standard deviations of the count away from the end:
 // below it while the uncertainty is large, beyond it in the last round.
 constexpr double kSigmas = 3;
+// Photons reserved beyond a round's, as a fraction of a rank's share of what
+// is left: the later rounds' (about 1 % of it), without moving the photons.
+constexpr double kReserveMargin = 0.05;
 // The point-to-point tag of the stored-power sum passed from rank to rank.
 constexpr int kStoredPowerTag = 1801;
 
@@ -115,7 +118,9 @@ TracedShare trace_photons_distributed(Comm& comm, const Mesh& mesh, const Embree
       const size_t expect =
           size_t(double(b - a) * rate * 1.02) + params.batch + size_t(params.max_depth) + 1;
       if (out.capacity() < out.size() + expect) {
-        out.reserve(out.size() + expect);
+        // With room for the later rounds too (a share of kReserveMargin of
+        // what is left), so that the photons are not moved again for them.
+        out.reserve(out.size() + expect + size_t(double(left) / ranks * kReserveMargin));
         advise_huge_pages(out.data(), out.capacity() * sizeof(Photon));
       }
     }
