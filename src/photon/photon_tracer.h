@@ -26,7 +26,9 @@
 // complete the count at the stored-per-path rate seen so far (another
 // pipeline follows if they fall short), so little is traced past the end.
 // The photons, emitted and every count are therefore the same whatever the
-// thread count, the timing and `batch`.
+// thread count, the timing and `batch`. That pipeline is PhotonPaths::trace,
+// for any range of paths: trace_photons runs it once from path 0, the
+// distributed tracer (distributed_trace.h) on each rank's pieces.
 //
 // Self-intersection: a ray leaves a surface from the hit point moved by
 // kRayOffset * (bounding-box diagonal) along the normal of the side it
