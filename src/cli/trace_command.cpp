@@ -49,8 +49,8 @@ RankReport rank_report(const Comm& comm, const TraceStats& local) {
 Json to_json(int rank, const RankReport& r) {
   return {{"rank", rank},
           {"host", r.host},
-          {"photons", r.photons},
-          {"paths", r.paths},
+          {"photons_traced", r.photons},
+          {"paths_traced", r.paths},
           {"trace_s", r.trace_s},
           {"bytes_sent", r.bytes_sent},
           {"bytes_received", r.bytes_received},
@@ -144,10 +144,10 @@ void run(const SceneArgs& scene_args, const PhotonArgs& photon_args, const Trace
   j["time_s"] = {{"load", load_s}, {"trace", trace_s}, {"total", total.seconds()}};
   if (args.distributed) {
     j["time_s"]["gather"] = gather_s;
-    j["ranks"] = comm.size();
+    // The shape irradiance --distributed reports too (experiments/run scale reads it).
     Json per_rank = Json::array();
     for (size_t r = 0; r < reports.size(); ++r) per_rank.push_back(to_json(int(r), reports[r]));
-    j["per_rank"] = per_rank;
+    j["distributed"] = {{"ranks", comm.size()}, {"per_rank", per_rank}};
   }
 
   std::ostream& text = out.json ? std::cerr : std::cout;

@@ -65,12 +65,14 @@ def test_out_file_equals_the_one_process_file(mpirun, pmlab, one_process, tmp_pa
     j = distributed(mpirun, pmlab, ranks, photons, seed, out)
     one = one_process(photons, seed)
     assert untimed(out) == untimed(one)
-    assert j["ranks"] == ranks and len(j["per_rank"]) == ranks
-    assert sum(r["photons"] for r in j["per_rank"]) == j["stored"]
-    assert sum(r["paths"] for r in j["per_rank"]) == j["emitted"]
+    d = j["distributed"]
+    assert d["ranks"] == ranks and [r["rank"] for r in d["per_rank"]] == list(range(ranks))
+    assert sum(r["photons_traced"] for r in d["per_rank"]) == j["stored"]
+    assert sum(r["paths_traced"] for r in d["per_rank"]) == j["emitted"]
     assert j["stored"] >= photons
+    assert all(r["peak_rss_bytes"] > 0 for r in d["per_rank"])
     if ranks > 1:
-        assert all(r["bytes_sent"] > 0 for r in j["per_rank"])
+        assert all(r["bytes_sent"] > 0 for r in d["per_rank"])
 
 
 def test_the_stop_lands_in_every_ranks_piece(mpirun, pmlab, tmp_path):
@@ -79,7 +81,7 @@ def test_the_stop_lands_in_every_ranks_piece(mpirun, pmlab, tmp_path):
     last = []
     for photons in (100, 400, 700):
         j = distributed(mpirun, pmlab, 3, photons, 1, tmp_path / f"{photons}.pmph")
-        last.append(max(r["rank"] for r in j["per_rank"] if r["photons"] > 0))
+        last.append(max(r["rank"] for r in j["distributed"]["per_rank"] if r["photons_traced"] > 0))
     assert last == [0, 1, 2]
 
 
@@ -88,7 +90,8 @@ def test_without_a_launcher_distributed_is_one_rank(pmlab_run, one_process, tmp_
     r = pmlab_run(*trace_args(700, 1, out), "--distributed", "--json")
     assert untimed(out) == untimed(one_process(700, 1))
     j = json.loads(r.stdout)
-    assert j["ranks"] == 1 and j["per_rank"][0]["photons"] == j["stored"]
+    d = j["distributed"]
+    assert d["ranks"] == 1 and d["per_rank"][0]["photons_traced"] == j["stored"]
 
 
 def test_several_ranks_without_distributed_are_refused(mpirun, pmlab, tmp_path):
