@@ -91,8 +91,8 @@ void add_output_args(CLI::App& cmd, OutputArgs& args) {
 
 void add_distributed_flag(CLI::App& cmd, bool& distributed) {
   cmd.add_flag("--distributed", distributed,
-               "Under an MPI launcher (mpirun, srun): divide the work among the ranks, the "
-               "outputs equal to one process's (without one: the distributed code on one rank)");
+               "Divide the work among the ranks of an MPI launcher (mpirun, srun); without one, "
+               "the same code at one rank");
 }
 
 void add_max_memory_arg(CLI::App& cmd) {
