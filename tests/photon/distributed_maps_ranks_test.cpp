@@ -105,8 +105,12 @@ TEST(DistributedMapsRanks, AnswersAndImageOfOneProcessAtTwoAndThreeRanks) {
         uint64_t owned = 0, maps = 0;
         for (int r = 0; r < ranks; ++r) {
           owned += got[size_t(r)].owned, maps += got[size_t(r)].maps;
-          if (r > 0) EXPECT_TRUE(got[size_t(r)].image.pixels.empty());
-          if (one->maps->maps() >= size_t(ranks)) EXPECT_GT(got[size_t(r)].maps, 0u);
+          if (r > 0) {
+            EXPECT_TRUE(got[size_t(r)].image.pixels.empty());
+          }
+          if (one->maps->maps() >= size_t(ranks)) {
+            EXPECT_GT(got[size_t(r)].maps, 0u);
+          }
         }
         EXPECT_EQ(owned, one->maps->photons());
         EXPECT_EQ(maps, one->maps->maps());
