@@ -23,13 +23,20 @@ static_assert(sizeof(Sent) == sizeof(Photon) + sizeof(uint32_t));
 
 }  // namespace
 
-OwnedPhotons exchange_photons(Comm& comm, const TracedShare& share,
+OwnedPhotons exchange_photons(Comm& comm, TracedShare share,
                               const std::vector<int32_t>& map_of_polygon,
                               const std::vector<int>& owner) {
   if (share.stats.stored > std::numeric_limits<uint32_t>::max())
     throw InputError("distributed maps hold at most 2^32 photons, the run stored " +
                      std::to_string(share.stats.stored));
   const size_t ranks = size_t(comm.size()), self = size_t(comm.rank());
+  if (ranks == 1 && share.chunks.size() <= 1 &&
+      (share.chunks.empty() || (share.chunks[0].first == 0 && share.chunks[0].begin == 0 &&
+                                share.chunks[0].count == share.photons.size()))) {
+    OwnedPhotons owned;
+    owned.photons = std::move(share.photons);  // the one-process list: no copy, no index
+    return owned;
+  }
   auto owner_of = [&](const Photon& p) {
     const int32_t m = p.polygon < map_of_polygon.size() ? map_of_polygon[p.polygon] : -1;
     if (m < 0) throw std::logic_error("exchange_photons: a photon on a polygon without a map");

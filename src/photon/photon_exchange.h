@@ -14,9 +14,11 @@
 namespace pmlab {
 
 struct OwnedPhotons {
-  std::vector<Photon> photons;         // of the maps this rank owns, in tracer order
-  std::vector<uint32_t> tracer_index;  // each one's global index, increasing
-  uint64_t received = 0;               // of them, those that came from other ranks
+  std::vector<Photon> photons;  // of the maps this rank owns, in tracer order
+  // Each one's global index, increasing; empty when they are the run's
+  // photons 0, 1, ... (one rank: nothing moved).
+  std::vector<uint32_t> tracer_index;
+  uint64_t received = 0;  // of them, those that came from other ranks
 };
 
 // Sends each photon of `share` to owner[map_of_polygon[its polygon]] and
@@ -24,7 +26,8 @@ struct OwnedPhotons {
 // own in increasing order, so an N-way merge). Every photon must lie on a
 // polygon with a map (PhotonMapSet::count_photons checked it). InputError
 // when the run's photons exceed 2^32 (the maps' photon column is 32 bits).
-OwnedPhotons exchange_photons(Comm& comm, const TracedShare& share,
+// One rank holding the whole run in order keeps its photons as they are.
+OwnedPhotons exchange_photons(Comm& comm, TracedShare share,
                               const std::vector<int32_t>& map_of_polygon,
                               const std::vector<int>& owner);
 

@@ -237,8 +237,9 @@ void distributed_map_stages(Comm& comm, Pipeline& p, const PipelineParams& param
   run.owner = assign_maps(p.maps->planned_photons(), comm.size());
 
   Stopwatch exchange;
-  OwnedPhotons owned = exchange_photons(comm, share, p.maps->map_of_polygon(), run.owner);
-  share = TracedShare();  // sent: its memory goes back before the maps fill
+  // (share's memory goes back once sent, before the maps fill.)
+  OwnedPhotons owned =
+      exchange_photons(comm, std::move(share), p.maps->map_of_polygon(), run.owner);
   run.mine.exchange = p.seconds["exchange"] = exchange.seconds();
   run.mine.photons_received = owned.received;
 

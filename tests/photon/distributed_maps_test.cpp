@@ -151,7 +151,20 @@ TEST(PhotonExchange, OneRankKeepsEveryPhotonInTracerOrder) {
   EXPECT_EQ(std::memcmp(owned.photons.data(), r.traced.photons.data(),
                         owned.photons.size() * sizeof(Photon)),
             0);
-  for (size_t i = 0; i < owned.tracer_index.size(); ++i) ASSERT_EQ(owned.tracer_index[i], i);
+  EXPECT_TRUE(owned.tracer_index.empty());  // 0, 1, ...: nothing moved
+
+  // Two chunks (a tracer's rounds): the general path, every index sent along.
+  TracedShare split = share;
+  const size_t half = r.traced.photons.size() / 2;
+  split.chunks = {{0, 0, half}, {half, half, r.traced.photons.size() - half}};
+  split.stats = share.stats;
+  const OwnedPhotons merged =
+      exchange_photons(self, split, set.map_of_polygon(), assign_maps(set.planned_photons(), 1));
+  ASSERT_EQ(merged.tracer_index.size(), r.traced.photons.size());
+  for (size_t i = 0; i < merged.tracer_index.size(); ++i) ASSERT_EQ(merged.tracer_index[i], i);
+  EXPECT_EQ(std::memcmp(merged.photons.data(), r.traced.photons.data(),
+                        merged.photons.size() * sizeof(Photon)),
+            0);
 }
 
 bool same_bits(const Estimate& a, const Estimate& b) {
