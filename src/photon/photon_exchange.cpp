@@ -30,9 +30,14 @@ OwnedPhotons exchange_photons(Comm& comm, TracedShare share,
     throw InputError("distributed maps hold at most 2^32 photons, the run stored " +
                      std::to_string(share.stats.stored));
   const size_t ranks = size_t(comm.size()), self = size_t(comm.rank());
-  if (ranks == 1 && share.chunks.size() <= 1 &&
-      (share.chunks.empty() || (share.chunks[0].first == 0 && share.chunks[0].begin == 0 &&
-                                share.chunks[0].count == share.photons.size()))) {
+  // One rank whose chunks lie at their global indices holds the one-process list.
+  bool in_place = ranks == 1;
+  size_t held = 0;
+  for (const PhotonChunk& c : share.chunks) {
+    in_place = in_place && c.first == c.begin && c.begin == held;
+    held += c.count;
+  }
+  if (in_place && held == share.photons.size()) {
     OwnedPhotons owned;
     owned.photons = std::move(share.photons);  // the one-process list: no copy, no index
     return owned;
@@ -46,7 +51,8 @@ OwnedPhotons exchange_photons(Comm& comm, TracedShare share,
   // their indices. Where a 4 KiB page fault costs microseconds, every
   // buffer touched costs time (base/huge_pages.h): the big ones get huge pages.
   std::vector<size_t> count(ranks, 0);
-  for (const Photon& p : share.photons) ++count[owner_of(p)];
+  for (const PhotonChunk& c : share.chunks)
+    for (size_t j = 0; j < c.count; ++j) ++count[owner_of(share.photons[c.begin + j])];
   std::vector<Bytes> out(ranks);
   std::vector<unsigned char*> next(ranks);
   for (size_t r = 0; r < ranks; ++r) {

@@ -153,10 +153,12 @@ TEST(PhotonExchange, OneRankKeepsEveryPhotonInTracerOrder) {
             0);
   EXPECT_TRUE(owned.tracer_index.empty());  // 0, 1, ...: nothing moved
 
-  // Two chunks (a tracer's rounds): the general path, every index sent along.
+  // Chunks away from their global indices (a rank's later round): the
+  // general path, every index sent along and merged back.
   TracedShare split = share;
   const size_t half = r.traced.photons.size() / 2;
-  split.chunks = {{0, 0, half}, {half, half, r.traced.photons.size() - half}};
+  split.photons.insert(split.photons.begin(), Photon{});  // a row before the chunks
+  split.chunks = {{0, 1, half}, {half, 1 + half, r.traced.photons.size() - half}};
   split.stats = share.stats;
   const OwnedPhotons merged =
       exchange_photons(self, split, set.map_of_polygon(), assign_maps(set.planned_photons(), 1));
