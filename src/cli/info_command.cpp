@@ -5,9 +5,9 @@
 
 #include <tbb/info.h>
 
-#include "base/stopwatch.h"
 #include "cli/cli_common.h"
 #include "study/environment.h"
+#include "base/stopwatch.h"
 
 namespace pmlab::cli {
 

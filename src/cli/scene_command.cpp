@@ -2,9 +2,9 @@
 #include <iomanip>
 #include <iostream>
 
-#include "base/stopwatch.h"
 #include "cli/cli_common.h"
 #include "scene/scene_stats.h"
+#include "base/stopwatch.h"
 
 namespace pmlab::cli {
 
