@@ -10,6 +10,12 @@
 // (study/sweep_config.h, Grid): above kMaxGridPoints it is refused unless
 // --force, and --dry-run streams its lines. Every point is validated before
 // the first line is printed or the first point run.
+//
+// Under an MPI launcher with more than one rank, the run is one sweep over
+// the ranks (study/sweep_ranks.h): rank 0 prints and writes; --dry-run
+// shows the dispatch order and each rank's estimated share (--ranks N
+// previews it without a launcher); --describe and --join run on rank 0
+// alone, the other ranks exit 0.
 #include <algorithm>
 #include <filesystem>
 #include <iomanip>
@@ -18,6 +24,7 @@
 #include <thread>
 #include <vector>
 
+#include "base/comm.h"
 #include "base/error.h"
 #include "base/progress.h"
 #include "base/stopwatch.h"
@@ -25,6 +32,7 @@
 #include "cli/sweep_describe.h"
 #include "study/environment.h"
 #include "study/sweep.h"
+#include "study/sweep_ranks.h"
 
 namespace pmlab::cli {
 
@@ -35,6 +43,7 @@ constexpr double kLongSweepSeconds = 3600;
 struct SweepArgs {
   std::string config, out, shard = "0/1";
   std::vector<std::string> join;
+  int ranks = 0;  // --ranks: the dry run's dispatch over this many ranks
   bool resume = false, dry_run = false, describe = false, quick = false, force = false;
 };
 
@@ -75,7 +84,40 @@ void join(const SweepArgs& a, const OutputArgs& out) {
             << csv << "\n";
 }
 
+// --dry-run over ranks: the groups in the order rank 0 hands them out, the
+// rank each goes to when every estimate is exact, and each rank's share.
+void dry_run_ranks(const SweepConfig& config, const SweepKind& kind, const Grid& grid,
+                   const SweepOptions& options, int ranks) {
+  const SweepPlan plan = plan_sweep(config, kind, grid, options.shard, options.shards, nullptr);
+  const DispatchForecast f = forecast_dispatch(plan.groups, ranks);
+  double estimate = 0;
+  for (size_t i = 0; i < plan.groups.size(); ++i) {
+    const SweepGroup& g = plan.groups[i];
+    const GridPoint first = grid.point(g.build, g.points.front() - g.build * grid.per_build());
+    std::string build;
+    for (const Axis& axis : config.build)
+      build += (build.empty() ? "" : " ") + axis.name + "=" + first.params.get(axis.name).text;
+    std::cout << i + 1 << ": build " << g.build << (build.empty() ? "" : " (" + build + ")") << ", "
+              << g.points.size() << (g.points.size() == 1 ? " point" : " points") << " from "
+              << g.points.front() << ", estimated " << duration(g.estimate_s) << " -> rank "
+              << f.rank_of[i] << "\n";
+    estimate += g.estimate_s;
+  }
+  for (int r = 0; r < ranks; ++r)
+    std::cout << "rank " << r << ": " << f.groups[size_t(r)] << " builds, " << f.points[size_t(r)]
+              << " points, estimated " << duration(f.seconds[size_t(r)]) << "\n";
+  std::cout << plan.in_shard << " points of " << grid.size() << " in " << plan.groups.size()
+            << " builds, estimated " << duration(estimate) << " of work, " << duration(f.makespan_s)
+            << " on " << ranks << " ranks (a cost model, not a measurement; rank 0 measures too)\n";
+}
+
 void run(const SweepArgs& a, const OutputArgs& out) {
+  // Rank 0 alone joins and previews; the others have nothing to do.
+  if (world().rank() != 0 && (!a.join.empty() || a.dry_run)) return;
+  if (a.ranks > 0 && !a.dry_run)
+    throw UsageError(
+        "sweep: --ranks previews a dispatch with --dry-run; a run takes its ranks "
+        "from the launcher (mpirun -np N, srun)");
   if (!a.join.empty()) return join(a, out);
   Stopwatch total;
   SweepOptions options;
@@ -89,6 +131,11 @@ void run(const SweepArgs& a, const OutputArgs& out) {
 
   // Read first, so a bad PMLAB_CACHES is refused (exit 2) even by --dry-run.
   const Environment env = environment();
+  // A worker rank measures what rank 0 sends; rank 0 checks and says the rest.
+  if (world().rank() != 0) {
+    run_sweep_ranks(config, *kind, options, env, world());
+    return;
+  }
   const Grid grid(config, options.threads_default);  // the count: exit 2 beyond 64 bits
   check_grid_limit(config, grid, options.force);
   // Every point is checked before one is printed or run; the grid is
@@ -103,6 +150,8 @@ void run(const SweepArgs& a, const OutputArgs& out) {
   if (estimate > kLongSweepSeconds)
     std::cerr << "sweep: warning: " << config.name << " is estimated at " << duration(estimate)
               << " for " << in_shard << " points (--dry-run lists them; --shard splits them)\n";
+  const int ranks = a.ranks > 0 ? a.ranks : world().size();
+  if (a.dry_run && ranks > 1) return dry_run_ranks(config, *kind, grid, options, ranks);
   if (a.dry_run) {
     for (uint64_t b = 0; b < grid.builds(); ++b)
       grid.for_each_in_build(b, [&](const GridPoint& p) {
@@ -116,7 +165,8 @@ void run(const SweepArgs& a, const OutputArgs& out) {
 
   Progress progress("sweep", in_shard, "points");
   options.on_point = [&] { progress.add(1); };
-  const SweepSummary s = run_sweep(config, *kind, options, env);
+  const SweepSummary s = world().size() > 1 ? run_sweep_ranks(config, *kind, options, env, world())
+                                            : run_sweep(config, *kind, options, env);
   progress.finish();
   if (out.json) {
     Json j;
@@ -133,11 +183,22 @@ void run(const SweepArgs& a, const OutputArgs& out) {
     j["csv"] = s.csv;
     j["time_s"] = {{"total", total.seconds()}, {"measured", s.kind_s}};
     j["harness_s"] = s.total_s - s.kind_s;
+    if (!s.ranks.empty()) {
+      Json ranks = Json::array();
+      for (const SweepRankShare& r : s.ranks)
+        ranks.push_back({{"rank", r.rank},
+                         {"host", r.host},
+                         {"builds", r.groups},
+                         {"points", r.points},
+                         {"measured_s", r.kind_s}});
+      j["ranks"] = ranks;
+    }
     return print_json(j);
   }
   std::cerr << "sweep " << config.name << ": " << s.run << " points run, " << s.skipped
             << " skipped (already in the CSV), " << s.builds << " builds, "
-            << duration(total.seconds()) << "\n"
+            << duration(total.seconds())
+            << (s.ranks.empty() ? "" : " on " + std::to_string(s.ranks.size()) + " ranks") << "\n"
             << s.csv << "\n";
 }
 
@@ -156,7 +217,15 @@ void add_sweep_command(CLI::App& app) {
   cmd->add_flag("--resume", args->resume,
                 "Skip the points already in the CSV (refused when it holds a point twice)");
   cmd->add_flag("--dry-run", args->dry_run,
-                "Print the points and an estimated time; run and write nothing");
+                "Print the points and an estimated time; run and write nothing (over ranks, "
+                "or with --ranks N: the builds in dispatch order and each rank's share)");
+  cmd->add_option("--ranks", args->ranks,
+                  "With --dry-run, the dispatch over N ranks (default: the launcher's; "
+                  "without one, 1): the builds in the order rank 0 hands them out and each "
+                  "rank's estimated share")
+      ->type_name("N")
+      ->default_str("")
+      ->check(CLI::Range(1, 1 << 20));
   cmd->add_flag("--force", args->force,
                 "Run (or, with --dry-run, list) a grid of more than 10^6 points; without it "
                 "such a grid is refused (exit 2) with its count");
@@ -172,7 +241,10 @@ void add_sweep_command(CLI::App& app) {
                 "Apply the config's [quick] tables: the same experiment at smaller sizes");
   add_output_args(*cmd, *out);
   cmd->callback([args, out] {
-    if (args->describe) return describe_sweep_kinds(args->config, out->json, std::cout);
+    if (args->describe) {
+      if (world().rank() != 0) return;  // rank 0 prints it
+      return describe_sweep_kinds(args->config, out->json, std::cout);
+    }
     if (args->config.empty()) throw UsageError("sweep: a config is required (or --describe)");
     run(*args, *out);
   });

@@ -6,6 +6,7 @@
 #include <ctime>
 #include <fstream>
 
+#include "base/comm.h"
 #include "base/trim.h"
 #include "indexes/registry.h"
 
@@ -75,6 +76,8 @@ Environment environment() {
   const std::string indexes = index_libraries();
   e.libraries = indexes + (indexes.empty() ? "" : "; ") + "oneTBB " + TBB_runtime_version();
   e.date = utc_now();
+  e.host = world().host();
+  e.rank = world().rank();
   e.threads = int(tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism));
   return e;
 }

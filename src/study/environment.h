@@ -1,6 +1,6 @@
 // The machine and build a measurement ran on, for every sweep row and for
 // `pmlab info`: CPU model, the caches, compiler and flags, the libraries
-// measured with their versions, git revision, date, threads.
+// measured with their versions, git revision, date, threads, host and rank.
 //
 // The caches are detect_caches()'s (study/cpu_caches.h): PMLAB_CACHES
 // overrides (e.g. "L1d=48K,L2=1M/64/16,L3=32M"), else hwloc's (sysfs, else
@@ -29,6 +29,10 @@ struct Environment {
   std::string libraries;
   std::string date;  // UTC, ISO 8601: 2024-05-01T12:00:00Z
   int threads = 0;   // TBB's parallelism in force
+  // Where the row was measured: the process's host (the MPI processor name
+  // under a launcher) and its rank in the run (0 in one process).
+  std::string host;
+  int rank = 0;
 
   // The data or unified cache of a level in bytes (1: L1d), 0 when unknown.
   size_t cache_bytes(int level) const { return data_cache_bytes(caches, level); }

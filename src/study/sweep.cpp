@@ -64,21 +64,26 @@ std::optional<TimingSummary> summarize(std::vector<double> s) {
 
 namespace {
 
-const std::vector<std::string> kEnvColumns = {"cpu",          "l1d",    "l2",       "l3",
-                                              "cache_source", "caches", "compiler", "flags",
-                                              "libraries",    "git",    "date"};
+const std::vector<std::string> kEnvColumns = {
+    "cpu",   "l1d",       "l2",  "l3",   "cache_source", "caches", "compiler",
+    "flags", "libraries", "git", "date", "host",         "rank"};
 // A timing's columns: median, min, max, and every repetition's seconds in
 // order, joined by kRepSeparator (a cell is empty when the timing does not
 // apply).
 const char* const kTimingSuffixes[] = {"_median_s", "_min_s", "_max_s", "_reps_s"};
 
+bool is_rank_column(const std::string& c) {
+  return c == "host" || c == "rank";
+}
+
 bool ends_with(const std::string& s, const std::string& end) {
   return s.size() >= end.size() && s.compare(s.size() - end.size(), end.size(), end) == 0;
 }
 
-// The columns added with `pmlab stats` (issue 15).
+// The columns added with `pmlab stats` (issue 15), and those added with the
+// ranks' sweep (issue 18).
 bool is_new_column(const std::string& c) {
-  return ends_with(c, "_reps_s") || c == "libraries";
+  return ends_with(c, "_reps_s") || c == "libraries" || is_rank_column(c);
 }
 
 // A value as the config would write it: k = 0, index = "x".
@@ -144,7 +149,9 @@ std::vector<std::string> env_cells(const Environment& e) {
           e.flags,
           e.libraries,
           e.git_revision,
-          e.date};
+          e.date,
+          e.host,
+          std::to_string(e.rank)};
 }
 
 std::string csv_line(const std::vector<std::string>& cells) {
@@ -227,6 +234,15 @@ std::vector<std::string> header_without_raw_columns(const std::vector<std::strin
   return old;
 }
 
+// A header of a sweep written before the host and rank columns: today's
+// without them.
+std::vector<std::string> header_without_rank_columns(const std::vector<std::string>& header) {
+  std::vector<std::string> old;
+  for (const std::string& c : header)
+    if (!is_rank_column(c)) old.push_back(c);
+  return old;
+}
+
 // UsageError saying how a CSV's header (got) differs from this sweep's
 // (want): written by a pmlab before the raw-time columns, or another
 // config's or kind's, naming the columns it lacks and those it has extra.
@@ -238,6 +254,11 @@ std::vector<std::string> header_without_raw_columns(const std::vector<std::strin
                      "and `libraries`, which this sweep writes: its rows cannot be resumed "
                      "(they lack the raw times): move the file away, or remove it to re-run the "
                      "sweep from scratch");
+  if (got == header_without_rank_columns(want))
+    throw UsageError(path +
+                     ":1: the CSV predates the host and rank columns, which this sweep writes: "
+                     "its rows cannot be resumed into it: move the file away (its rows stay "
+                     "readable by `pmlab stats`), or remove it to re-run the sweep from scratch");
   auto absent = [](const std::vector<std::string>& from, const std::vector<std::string>& in) {
     std::string list;
     for (const std::string& c : from)
@@ -341,7 +362,8 @@ SweepCsv read_sweep_csv(const std::string& path) {
   for (const SweepKindInfo& k : sweep_kind_registry()) {
     std::unique_ptr<SweepKind> candidate = k.make();
     const std::vector<std::string> header = sweep_columns(*candidate);
-    if (csv.columns() == header) {
+    // One without host and rank holds the same parameters and raw times.
+    if (csv.columns() == header || csv.columns() == header_without_rank_columns(header)) {
       out.kind = k.name;
       kind = std::move(candidate);
       break;
@@ -408,24 +430,31 @@ void parse_shard(const std::string& text, size_t& shard, size_t& shards) {
     throw UsageError("--shard: expected i/n with 0 <= i < n (0-based), got '" + text + "'");
 }
 
-SweepSummary run_sweep(const SweepConfig& config, SweepKind& kind, const SweepOptions& options,
-                       const Environment& env) {
-  Stopwatch total;
-  SweepSummary summary;
-  const Grid grid(config, options.threads_default);
-  check_grid_limit(config, grid, options.force);
-  const std::vector<std::string> header = sweep_columns(kind);
+struct SweepOutput::State {
+  std::string out_dir, name, csv, json;
+  std::vector<std::string> header;
+  std::optional<FileLock> lock;
+  std::set<std::string> done;
+  bool exists = false;  // with a complete header line
+  std::optional<RowWriter> writer;
+};
+
+SweepOutput::SweepOutput(const SweepConfig& config, const SweepKind& kind,
+                         const SweepOptions& options)
+    : state_(std::make_unique<State>()) {
+  State& st = *state_;
+  st.out_dir = options.out_dir;
+  st.name = config.name;
+  st.json = config.json;
+  st.header = sweep_columns(kind);
   const size_t param_columns = kind.params().size();
-
-  validate_grid(config, kind, grid);
-
   std::error_code ec;
   fs::create_directories(options.out_dir, ec);
   if (!fs::is_directory(options.out_dir))
     throw InputError(options.out_dir + ": cannot create the output directory" +
                      (ec ? " (" + ec.message() + ")" : std::string()));
   const std::string csv = (fs::path(options.out_dir) / (config.name + ".csv")).string();
-  summary.csv = csv;
+  st.csv = csv;
   // The CSV is appended and resumed in place, so it must be a regular file
   // (a link to one is followed); other outputs go through AtomicFile's policy.
   const fs::file_status link = fs::symlink_status(csv, ec), target = fs::status(csv, ec);
@@ -435,9 +464,8 @@ SweepSummary run_sweep(const SweepConfig& config, SweepKind& kind, const SweepOp
     throw UsageError(csv + ": is not a regular file: a sweep appends its rows to one");
 
   // One writer per CSV, for the whole run, before the file is read or cut.
-  std::optional<FileLock> lock;
   try {
-    lock.emplace(csv + ".lock");
+    st.lock.emplace(csv + ".lock");
   } catch (const FileLockBusy& e) {
     const std::string holder = e.holder();
     throw InputError(csv + ": another sweep is writing it (" +
@@ -447,13 +475,11 @@ SweepSummary run_sweep(const SweepConfig& config, SweepKind& kind, const SweepOp
 
   // The file is read and checked (its header, without --resume its rows)
   // before anything in it changes: a refused run leaves it as it was.
-  std::set<std::string> done;
-  bool exists = false;  // with a complete header line
   if (fs::exists(csv) && fs::file_size(csv, ec) > 0) {
     const CsvEnd end = csv_end(csv);
     size_t rows = 0;
     std::set<std::string> keys =
-        existing_keys(csv, header, param_columns, options.resume, end.cut_line, rows);
+        existing_keys(csv, st.header, param_columns, options.resume, end.cut_line, rows);
     const size_t held = rows + (end.cut_line > 1 ? 1 : 0);
     if (!options.resume && held > 0)
       throw UsageError(csv + ": holds " + std::to_string(held) + (held == 1 ? " row" : " rows") +
@@ -462,42 +488,110 @@ SweepSummary run_sweep(const SweepConfig& config, SweepKind& kind, const SweepOp
     // A row cut by a kill is run again (a header without its newline,
     // ours, is written again): only a line that is not a point is dropped.
     if (end.cut_line > 0) fs::resize_file(csv, end.complete);
-    exists = end.complete > 0;
-    done = std::move(keys);
+    st.exists = end.complete > 0;
+    st.done = std::move(keys);
   }
+}
+
+SweepOutput::~SweepOutput() = default;
+
+const std::string& SweepOutput::csv() const {
+  return state_->csv;
+}
+
+bool SweepOutput::done(const Params& point) const {
+  return state_->done.count(key_of(point)) > 0;
+}
+
+void SweepOutput::mark_done(const Params& point) {
+  state_->done.insert(key_of(point));
+}
+
+void SweepOutput::write(const std::string& line) {
+  State& st = *state_;
   // The outputs appear with the first row: a sweep whose first build fails
   // (valgrind missing, say) leaves no header-only CSV behind.
-  std::optional<RowWriter> writer;
-  auto write_row = [&](const std::vector<std::string>& cells) {
-    if (!writer) {
-      AtomicFile json((fs::path(options.out_dir) / (config.name + ".json")).string());
-      json.stream() << config.json << "\n";
-      json.commit();
-      writer.emplace(csv);
-      if (!exists) writer->write(csv_line(header));
-    }
-    writer->write(csv_line(cells));
-  };
-  const std::vector<std::string> env_part = env_cells(env);
-  // The first point to run is measured once more before it counts, and that
-  // measurement dropped: a process's first 10-20 ms of measured work can run
-  // up to 3x slower, whatever that work is, and fall on the first point alone
-  // (experiments/RESULTS.md, "The machine").
-  bool warmed = false;
+  if (!st.writer) {
+    AtomicFile json((fs::path(st.out_dir) / (st.name + ".json")).string());
+    json.stream() << st.json << "\n";
+    json.commit();
+    st.writer.emplace(st.csv);
+    if (!st.exists) st.writer->write(csv_line(st.header));
+  }
+  st.writer->write(line);
+}
 
-  // A grid whose threads axis holds 0 and this machine's core count holds
-  // its points twice: each is run (and written) once.
-  bool may_repeat = false;
+bool grid_may_repeat(const SweepConfig& config) {
   for (const Axis& a : config.build)
     if (a.name == "threads") {
       const long long cores = std::max(1u, std::thread::hardware_concurrency());
       bool zero = false, all = false;
       for (const ParamValue& v : a.values) zero |= v.integer == 0, all |= v.integer == cores;
-      may_repeat = zero && all;
+      return zero && all;
     }
+  return false;
+}
+
+SweepMeasurer::SweepMeasurer(const SweepConfig& config, SweepKind& kind, const Environment& env)
+    : config_(config), kind_(kind), env_cells_(env_cells(env)) {}
+
+void SweepMeasurer::start_build(const Params& first) {
+  // The first point to run is measured once more before it counts, and that
+  // measurement dropped: a process's first 10-20 ms of measured work can run
+  // up to 3x slower, whatever that work is, and fall on the first point alone
+  // (experiments/RESULTS.md, "The machine").
+  build_.reset();
+  if (!warmed_ && kind_.needs_warm_up()) {
+    Stopwatch warm_watch;
+    for_point(config_, first, false, [&] { kind_.build(first)->run(first); });
+    kind_s_ += warm_watch.seconds();
+  }
+  warmed_ = true;
+  Stopwatch build_watch;
+  build_ = for_point(config_, first, false, [&] { return kind_.build(first); });
+  kind_s_ += build_watch.seconds();
+  ++builds_;
+}
+
+std::string SweepMeasurer::measure(const GridPoint& p) {
+  Stopwatch run_watch;
+  const Measurement m = for_point(config_, p.params, false, [&] { return build_->run(p.params); });
+  kind_s_ += run_watch.seconds();
+  std::vector<std::string> cells;
+  for (const ParamValue& v : p.params.values()) cells.push_back(v.none ? "" : v.text);
+  for (size_t t = 0; t < kind_.timings().size(); ++t) {
+    const auto s = t < m.timings.size() ? summarize(m.timings[t]) : std::nullopt;
+    for (double v : {s ? s->median : 0, s ? s->min : 0, s ? s->max : 0})
+      cells.push_back(s ? number_cell(v) : "");
+    std::string reps;
+    if (s)
+      for (double v : m.timings[t]) reps += (reps.empty() ? "" : kRepSeparator) + number_cell(v);
+    cells.push_back(reps);
+  }
+  for (size_t f = 0; f < kind_.figures().size(); ++f) {
+    const bool known = f < m.figures.size() && m.figures[f];
+    cells.push_back(known ? number_cell(*m.figures[f]) : "");
+  }
+  cells.insert(cells.end(), env_cells_.begin(), env_cells_.end());
+  return csv_line(cells);
+}
+
+SweepSummary run_sweep(const SweepConfig& config, SweepKind& kind, const SweepOptions& options,
+                       const Environment& env) {
+  Stopwatch total;
+  SweepSummary summary;
+  const Grid grid(config, options.threads_default);
+  check_grid_limit(config, grid, options.force);
+  validate_grid(config, kind, grid);
+  SweepOutput out(config, kind, options);
+  summary.csv = out.csv();
+  SweepMeasurer measurer(config, kind, env);
+  // A grid whose threads axis holds 0 and this machine's core count holds
+  // its points twice: each is run (and written) once.
+  const bool may_repeat = grid_may_repeat(config);
   // Whether point p is this run's to measure (in the shard, not in the CSV).
   auto todo = [&](const GridPoint& p) {
-    return p.index % options.shards == options.shard && !done.count(key_of(p.params));
+    return p.index % options.shards == options.shard && !out.done(p.params);
   };
   for (uint64_t b = 0; b < grid.builds(); ++b) {
     // Counted first, then enumerated again: no list of a build's points is held.
@@ -513,48 +607,18 @@ SweepSummary run_sweep(const SweepConfig& config, SweepKind& kind, const SweepOp
       if (!first) first = std::move(p);
     });
     if (!first) continue;
-    const Params& first_params = first->params;
-    if (!warmed && kind.needs_warm_up()) {
-      Stopwatch warm_watch;
-      for_point(config, first_params, false, [&] { kind.build(first_params)->run(first_params); });
-      summary.kind_s += warm_watch.seconds();
-    }
-    warmed = true;
-    Stopwatch build_watch;
-    std::unique_ptr<SweepBuild> build =
-        for_point(config, first_params, false, [&] { return kind.build(first_params); });
-    summary.kind_s += build_watch.seconds();
-    ++summary.builds;
+    measurer.start_build(first->params);
     for (uint64_t q = first->index - b * grid.per_build(); q < grid.per_build(); ++q) {
       const GridPoint p = grid.point(b, q);
       if (!todo(p)) continue;
-      Stopwatch run_watch;
-      const Measurement m =
-          for_point(config, p.params, false, [&] { return build->run(p.params); });
-      summary.kind_s += run_watch.seconds();
-      std::vector<std::string> cells;
-      for (const ParamValue& v : p.params.values()) cells.push_back(v.none ? "" : v.text);
-      for (size_t t = 0; t < kind.timings().size(); ++t) {
-        const auto s = t < m.timings.size() ? summarize(m.timings[t]) : std::nullopt;
-        for (double v : {s ? s->median : 0, s ? s->min : 0, s ? s->max : 0})
-          cells.push_back(s ? number_cell(v) : "");
-        std::string reps;
-        if (s)
-          for (double v : m.timings[t])
-            reps += (reps.empty() ? "" : kRepSeparator) + number_cell(v);
-        cells.push_back(reps);
-      }
-      for (size_t f = 0; f < kind.figures().size(); ++f) {
-        const bool known = f < m.figures.size() && m.figures[f];
-        cells.push_back(known ? number_cell(*m.figures[f]) : "");
-      }
-      cells.insert(cells.end(), env_part.begin(), env_part.end());
-      write_row(cells);
-      if (may_repeat) done.insert(key_of(p.params));
+      out.write(measurer.measure(p));
+      if (may_repeat) out.mark_done(p.params);
       ++summary.run;
       if (options.on_point) options.on_point();
     }
   }
+  summary.kind_s = measurer.kind_s();
+  summary.builds = measurer.builds();
   summary.total_s = total.seconds();
   return summary;
 }

@@ -186,7 +186,7 @@ std::optional<TimingSummary> summarize(std::vector<double> seconds);
 // sweep_environment_columns().
 std::vector<std::string> sweep_columns(const SweepKind& kind);
 // cpu, l1d, l2, l3 (bytes, 0 unknown), cache_source, caches, compiler,
-// flags, libraries, git, date (study/environment.h).
+// flags, libraries, git, date, host, rank (study/environment.h).
 const std::vector<std::string>& sweep_environment_columns();
 // The separator of a <timing>_reps_s cell: each repetition's seconds, in
 // order, as the other numbers are written (9 significant digits).
@@ -237,6 +237,14 @@ struct SweepOptions {
   std::function<void()> on_point;
 };
 
+// What one rank did in a sweep over ranks (study/sweep_ranks.h).
+struct SweepRankShare {
+  int rank = 0;
+  std::string host;
+  size_t groups = 0, points = 0;  // builds and points it measured
+  double kind_s = 0;              // its time inside build and run
+};
+
 struct SweepSummary {
   size_t points = 0;  // in the grid
   size_t in_shard = 0;
@@ -246,6 +254,7 @@ struct SweepSummary {
   double total_s = 0;  // wall time of run_sweep
   double kind_s = 0;   // inside SweepKind::build and SweepBuild::run
   std::string csv;
+  std::vector<SweepRankShare> ranks;  // a sweep over ranks only, in rank order
 };
 
 // Runs the points of this shard that the CSV does not hold yet, holding
@@ -259,6 +268,57 @@ struct SweepSummary {
 // lock is taken or any file touched.
 SweepSummary run_sweep(const SweepConfig& config, SweepKind& kind, const SweepOptions& options,
                        const Environment& env);
+
+// ---- The pieces run_sweep is made of, shared with the sweep over ranks
+// (study/sweep_ranks.h).
+
+// The CSV of a sweep with its one writer: creates the output directory,
+// takes the lock and reads what the CSV holds (refusing as run_sweep says),
+// cuts a row a kill left short; write() appends one whole row (the JSON copy
+// of the config and the header first, with the first row).
+class SweepOutput {
+ public:
+  SweepOutput(const SweepConfig& config, const SweepKind& kind, const SweepOptions& options);
+  ~SweepOutput();
+  SweepOutput(const SweepOutput&) = delete;
+  SweepOutput& operator=(const SweepOutput&) = delete;
+  const std::string& csv() const;
+  // Whether the CSV holds the point (or it was marked).
+  bool done(const Params& point) const;
+  void mark_done(const Params& point);
+  // One row, as one write() (a kill leaves at most this row cut).
+  void write(const std::string& line);
+
+ private:
+  struct State;
+  std::unique_ptr<State> state_;
+};
+
+// Whether the grid holds some points twice: a threads axis with 0 and this
+// machine's core count (each is run and written once).
+bool grid_may_repeat(const SweepConfig& config);
+
+// Builds and measures points as run_sweep does, one build at a time: the
+// first build of a run is preceded by a warm-up when the kind needs one.
+class SweepMeasurer {
+ public:
+  SweepMeasurer(const SweepConfig& config, SweepKind& kind, const Environment& env);
+  // Warms up (the first time) and builds for `first`, a point of the build.
+  void start_build(const Params& first);
+  // Measures p with the build started last: its CSV line, newline ended.
+  std::string measure(const GridPoint& p);
+  double kind_s() const { return kind_s_; }
+  size_t builds() const { return builds_; }
+
+ private:
+  const SweepConfig& config_;
+  SweepKind& kind_;
+  std::vector<std::string> env_cells_;
+  std::unique_ptr<SweepBuild> build_;
+  bool warmed_ = false;
+  double kind_s_ = 0;
+  size_t builds_ = 0;
+};
 
 // Joins the CSVs that shards of one sweep wrote (--shard i/n, in separate
 // jobs: a job array) into out_dir/<name>.csv, every row as written, in

@@ -71,8 +71,8 @@
 // <timing>_min_s, <timing>_max_s for each timing, then the figures, then the environment: cpu,
 // l1d, l2, l3 (bytes, 0 unknown), cache_source, caches (every level:
 // name:size/line/ways/source, unknown line or ways left out, e.g.
-// L1d:48K/64B/12w/cpuid;L2:1M/64B/8w/cpuid;L3:unknown), compiler, flags, git, date (UTC ISO
-// 8601). An empty cell is a figure that does not apply (null).
+// L1d:48K/64B/12w/cpuid;L2:1M/64B/8w/cpuid;L3:unknown), compiler, flags, libraries, git, date
+// (UTC ISO 8601), host and rank (who measured it: rank 0 in one process). An empty cell is a figure that does not apply (null).
 // clang-format on
 #pragma once
 

@@ -52,31 +52,33 @@ TEST(Sweep, IndexKindColumnsAreStable) {
   auto kind = make_sweep_kind("index");
   std::string header;
   for (const std::string& c : sweep_columns(*kind)) header += (header.empty() ? "" : ",") + c;
-  EXPECT_EQ(header,
-            "repetitions,points,maps,index,threads,seed,data,scene,payload,locality,index_query,"
-            "queries,query_data,spread,k,max_dist,radius_cap,balance_median_s,balance_min_s,"
-            "balance_max_s,balance_reps_s,query_median_s,query_min_s,query_max_s,query_reps_s,"
-            "recall,nodes,distances,memory_bytes,resident_bytes,payload_bytes,radius,"
-            "gathered_power,gathered_facing,serialized,cpu,l1d,l2,l3,cache_source,caches,compiler,flags,"
-            "libraries,git,date");
+  EXPECT_EQ(
+      header,
+      "repetitions,points,maps,index,threads,seed,data,scene,payload,locality,index_query,"
+      "queries,query_data,spread,k,max_dist,radius_cap,balance_median_s,balance_min_s,"
+      "balance_max_s,balance_reps_s,query_median_s,query_min_s,query_max_s,query_reps_s,"
+      "recall,nodes,distances,memory_bytes,resident_bytes,payload_bytes,radius,"
+      "gathered_power,gathered_facing,serialized,cpu,l1d,l2,l3,cache_source,caches,compiler,flags,"
+      "libraries,git,date,host,rank");
 }
 
 TEST(Sweep, SceneKindColumnsAreStable) {
   auto kind = make_sweep_kind("scene");
   std::string header;
   for (const std::string& c : sweep_columns(*kind)) header += (header.empty() ? "" : ",") + c;
-  EXPECT_EQ(header,
-            "repetitions,scene,photons,seed,maps,alpha,seams,min_photons,merge_below,index,"
-            "threads,index_query,k,max_dist,area,disc,precompute,stride,normal_cos,queries,reference,"
-            "brute_check,trace_median_s,trace_min_s,trace_max_s,trace_reps_s,partition_median_s,"
-            "partition_min_s,partition_max_s,partition_reps_s,balance_median_s,balance_min_s,"
-            "balance_max_s,balance_reps_s,precompute_median_s,precompute_min_s,precompute_max_s,"
-            "precompute_reps_s,estimate_median_s,estimate_min_s,estimate_max_s,estimate_reps_s,"
-            "rel_rmse,rel_rmse_single,mean_e,map_count,largest_map,bytes_per_photon,err_rmse,"
-            "err_rel_rmse,err_bias,err_rel_bias,err_p95,err_bad,err_ref_limited,err_ref_se,"
-            "err_rel_rmse_interior,err_rel_rmse_crease,err_rel_rmse_boundary,"
-            "err_rel_bias_interior,err_rel_bias_crease,err_rel_bias_boundary,cpu,l1d,l2,l3,"
-            "cache_source,caches,compiler,flags,libraries,git,date");
+  EXPECT_EQ(
+      header,
+      "repetitions,scene,photons,seed,maps,alpha,seams,min_photons,merge_below,index,"
+      "threads,index_query,k,max_dist,area,disc,precompute,stride,normal_cos,queries,reference,"
+      "brute_check,trace_median_s,trace_min_s,trace_max_s,trace_reps_s,partition_median_s,"
+      "partition_min_s,partition_max_s,partition_reps_s,balance_median_s,balance_min_s,"
+      "balance_max_s,balance_reps_s,precompute_median_s,precompute_min_s,precompute_max_s,"
+      "precompute_reps_s,estimate_median_s,estimate_min_s,estimate_max_s,estimate_reps_s,"
+      "rel_rmse,rel_rmse_single,mean_e,map_count,largest_map,bytes_per_photon,err_rmse,"
+      "err_rel_rmse,err_bias,err_rel_bias,err_p95,err_bad,err_ref_limited,err_ref_se,"
+      "err_rel_rmse_interior,err_rel_rmse_crease,err_rel_rmse_boundary,"
+      "err_rel_bias_interior,err_rel_bias_crease,err_rel_bias_boundary,cpu,l1d,l2,l3,"
+      "cache_source,caches,compiler,flags,libraries,git,date,host,rank");
 }
 
 TEST(Sweep, OneBuildServesEveryQueryPoint) {
@@ -170,7 +172,7 @@ TEST(Sweep, CsvWithoutRawColumnsIsRefusedSayingWhy) {
   for (std::string c; std::getline(h, c, ',');) header.push_back(c);
   std::string old;
   for (const std::string& c : header)
-    if (c != "libraries" && c.find("_reps_s") == std::string::npos)
+    if (c != "libraries" && c != "host" && c != "rank" && c.find("_reps_s") == std::string::npos)
       old += (old.empty() ? "" : ",") + c;
   std::ofstream(dir + "/o.csv") << old << "\n";
   try {
@@ -191,6 +193,50 @@ TEST(Sweep, CsvWithoutRawColumnsIsRefusedSayingWhy) {
         std::string::npos)
         << e.what();
   }
+}
+
+// A CSV of the revision before the host and rank columns: not resumed (its
+// header differs), still read by `pmlab stats` (the same parameters and times).
+TEST(Sweep, CsvWithoutHostAndRankIsNotResumedButRead) {
+  const std::string dir = test::fresh_dir("sweep_norank");
+  run(index_config("r"), dir);
+  const std::vector<std::string> rows = lines(test::read_file(dir + "/r.csv"));
+  const size_t rank_cut = std::string(",host,rank").size();
+  ASSERT_EQ(rows[0].substr(rows[0].size() - rank_cut), ",host,rank");
+  std::ofstream old(dir + "/r.csv");
+  old << rows[0].substr(0, rows[0].size() - rank_cut) << "\n";
+  for (size_t r = 1; r < rows.size(); ++r) {
+    // The last two cells (host, rank) are plain: no quotes hold a comma.
+    std::string row = rows[r];
+    for (int cut = 0; cut < 2; ++cut) row = row.substr(0, row.rfind(','));
+    old << row << "\n";
+  }
+  old.close();
+  try {
+    run(index_config("r"), dir, true);
+    ADD_FAILURE() << "resumed a CSV without host and rank";
+  } catch (const UsageError& e) {
+    EXPECT_NE(std::string(e.what()).find(":1: the CSV predates the host and rank columns"),
+              std::string::npos)
+        << e.what();
+  }
+  const SweepCsv csv = read_sweep_csv(dir + "/r.csv");
+  EXPECT_EQ(csv.kind, "index");
+  EXPECT_EQ(csv.rows.size(), rows.size() - 1);
+}
+
+TEST(Sweep, RowsSayTheirHostAndRank) {
+  const std::string dir = test::fresh_dir("sweep_host");
+  run(index_config("h"), dir);
+  CsvReader csv(dir + "/h.csv");
+  const size_t host = csv.column("host"), rank = csv.column("rank");
+  size_t n = 0;
+  for (; csv.next(); ++n) {
+    EXPECT_EQ(csv.text(host), environment().host);
+    EXPECT_FALSE(csv.text(host).empty());
+    EXPECT_EQ(csv.text(rank), "0");
+  }
+  EXPECT_EQ(n, 8u);
 }
 
 TEST(Sweep, ShardsCoverEveryPointOnce) {
