@@ -200,10 +200,11 @@ TEST(StatsCli, BadInputIsRefusedNamingIt) {
                  "stats/missing.csv");
   expect_failure(run_pmlab({"stats", write_file("stats/other.csv", "a,b\n1,2\n")}), 1,
                  "other.csv:1: not a sweep CSV of this pmlab");
-  // A CSV written before the raw repetitions: today's header without them.
+  // A CSV written before the raw repetitions: today's header without them
+  // (and without host and rank, which came later).
   std::string old_header;
   for (const std::string& c : sweep_columns(*make_sweep_kind("index")))
-    if (c != "libraries" && c.find("_reps_s") == std::string::npos)
+    if (c != "libraries" && c != "host" && c != "rank" && c.find("_reps_s") == std::string::npos)
       old_header += (old_header.empty() ? "" : ",") + c;
   expect_failure(run_pmlab({"stats", write_file("stats/old.csv", old_header + "\n")}), 1,
                  "old.csv:1: a sweep CSV (kind index) written before the per-repetition timing "
