@@ -65,3 +65,8 @@ def fits(summaries, node_gib):
 def speedup_rows(d):
     path = os.path.join(d, "scale_speedup.csv")
     return read(path) if os.path.exists(path) else []
+
+
+def sweep_rows(d):
+    path = os.path.join(d, "scale_sweep.csv")
+    return read(path) if os.path.exists(path) else []

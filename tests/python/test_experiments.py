@@ -29,7 +29,7 @@ def test_every_experiment_is_a_toml_file_or_a_registered_function():
 
 def test_the_groups_and_their_order():
     exps = all_experiments()
-    groups = ["paper", "cache", "accuracy", "libraries", "performance"]
+    groups = ["paper", "cache", "accuracy", "libraries", "performance", "scale"]
     assert experiments.groups(exps.values()) == groups
     by_group = {g: [e.name for e in experiments.in_group(exps, g)] for g in groups}
     assert by_group == {
@@ -39,7 +39,8 @@ def test_the_groups_and_their_order():
                   "cache_perf"],
         "accuracy": ["accuracy_scenes", "accuracy_checks"],
         "libraries": ["libraries_exact", "libraries_recall"],
-        "performance": ["performance_gather", "performance_lines", "performance_floor"]}
+        "performance": ["performance_gather", "performance_lines", "performance_floor"],
+        "scale": ["scale_counts", "scale_speedup", "scale_sweep"]}
 
 
 def test_every_figure_and_section_is_named_after_an_experiment_of_its_group():
@@ -79,9 +80,9 @@ def test_an_unknown_experiment_exits_2_with_the_known_list():
     r = driver("--quick", "nope")
     assert r.returncode == 2
     assert ("experiments/run: unknown experiment 'nope' (known: paper cache accuracy libraries "
-            "performance fig3_4") in r.stderr
+            "performance scale fig3_4") in r.stderr
     assert ("accuracy_checks libraries_exact libraries_recall performance_gather "
-            "performance_lines performance_floor)") in r.stderr
+            "performance_lines performance_floor scale_counts scale_speedup scale_sweep)") in r.stderr
     r = driver("--nope")
     assert r.returncode == 2
 

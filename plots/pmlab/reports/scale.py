@@ -96,3 +96,25 @@ def speedup(d):
         f"{len(by[1])} alternated runs (seconds as rank 0 timed each stage, waits included).\n",
         table(["stage", "1 process (s)", "2 ranks (s)", "speed-up"], body),
         f"The stages together: {ratio:.2f} x (the issue's target: at least 1.6 x).\n"])
+
+
+@section(GROUP, "scale_sweep")
+def sweep(d):
+    rows = scale.sweep_rows(d)
+    by = {}
+    for r in rows:
+        by.setdefault(r["ranks"], []).append(r)
+    if 1 not in by or 2 not in by:
+        return "## Sweep throughput of 2 ranks\n\nscale_sweep.csv lacks a run of 1 or 2 ranks.\n"
+    med = {n: {c: statistics.median(r[c] for r in rs) for c in ("total_s", "wall_s")}
+           for n, rs in by.items()}
+    r0 = rows[0]
+    body = [[what, f"{med[1][c]:.1f}", f"{med[2][c]:.1f}", f"{med[1][c] / med[2][c]:.2f}"]
+            for what, c in (("pmlab's time_s.total", "total_s"), ("wall, mpirun included", "wall_s"))]
+    return "\n".join([
+        "## Sweep throughput of 2 ranks\n",
+        f"`pmlab sweep experiments/{r0['config']}.toml --threads 1` ({r0['points']} points) by one "
+        f"process and on 2 ranks, medians of {len(by[1])} alternated runs.\n",
+        table(["seconds", "1 process", "2 ranks", "speed-up"], body),
+        f"Throughput of 2 ranks: {med[1]['total_s'] / med[2]['total_s']:.2f} x one process's "
+        "(the issue's target: at least 1.8 x on a sweep of at least 50 points).\n"])

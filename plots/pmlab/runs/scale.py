@@ -9,10 +9,14 @@ results/scale/NAME.csv:
                  oversubscribed beyond the cores: counts, not timings)
   scale_speedup  trace + partition + balance + precompute wall seconds of
                  1 process of 1 thread and of 2 ranks of 1 thread, alternated
+  scale_sweep    the wall seconds of a sweep (experiments/mpi_sweep.toml)
+                 on 1 process and on 2 ranks of 1 thread, alternated
 
 The report (pmlab.reports.scale) and scale_counts.png read them."""
 import os
+import shutil
 import sys
+import time
 
 from ..csvio import write_table
 from ..experiments import before_report, experiment
@@ -120,6 +124,31 @@ def scale_speedup(ctx):
     write_table(str(ctx.out / "scale_speedup.csv"),
                 ["scene", "photons", "repetition", "ranks", *[f"{st}_s" for st in STAGES],
                  "stages_s"], rows)
+
+
+@experiment(GROUP)
+def scale_sweep(ctx):
+    """Sweep throughput: experiments/mpi_sweep.toml (64 points of the index
+    kind, one thread each, 16 builds) by one process and by pmlab sweep on 2
+    ranks (tests/mpirun), alternated; each run's seconds as pmlab reports
+    them (time_s.total: MPI's start-up left out) and as the driver timed it."""
+    study = load(PATH, ctx.quick)
+    s = study["sweep"]
+    config = ctx.root / "experiments" / f"{s['config']}.toml"
+    quick = ["--quick"] if ctx.quick else []
+    rows = []
+    for rep in range(s["repetitions"]):
+        for ranks in (1, 2):
+            out = ctx.tmp / GROUP / f"sweep_{ranks}"
+            shutil.rmtree(out, ignore_errors=True)
+            args = ["sweep", config, *quick, "--threads", 1, "--out", out, "--json"]
+            start = time.monotonic()
+            j = ctx.pmlab_json(*args) if ranks == 1 else ctx.launched_json(ranks, *args)
+            wall = time.monotonic() - start
+            rows.append([s["config"], rep, ranks, j["run"], j["time_s"]["total"], wall])
+            shutil.rmtree(out)
+    write_table(str(ctx.out / "scale_sweep.csv"),
+                ["config", "repetition", "ranks", "points", "total_s", "wall_s"], rows)
 
 
 @before_report(GROUP)
