@@ -27,6 +27,8 @@ def scale_counts(csv, png):
         ax.set_xlabel("ranks N")
         ax.set_ylabel(label)
         ax.grid(True, alpha=0.3)
+    axes[1].ticklabel_format(axis="y", useOffset=False)
+    axes[1].set_ylim(bottom=1)
     axes[0].legend(fontsize=7)
     fig.suptitle("pmlab irradiance --distributed: counts against N", fontsize=10)
     save(fig, png)

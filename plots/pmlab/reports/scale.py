@@ -47,9 +47,9 @@ def counts(d):
     for s in summaries.values():
         base = one.get((s["scene"], s["photons"]))
         vs = f"{s['rss_max'] / base['rss_max']:.2f}" if base else "–"
-        body.append([s["scene"], photons(s["stored"]), s["maps"], s["ranks"],
+        body.append([s["scene"], photons(s["stored"]), int(s["maps"]), s["ranks"],
                      fnum(s["exchanged_mean"] / MIB), fnum(s["exchanged_max"] / MIB),
-                     "–" if s["balance"] is None else f"{s['balance']:.3f}", s["maps_owned_max"],
+                     "–" if s["balance"] is None else f"{s['balance']:.3f}", int(s["maps_owned_max"]),
                      fnum(s["map_bytes_max"] / MIB), fnum(s["rss_max"] / MIB), vs])
     out.append(table(["scene", "stored photons", "maps", "N", "exchanged per rank, mean (MiB)",
                       "largest (MiB)", "owned max / mean", "maps on a rank, max",
@@ -85,17 +85,20 @@ def speedup(d):
     r0 = rows[0]
     cols = [c for c in r0 if c.endswith("_s")]
     med = {n: {c: statistics.median(r[c] for r in rs) for c in cols} for n, rs in by.items()}
-    body = [[c[:-2].replace("stages", "trace + partition + balance + precompute"),
-             f"{med[1][c]:.3f}", f"{med[2][c]:.3f}",
-             f"{med[1][c] / med[2][c]:.2f}" if med[2][c] else "–"] for c in cols]
-    ratio = med[1]["stages_s"] / med[2]["stages_s"]
+    names = {"target_s": "trace + balance + precompute (the issue's)",
+             "stages_s": "all five stages"}
+    body = [[names.get(c, c[:-2]), f"{med[1][c]:.3f}", f"{med[2][c]:.3f}",
+             f"{med[1][c] / med[2][c]:.2f}" if med[1][c] and med[2][c] else "–"] for c in cols]
+    ratio = med[1]["target_s"] / med[2]["target_s"]
     return "\n".join([
         "## Speed-up of 2 ranks\n",
         f"`pmlab irradiance --precompute` on {r0['scene']} at {photons(r0['photons'])} photons, "
         f"1 process of 1 thread against `--distributed` on 2 ranks of 1 thread, medians of "
-        f"{len(by[1])} alternated runs (seconds as rank 0 timed each stage, waits included).\n",
+        f"{len(by[1])} alternated runs (seconds as rank 0 timed each stage, waits included; "
+        "one process has no exchange).\n",
         table(["stage", "1 process (s)", "2 ranks (s)", "speed-up"], body),
-        f"The stages together: {ratio:.2f} x (the issue's target: at least 1.6 x).\n"])
+        f"Trace + balance + precompute: {ratio:.2f} x (the issue's target: at least 1.6 x); "
+        f"all five stages: {med[1]['stages_s'] / med[2]['stages_s']:.2f} x.\n"])
 
 
 @section(GROUP, "scale_sweep")
@@ -113,7 +116,7 @@ def sweep(d):
             for what, c in (("pmlab's time_s.total", "total_s"), ("wall, mpirun included", "wall_s"))]
     return "\n".join([
         "## Sweep throughput of 2 ranks\n",
-        f"`pmlab sweep experiments/{r0['config']}.toml --threads 1` ({r0['points']} points) by one "
+        f"`pmlab sweep experiments/{r0['config']}.toml --threads 1` ({int(r0['points'])} points) by one "
         f"process and on 2 ranks, medians of {len(by[1])} alternated runs.\n",
         table(["seconds", "1 process", "2 ranks", "speed-up"], body),
         f"Throughput of 2 ranks: {med[1]['total_s'] / med[2]['total_s']:.2f} x one process's "

@@ -7,8 +7,8 @@ results/scale/NAME.csv:
                  bytes exchanged and peak memory (pmlab irradiance
                  --distributed --json; N > 1 under tests/mpirun,
                  oversubscribed beyond the cores: counts, not timings)
-  scale_speedup  trace + partition + balance + precompute wall seconds of
-                 1 process of 1 thread and of 2 ranks of 1 thread, alternated
+  scale_speedup  the wall seconds of each stage, trace to precompute, of 1
+                 process of 1 thread and of 2 ranks of 1 thread, alternated
   scale_sweep    the wall seconds of a sweep (experiments/mpi_sweep.toml)
                  on 1 process and on 2 ranks of 1 thread, alternated
 
@@ -25,7 +25,10 @@ from ..scale import PATH
 from ..study_files import load, scene_spec
 
 GROUP = "scale"
-STAGES = ("trace", "partition", "balance", "precompute")
+# The issue's figure is trace + balance + precompute; the report also gives
+# the stages' sum with the partition and the photons' exchange.
+TARGET_STAGES = ("trace", "balance", "precompute")
+STAGES = ("trace", "partition", "exchange", "balance", "precompute")
 COUNT_COLUMNS = ["scene", "note", "photons", "ranks", "rank", "host", "stored", "maps",
                  "photons_traced", "photons_received", "maps_owned", "photons_owned",
                  "map_bytes", "bytes_sent", "bytes_received", "peak_rss_bytes", "stages_s"]
@@ -60,8 +63,8 @@ def irradiance(ctx, study, spec, queries, photons, ranks, out, extra=()):
     return ctx.launched_json(ranks, *args)
 
 
-def stages_s(j):
-    return sum(j["time_s"].get(s, 0.0) for s in STAGES)
+def stages_s(j, stages=STAGES):
+    return sum(j["time_s"].get(s, 0.0) for s in stages)
 
 
 @experiment(GROUP)
@@ -79,7 +82,7 @@ def scale_counts(ctx):
     for name, spec, note in scenes(ctx, study):
         queries = tmp / f"{name}_queries.csv"
         ctx.pmlab_run("samples", "--scene", spec, "--n", study["queries"], "--alpha",
-                      study["alpha"], "--edge-dist", 0, "--edge-fraction", 0, "--out", queries,
+                      study["alpha"], "--edge-dist", 1e-3, "--edge-fraction", 0, "--out", queries,
                       stdout=os.devnull)
         for photons in study["photons"]:
             for ranks in study["ranks"]:
@@ -100,8 +103,8 @@ def scale_counts(ctx):
 
 @experiment(GROUP)
 def scale_speedup(ctx):
-    """The wall seconds of trace + partition + balance + precompute of
-    pmlab irradiance --precompute on room at 1e6 photons: 1 process of 1
+    """The wall seconds of trace, partition, exchange, balance and
+    precompute of pmlab irradiance --precompute on room at 1e6 photons: 1 process of 1
     thread against 2 ranks of 1 thread (--distributed, tests/mpirun),
     alternated, each stage as rank 0 timed it (waits for the other rank
     included)."""
@@ -111,19 +114,20 @@ def scale_speedup(ctx):
     os.makedirs(tmp, exist_ok=True)
     queries = tmp / "speedup_queries.csv"
     ctx.pmlab_run("samples", "--scene", s["scene"], "--n", study["queries"], "--alpha",
-                  study["alpha"], "--edge-dist", 0, "--edge-fraction", 0, "--out", queries,
+                  study["alpha"], "--edge-dist", 1e-3, "--edge-fraction", 0, "--out", queries,
                   stdout=os.devnull)
     rows = []
     for rep in range(s["repetitions"]):
         for ranks in (1, 2):
             out = tmp / f"speedup_{ranks}.csv"
             j = irradiance(ctx, study, s["scene"], queries, s["photons"], ranks, out)
-            rows.append([s["scene"], s["photons"], rep, ranks, *(j["time_s"].get(st, 0.0)
-                                                                for st in STAGES), stages_s(j)])
+            rows.append([s["scene"], s["photons"], rep, ranks,
+                         *(j["time_s"].get(st, 0.0) for st in STAGES),
+                         stages_s(j, TARGET_STAGES), stages_s(j)])
             os.remove(out)
     write_table(str(ctx.out / "scale_speedup.csv"),
                 ["scene", "photons", "repetition", "ranks", *[f"{st}_s" for st in STAGES],
-                 "stages_s"], rows)
+                 "target_s", "stages_s"], rows)
 
 
 @experiment(GROUP)
