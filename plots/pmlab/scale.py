@@ -29,6 +29,8 @@ def runs(rows):
         out[key] = {
             "scene": key[0], "photons": key[1], "ranks": key[2], "note": rs[0]["note"],
             "stored": rs[0]["stored"], "maps": rs[0]["maps"],
+            # No rank owns less than the largest map: max / mean >= N x its share.
+            "largest_share": rs[0]["largest_map_photons"] / rs[0]["stored"],
             "owned_max": max(owned), "owned_mean": mean_owned,
             "balance": max(owned) / mean_owned if mean_owned else None,
             "maps_owned_max": max(r["maps_owned"] for r in rs),

@@ -37,9 +37,10 @@ def counts(d):
     summaries = scale.runs(scale.count_rows(d))
     out = ["## Exchange, balance and memory against N\n",
            "Per run: bytes each rank sent plus received (mean and largest), the photons "
-           "owned by the fullest rank over the mean (1 is perfect balance), the most maps a "
-           "rank owns, and the largest rank's peak resident memory, against the one-process "
-           "run's.\n"]
+           "owned by the fullest rank over the mean (1 is perfect balance) beside its floor, "
+           "N x the largest map's share of the photons (a map is never divided, so no rank "
+           "can own less than it), the most maps a rank owns, and the largest rank's peak "
+           "resident memory, against the one-process run's.\n"]
     notes = sorted({s["note"] for s in summaries.values() if s["note"]})
     out += [f"Note: {n}.\n" for n in notes]
     one = {(s["scene"], s["photons"]): s for s in summaries.values() if s["ranks"] == 1}
@@ -49,12 +50,23 @@ def counts(d):
         vs = f"{s['rss_max'] / base['rss_max']:.2f}" if base else "–"
         body.append([s["scene"], photons(s["stored"]), int(s["maps"]), s["ranks"],
                      fnum(s["exchanged_mean"] / MIB), fnum(s["exchanged_max"] / MIB),
-                     "–" if s["balance"] is None else f"{s['balance']:.3f}", int(s["maps_owned_max"]),
+                     "–" if s["balance"] is None else f"{s['balance']:.3f}",
+                     f"{max(1.0, s['ranks'] * s['largest_share']):.3f}", int(s["maps_owned_max"]),
                      fnum(s["map_bytes_max"] / MIB), fnum(s["rss_max"] / MIB), vs])
     out.append(table(["scene", "stored photons", "maps", "N", "exchanged per rank, mean (MiB)",
-                      "largest (MiB)", "owned max / mean", "maps on a rank, max",
+                      "largest (MiB)", "owned max / mean", "floor: N x largest map",
+                      "maps on a rank, max",
                       "largest rank's maps (MiB)", "largest rank's peak RSS (MiB)",
                       "/ one process"], body))
+    worst = max((s["balance"] / max(1.0, s["ranks"] * s["largest_share"])
+                 for s in summaries.values() if s["balance"]), default=None)
+    if worst is not None:
+        out.append(f"The fullest rank owns at most {worst:.3f} x its floor over every run: "
+                   "where the balance falls short of 1, the largest map, which is never "
+                   "divided, is the cause. Per scene, the largest map's share of the photons "
+                   "at the largest count: " + "; ".join(
+                       f"{scene} {100 * share:.0f} %" for scene, share in largest_shares(summaries))
+                   + ".\n")
     out.append("![bytes exchanged, balance and memory against N](scale_counts.png)\n")
     study = load(scale.PATH, False)
     gib = study["node_memory_gib"]
@@ -72,6 +84,16 @@ def counts(d):
         out.append(table(["scene", "N", "fixed (MiB)", "bytes per stored photon",
                           *[f"photons on N nodes of {g} GiB" for g in gib]], rows))
     return "\n".join(out)
+
+
+def largest_shares(summaries):
+    """[(scene, share)]: the largest map's share of the photons at each
+    scene's largest photon count."""
+    top = {}
+    for s in summaries.values():
+        if s["scene"] not in top or s["photons"] > top[s["scene"]]["photons"]:
+            top[s["scene"]] = s
+    return [(scene, s["largest_share"]) for scene, s in sorted(top.items())]
 
 
 @section(GROUP, "scale_speedup")

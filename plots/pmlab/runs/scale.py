@@ -30,6 +30,7 @@ GROUP = "scale"
 TARGET_STAGES = ("trace", "balance", "precompute")
 STAGES = ("trace", "partition", "exchange", "balance", "precompute")
 COUNT_COLUMNS = ["scene", "note", "photons", "ranks", "rank", "host", "stored", "maps",
+                 "largest_map_photons",
                  "photons_traced", "photons_received", "maps_owned", "photons_owned",
                  "map_bytes", "bytes_sent", "bytes_received", "peak_rss_bytes", "stages_s"]
 
@@ -93,7 +94,7 @@ def scale_counts(ctx):
                     raise RuntimeError(f"{name}: asked for {ranks} ranks, ran {d['ranks']}")
                 for r in d["per_rank"]:
                     rows.append([name, note, photons, ranks, r["rank"], r["host"], j["stored"],
-                                 j["maps"], r["photons_traced"], r["photons_received"],
+                                 j["maps"], j["largest_map_photons"], r["photons_traced"], r["photons_received"],
                                  r["maps_owned"], r["photons_owned"], r["map_bytes"],
                                  r["bytes_sent"], r["bytes_received"], r["peak_rss_bytes"],
                                  stages_s(j)])
