@@ -14,6 +14,7 @@
 
 #include "base/error.h"
 #include "base/memory_budget.h"
+#include "base/resident_memory.h"
 #include "cli/integer_option.h"
 #include "scene/obj_loader.h"
 
@@ -152,6 +153,22 @@ std::string flag_name(const std::string& param) {
   std::string flag = "--" + param;
   std::replace(flag.begin(), flag.end(), '_', '-');
   return flag;
+}
+
+Json gather_rank_reports(Comm& comm, const Json& mine) {
+  Json j = {{"rank", comm.rank()},
+            {"host", comm.host()},
+            {"bytes_sent", comm.bytes_sent()},
+            {"bytes_received", comm.bytes_received()}};
+  const std::optional<size_t> peak = peak_resident_bytes();
+  j["peak_rss_bytes"] = peak ? Json(*peak) : Json(nullptr);
+  j.update(mine);
+  const std::string text = j.dump();  // doubles round-trip exactly
+  const std::vector<Bytes> got = comm.gather(Bytes(text.begin(), text.end()), 0);
+  if (comm.rank() != 0) return nullptr;
+  Json all = Json::array();
+  for (const Bytes& b : got) all.push_back(Json::parse(b.begin(), b.end()));
+  return all;
 }
 
 }  // namespace pmlab::cli

@@ -11,6 +11,7 @@
 
 #include <tbb/global_control.h>
 
+#include "base/comm.h"
 #include "base/output_path.h"
 #include "scene/scene.h"
 
@@ -68,6 +69,11 @@ void print_warnings(const std::vector<std::string>& warnings);
 
 // One JSON object on stdout, flushed and checked (check_stdout).
 using Json = nlohmann::ordered_json;  // keys in the order written
+
+// Collective: every rank's report of a distributed run for the JSON's
+// per_rank, in rank order on rank 0 (null elsewhere): rank, host, bytes sent
+// and received so far, peak resident memory (null when unknown), then `mine`.
+Json gather_rank_reports(Comm& comm, const Json& mine);
 void print_json(const Json& j);
 
 // Flushes stdout; InputError "error writing to standard output: <reason>"

@@ -5,7 +5,6 @@
 
 #include "base/comm.h"
 #include "base/error.h"
-#include "base/resident_memory.h"
 #include "base/stopwatch.h"
 #include "cli/integer_option.h"
 #include "photon/photon_exchange.h"
@@ -185,55 +184,34 @@ Json pipeline_json(const Pipeline& p, const PipelineArgs& a) {
   return j;
 }
 
-namespace {
-
-// A rank's figures on the wire (every field 8 bytes: no padding).
-struct RankFigures {
-  RankRecord record;
-  uint64_t bytes_sent, bytes_received, peak_rss;
-};
-
-}  // namespace
-
 Json distributed_json(const Pipeline& p) {
-  Comm& comm = *p.distributed->comm;
-  const std::optional<size_t> peak = peak_resident_bytes();
-  const RankFigures mine{p.distributed->mine, comm.bytes_sent(), comm.bytes_received(),
-                         peak.value_or(0)};
-  const std::vector<RankFigures> all = all_gather_value(comm, mine);
-  const std::string& host = comm.host();
-  const std::vector<Bytes> hosts = comm.all_gather(Bytes(host.begin(), host.end()));
-  if (comm.rank() != 0) return nullptr;
-  Json per_rank = Json::array();
+  const RankRecord& m = p.distributed->mine;
+  const Json per_rank =
+      gather_rank_reports(*p.distributed->comm, {{"photons_traced", m.photons_traced},
+                                                 {"photons_received", m.photons_received},
+                                                 {"maps_owned", m.maps_owned},
+                                                 {"photons_owned", m.photons_owned},
+                                                 {"map_bytes", m.map_bytes},
+                                                 {"time_s",
+                                                  {{"trace", m.trace},
+                                                   {"exchange", m.exchange},
+                                                   {"balance", m.balance},
+                                                   {"precompute", m.precompute},
+                                                   {"estimate", m.estimate}}}});
+  if (per_rank.is_null()) return nullptr;
   uint64_t most_owned = 0, owned = 0, largest_peak = 0;
-  for (size_t r = 0; r < all.size(); ++r) {
-    const RankRecord& m = all[r].record;
-    per_rank.push_back({{"rank", r},
-                        {"host", std::string(hosts[r].begin(), hosts[r].end())},
-                        {"photons_traced", m.photons_traced},
-                        {"photons_received", m.photons_received},
-                        {"maps_owned", m.maps_owned},
-                        {"photons_owned", m.photons_owned},
-                        {"map_bytes", m.map_bytes},
-                        {"bytes_sent", all[r].bytes_sent},
-                        {"bytes_received", all[r].bytes_received},
-                        {"peak_rss_bytes", all[r].peak_rss},
-                        {"time_s",
-                         {{"trace", m.trace},
-                          {"exchange", m.exchange},
-                          {"balance", m.balance},
-                          {"precompute", m.precompute},
-                          {"estimate", m.estimate}}}});
-    most_owned = std::max(most_owned, m.photons_owned);
-    owned += m.photons_owned;
-    largest_peak = std::max(largest_peak, all[r].peak_rss);
+  for (const Json& r : per_rank) {
+    most_owned = std::max(most_owned, r["photons_owned"].get<uint64_t>());
+    owned += r["photons_owned"].get<uint64_t>();
+    if (!r["peak_rss_bytes"].is_null())
+      largest_peak = std::max(largest_peak, r["peak_rss_bytes"].get<uint64_t>());
   }
-  const double mean = double(owned) / double(all.size());
+  const double mean = double(owned) / double(per_rank.size());
   return {
-      {"ranks", all.size()},
+      {"ranks", per_rank.size()},
       {"per_rank", per_rank},
       {"photons_owned_max_over_mean", mean > 0 ? Json(double(most_owned) / mean) : Json(nullptr)},
-      {"largest_rank_peak_rss_bytes", largest_peak}};
+      {"largest_rank_peak_rss_bytes", largest_peak ? Json(largest_peak) : Json(nullptr)}};
 }
 
 Json stage_seconds_json(const StageSeconds& seconds) {

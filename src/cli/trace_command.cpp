@@ -4,14 +4,12 @@
 // of the paths (photon/distributed_trace.h) and rank 0 gathers them for
 // --out, the same file as one process writes; rank 0 alone writes and prints.
 #include <algorithm>
-#include <cstring>
 #include <iostream>
 #include <optional>
 
 #include "base/atomic_file.h"
 #include "base/comm.h"
 #include "base/error.h"
-#include "base/resident_memory.h"
 #include "base/stopwatch.h"
 #include "cli/cli_common.h"
 #include "cli/photon_args.h"
@@ -27,35 +25,6 @@ struct TraceArgs {
   std::string out;
   bool distributed = false;
 };
-
-// What each rank reports of a distributed trace.
-struct RankReport {
-  uint64_t photons = 0, paths = 0;  // its share
-  double trace_s = 0;
-  uint64_t bytes_sent = 0, bytes_received = 0;
-  uint64_t peak_rss = 0;  // 0: unknown
-  char host[64] = {};
-};
-
-RankReport rank_report(const Comm& comm, const TraceStats& local) {
-  RankReport r;
-  r.photons = local.stored, r.paths = local.emitted, r.trace_s = local.seconds;
-  r.bytes_sent = comm.bytes_sent(), r.bytes_received = comm.bytes_received();
-  r.peak_rss = peak_resident_bytes().value_or(0);
-  std::strncpy(r.host, comm.host().c_str(), sizeof r.host - 1);
-  return r;
-}
-
-Json to_json(int rank, const RankReport& r) {
-  return {{"rank", rank},
-          {"host", r.host},
-          {"photons_traced", r.photons},
-          {"paths_traced", r.paths},
-          {"trace_s", r.trace_s},
-          {"bytes_sent", r.bytes_sent},
-          {"bytes_received", r.bytes_received},
-          {"peak_rss_bytes", r.peak_rss ? Json(r.peak_rss) : Json(nullptr)}};
-}
 
 // trace_checked's checks for this rank's part, then the distributed trace:
 // a rank holds its share of the photons (a margin for the rounds' pieces),
@@ -103,7 +72,7 @@ void run(const SceneArgs& scene_args, const PhotonArgs& photon_args, const Trace
   TraceParams params;
   TraceResult result;
   double trace_s = 0, gather_s = 0;
-  std::vector<RankReport> reports;
+  Json per_rank;  // distributed: every rank's report, on rank 0
   if (args.distributed) {
     params = photon_args.params;
     TracedShare share = trace_distributed(comm, scene, embree, params, !args.out.empty());
@@ -116,9 +85,9 @@ void run(const SceneArgs& scene_args, const PhotonArgs& photon_args, const Trace
       result = gather_photons(comm, std::move(share), 0);
       gather_s = gather.seconds();
     }
-    const std::vector<Bytes> got =
-        comm.gather(to_bytes(std::vector<RankReport>{rank_report(comm, local)}), 0);
-    for (const Bytes& b : got) reports.push_back(from_bytes<RankReport>(b).at(0));
+    per_rank = gather_rank_reports(comm, {{"photons_traced", local.stored},
+                                          {"paths_traced", local.emitted},
+                                          {"trace_s", local.seconds}});
   } else {
     result = obtain_photons(scene, embree, photon_args, 0, &params);
     trace_s = trace.seconds();
@@ -145,20 +114,20 @@ void run(const SceneArgs& scene_args, const PhotonArgs& photon_args, const Trace
   if (args.distributed) {
     j["time_s"]["gather"] = gather_s;
     // The shape irradiance --distributed reports too (experiments/run scale reads it).
-    Json per_rank = Json::array();
-    for (size_t r = 0; r < reports.size(); ++r) per_rank.push_back(to_json(int(r), reports[r]));
     j["distributed"] = {{"ranks", comm.size()}, {"per_rank", per_rank}};
   }
 
   std::ostream& text = out.json ? std::cerr : std::cout;
   text << "trace: " << scene.source << ", " << map_kind_name(params.map)
        << " map: " << trace_summary(result.stats) << "\n";
-  for (size_t r = 0; r < reports.size(); ++r) {
-    const RankReport& rr = reports[r];
-    text << "trace: rank " << r << " (" << rr.host << "): " << rr.photons << " photons from "
-         << rr.paths << " paths in " << rr.trace_s << " s, " << rr.bytes_sent << " B sent, "
-         << rr.bytes_received << " B received, peak RSS "
-         << (rr.peak_rss ? std::to_string(rr.peak_rss / (1 << 20)) + " MiB" : "unknown") << "\n";
+  for (const Json& r : per_rank) {
+    const Json& peak = r["peak_rss_bytes"];
+    text << "trace: rank " << r["rank"] << " (" << r["host"].get<std::string>()
+         << "): " << r["photons_traced"] << " photons from " << r["paths_traced"] << " paths in "
+         << r["trace_s"] << " s, " << r["bytes_sent"] << " B sent, " << r["bytes_received"]
+         << " B received, peak RSS "
+         << (peak.is_null() ? "unknown" : std::to_string(peak.get<uint64_t>() >> 20) + " MiB")
+         << "\n";
   }
   if (file) text << "trace: wrote " << args.out << "\n";
   if (out.json) print_json(j);

@@ -4,12 +4,11 @@
 // stop lands; and the chunks say where each share's photons go.
 #include <gtest/gtest.h>
 
-#include <cstring>
-
 #include "base/error.h"
 #include "photon/distributed_trace.h"
 #include "scene/scene.h"
 #include "thread_comm.h"
+#include "trace_checks.h"
 
 namespace pmlab {
 namespace {
@@ -22,20 +21,6 @@ TraceParams params_for(size_t photons, uint32_t batch, uint64_t seed,
   p.seed = seed;
   p.map = map;
   return p;
-}
-
-bool same_photons(const std::vector<Photon>& a, const std::vector<Photon>& b) {
-  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(Photon)) == 0;
-}
-
-void expect_same_stats(const TraceStats& a, const TraceStats& b) {
-  EXPECT_EQ(a.emitted, b.emitted);
-  EXPECT_EQ(a.stored, b.stored);
-  EXPECT_EQ(a.rays, b.rays);
-  EXPECT_EQ(a.depth_capped, b.depth_capped);
-  EXPECT_EQ(a.escaped, b.escaped);
-  EXPECT_EQ(a.stored_power, b.stored_power);
-  EXPECT_EQ(a.emitted_power, b.emitted_power);
 }
 
 // The share's bookkeeping: chunks in order, tiling its photons, and
@@ -81,7 +66,7 @@ void expect_equals_one_process(const std::vector<RankOutcome>& ranks, const Trac
     SCOPED_TRACE("rank " + std::to_string(r));
     const TracedShare& s = ranks[r].share;
     expect_consistent(s);
-    expect_same_stats(s.stats, one.stats);
+    test::expect_same_trace_stats(s.stats, one.stats);
     stored += s.local.stored, emitted += s.local.emitted, rays += s.local.rays;
     for (const PhotonChunk& c : s.chunks)
       for (size_t i = 0; i < c.count; ++i) {
@@ -92,9 +77,9 @@ void expect_equals_one_process(const std::vector<RankOutcome>& ranks, const Trac
                   0)
             << "photon " << c.first + i;
       }
-    expect_same_stats(ranks[r].gathered.stats, one.stats);
+    test::expect_same_trace_stats(ranks[r].gathered.stats, one.stats);
     if (r == 0)
-      EXPECT_TRUE(same_photons(ranks[r].gathered.photons, one.photons));
+      EXPECT_TRUE(test::same_photons(ranks[r].gathered.photons, one.photons));
     else
       EXPECT_TRUE(ranks[r].gathered.photons.empty());
   }
@@ -115,15 +100,15 @@ TEST(DistributedTrace, OneRankEqualsTracePhotons) {
         const TraceResult one = trace_photons(scene.mesh, embree, params);
         SelfComm comm;
         TracedShare share = trace_photons_distributed(comm, scene.mesh, embree, params);
-        EXPECT_TRUE(same_photons(share.photons, one.photons));
-        expect_same_stats(share.stats, one.stats);
-        expect_same_stats(share.local, one.stats);
+        EXPECT_TRUE(test::same_photons(share.photons, one.photons));
+        test::expect_same_trace_stats(share.stats, one.stats);
+        test::expect_same_trace_stats(share.local, one.stats);
         expect_consistent(share);
         ASSERT_FALSE(share.chunks.empty());
         EXPECT_EQ(share.chunks.front().first, 0u);
         const TraceResult gathered = gather_photons(comm, share, 0);
-        EXPECT_TRUE(same_photons(gathered.photons, one.photons));
-        expect_same_stats(gathered.stats, one.stats);
+        EXPECT_TRUE(test::same_photons(gathered.photons, one.photons));
+        test::expect_same_trace_stats(gathered.stats, one.stats);
       }
 }
 

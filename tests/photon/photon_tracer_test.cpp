@@ -16,6 +16,7 @@
 #include "scene/builtin_scenes.h"
 #include "scene/polygon_soup.h"
 #include "scene/scene.h"
+#include "trace_checks.h"
 
 namespace pmlab {
 namespace {
@@ -37,19 +38,6 @@ TraceParams params_for(size_t photons, uint64_t seed = 1, MapKind map = MapKind:
   p.seed = seed;
   p.map = map;
   return p;
-}
-
-bool same_photons(const std::vector<Photon>& a, const std::vector<Photon>& b) {
-  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(Photon)) == 0;
-}
-
-void expect_same_counts(const TraceStats& a, const TraceStats& b) {
-  EXPECT_EQ(a.emitted, b.emitted);
-  EXPECT_EQ(a.stored, b.stored);
-  EXPECT_EQ(a.rays, b.rays);
-  EXPECT_EQ(a.depth_capped, b.depth_capped);
-  EXPECT_EQ(a.escaped, b.escaped);
-  EXPECT_EQ(a.stored_power, b.stored_power);
 }
 
 double mean(const Rgb& c) {
@@ -103,10 +91,10 @@ TEST(PhotonTracer, SameSeedSamePhotonsWithOneOrTwoThreadsAndAnyBatch) {
   p.batch = 100;  // other rounds and batch boundaries, the same paths
   TraceResult small_batches = trace(scene, p, 2);
   ASSERT_GE(one.photons.size(), 20000u);
-  EXPECT_TRUE(same_photons(one.photons, two.photons));
-  EXPECT_TRUE(same_photons(one.photons, small_batches.photons));
-  expect_same_counts(one.stats, two.stats);
-  expect_same_counts(one.stats, small_batches.stats);
+  EXPECT_TRUE(test::same_photons(one.photons, two.photons));
+  EXPECT_TRUE(test::same_photons(one.photons, small_batches.photons));
+  test::expect_same_trace_stats(one.stats, two.stats);
+  test::expect_same_trace_stats(one.stats, small_batches.stats);
 }
 
 // On two threads a batch traced while an earlier one is unmerged stores into
@@ -122,8 +110,8 @@ TEST(PhotonTracer, TwoThreadsWithTinyBatchesSamePhotonsAsOne) {
   for (uint32_t batch : {1u, 3u, 16u}) {
     p.batch = batch;
     TraceResult two = trace(scene, p, 2);
-    EXPECT_TRUE(same_photons(one.photons, two.photons)) << batch;
-    expect_same_counts(one.stats, two.stats);
+    EXPECT_TRUE(test::same_photons(one.photons, two.photons)) << batch;
+    test::expect_same_trace_stats(one.stats, two.stats);
   }
 }
 
