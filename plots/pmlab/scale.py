@@ -4,16 +4,27 @@ and rank) and scale_speedup.csv: what the report and the figure share."""
 import os
 import statistics
 
-from .csvio import read
+from .csvio import group, read
 from .experiments import ROOT
 
 PATH = ROOT / "experiments" / "scale.toml"
 GIB = 1024 ** 3
 
 
-def count_rows(d):
-    path = os.path.join(d, "scale_counts.csv")
+def csv_rows(d, name):
+    """The rows of d/NAME.csv ([] when absent)."""
+    path = os.path.join(d, name + ".csv")
     return read(path) if os.path.exists(path) else []
+
+
+def count_rows(d):
+    return csv_rows(d, "scale_counts")
+
+
+def medians_by_ranks(rows, columns):
+    """{ranks: {column: median over that rank count's runs}}."""
+    return {n: {c: statistics.median(r[c] for r in rs) for c in columns}
+            for n, rs in group(rows, "ranks").items()}
 
 
 def runs(rows):
@@ -62,13 +73,3 @@ def fits(summaries, node_gib):
                for g in node_gib}
         out.append((scene, ranks, fixed, slope, fit))
     return out
-
-
-def speedup_rows(d):
-    path = os.path.join(d, "scale_speedup.csv")
-    return read(path) if os.path.exists(path) else []
-
-
-def sweep_rows(d):
-    path = os.path.join(d, "scale_sweep.csv")
-    return read(path) if os.path.exists(path) else []

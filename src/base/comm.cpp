@@ -37,6 +37,12 @@ std::vector<Bytes> Comm::gather(Bytes mine, int root) {
   return in;
 }
 
+std::string message_prefix(const Comm& comm) {
+  if (comm.size() == 1) return "pmlab: ";
+  return "pmlab: rank " + std::to_string(comm.rank()) + " of " + std::to_string(comm.size()) +
+         " (" + comm.host() + "): ";
+}
+
 Message Comm::wait(int tag) {
   for (auto pause = std::chrono::microseconds(20);;
        pause = std::min(2 * pause, decltype(pause)(1000))) {

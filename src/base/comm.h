@@ -91,6 +91,10 @@ class SelfComm final : public Comm {
   std::vector<Message> queue_;
 };
 
+// "pmlab: " on one process; "pmlab: rank R of N (host): " where several
+// ranks print, so that every message says whose it is.
+std::string message_prefix(const Comm& comm);
+
 // Trivially copyable values to and from bytes.
 template <class T>
 Bytes to_bytes(const std::vector<T>& values) {

@@ -29,12 +29,8 @@ int fail(int code) {
   return code;
 }
 
-// "pmlab: ", or "pmlab: rank 1 of 4 (host): " where several ranks print.
 std::string prefix() {
-  const pmlab::Comm& w = pmlab::world();
-  if (w.size() == 1) return "pmlab: ";
-  return "pmlab: rank " + std::to_string(w.rank()) + " of " + std::to_string(w.size()) + " (" +
-         w.host() + "): ";
+  return pmlab::message_prefix(pmlab::world());
 }
 
 }  // namespace

@@ -401,15 +401,13 @@ class Dispatcher {
            ": --resume (any number of ranks) runs "
            "the rest";
   }
-  std::string prefix() const {
-    return "pmlab: rank 0 of " + std::to_string(comm_.size()) + " (" + hosts_[0] + "): ";
-  }
 
   // A worker's point failed: said by rank 0 for it, then every rank ends.
   [[noreturn]] void fail_remote(int r, uint64_t point, int code, const std::string& what,
                                 const SweepSummary& s) {
-    std::cerr << prefix() << "sweep " << config_.name << ": " << point_name(grid_, point)
-              << " failed on " << rank_name(r) << ": " << what << rest(s, r) << "\n";
+    std::cerr << message_prefix(comm_) << "sweep " << config_.name << ": "
+              << point_name(grid_, point) << " failed on " << rank_name(r) << ": " << what
+              << rest(s, r) << "\n";
     std::cerr.flush();
     comm_.abort(code);
     std::_Exit(code);  // abort does not return (an override's [[noreturn]] is not seen)
@@ -424,7 +422,7 @@ class Dispatcher {
   // SIGTERM (the launcher ending the run, as when a rank died): the row
   // being measured here is dropped; every written row is whole.
   [[noreturn]] void end_terminated(const SweepSummary& s) {
-    std::cerr << prefix() << "sweep " << config_.name
+    std::cerr << message_prefix(comm_) << "sweep " << config_.name
               << ": ended by SIGTERM (a rank died, or the job was cancelled)" << rest(s, -1)
               << "\n";
     std::cerr.flush();

@@ -12,6 +12,7 @@
 #include "photon/photon_file.h"
 #include "scene/scene.h"
 #include "test_util.h"
+#include "trace_checks.h"
 
 namespace fs = std::filesystem;
 
@@ -77,21 +78,14 @@ TEST(PhotonFile, RoundTripIsBitwise) {
   TraceParams params;
   TraceResult r = read_photon_file(path, t.scene.mesh, &params);
   ASSERT_EQ(r.photons.size(), t.result.photons.size());
-  EXPECT_EQ(std::memcmp(r.photons.data(), t.result.photons.data(), r.photons.size() * 40), 0);
+  EXPECT_TRUE(test::same_photons(r.photons, t.result.photons));
   EXPECT_EQ(params.photons, t.params.photons);
   EXPECT_EQ(params.seed, t.params.seed);
   EXPECT_EQ(params.map, t.params.map);
   EXPECT_EQ(params.max_depth, t.params.max_depth);
   EXPECT_EQ(params.batch, t.params.batch);
-  const TraceStats &a = r.stats, &b = t.result.stats;
-  EXPECT_EQ(a.emitted, b.emitted);
-  EXPECT_EQ(a.stored, b.stored);
-  EXPECT_EQ(a.rays, b.rays);
-  EXPECT_EQ(a.depth_capped, b.depth_capped);
-  EXPECT_EQ(a.escaped, b.escaped);
-  EXPECT_EQ(a.emitted_power, b.emitted_power);
-  EXPECT_EQ(a.stored_power, b.stored_power);
-  EXPECT_EQ(a.seconds, b.seconds);
+  test::expect_same_trace_stats(r.stats, t.result.stats);
+  EXPECT_EQ(r.stats.seconds, t.result.stats.seconds);
   EXPECT_EQ(test::read_file(path).substr(0, 4), "PMPH");
 }
 

@@ -44,6 +44,21 @@ def pmlab_run(pmlab):
     return lambda *args, **kw: run([pmlab, *args], **kw)
 
 
+MPIRUN = ROOT / "tests" / "mpirun"  # oversubscribed, unbound, root allowed
+
+
+@pytest.fixture(scope="session")
+def mpi(pmlab):
+    """mpi(N, ARGS...): pmlab ARGS on N ranks under tests/mpirun. Open MPI is
+    a required dependency (tests/install-deps installs it, CMake needs it),
+    so a missing mpirun or pmlab-mpi.so fails the tests rather than skipping
+    them."""
+    assert shutil.which("mpirun"), "mpirun is absent: tests/install-deps installs openmpi-bin"
+    assert (pmlab.parent / "pmlab-mpi.so").exists(), \
+        f"{pmlab.parent}/pmlab-mpi.so is absent: build the pmlab-mpi target"
+    return lambda n, *args, **kw: run([MPIRUN, "-np", str(n), pmlab, *args], **kw)
+
+
 @pytest.fixture(scope="session")
 def description():
     """The recorded description (tests/python/fixtures/describe.json)."""

@@ -3,23 +3,12 @@ with --distributed under tests/mpirun at N = 1, 2, 3 write the bytes of the
 one-process run, with and without --precompute, for --maps topology and
 auto; --maps single and a missing --distributed are refused at N = 2."""
 import json
-import shutil
 
 import pytest
 
-from conftest import ROOT, run
+from conftest import run
 
-MPIRUN = ROOT / "tests" / "mpirun"
 SCENE = ["--scene", "room", "--photons", "6000", "--min-photons", "200", "--threads", "1"]
-
-
-@pytest.fixture(scope="module")
-def mpi(pmlab):
-    if shutil.which("mpirun") is None:
-        pytest.skip("mpirun is absent (Debian openmpi-bin)")
-    if not (pmlab.parent / "pmlab-mpi.so").exists():
-        pytest.skip(f"{pmlab.parent}/pmlab-mpi.so is absent (built with MPI?)")
-    return lambda n, *args, **kw: run([MPIRUN, "-np", n, pmlab, *args], **kw)
 
 
 @pytest.fixture(scope="module")

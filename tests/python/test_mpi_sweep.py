@@ -2,20 +2,18 @@
 N = 1, 2, 3; --resume across a different N; a rank killed mid-sweep loses
 and duplicates nothing once resumed; a failing point on rank 1 is named with
 its rank. Runs tests/mpirun (oversubscribed, unbound, root allowed) on
-PMLAB_BINARY; skips without mpirun or the pmlab-mpi module."""
+PMLAB_BINARY."""
 import csv
 import io
 import os
-import shutil
 import signal
 import subprocess
 import time
 
 import pytest
 
-from conftest import ROOT, run
+from conftest import MPIRUN, ROOT
 
-MPIRUN = ROOT / "tests" / "mpirun"
 
 # Deterministic back ends only (FLANN's randomised trees differ run to run).
 SMALL = """name = "small"
@@ -78,15 +76,6 @@ def params_of(path):
     """The parameter columns: those before the first timing column."""
     header = path.read_text().splitlines()[0].split(",")
     return header[:next(i for i, c in enumerate(header) if c.endswith("_median_s"))]
-
-
-@pytest.fixture(scope="module")
-def mpi(pmlab):
-    if shutil.which("mpirun") is None:
-        pytest.skip("mpirun is absent (Debian openmpi-bin): skipping")
-    if not (pmlab.parent / "pmlab-mpi.so").exists():
-        pytest.skip(f"{pmlab.parent}/pmlab-mpi.so is absent: pmlab built without MPI")
-    return lambda n, *args, **kw: run([MPIRUN, "-np", str(n), pmlab, *args], **kw)
 
 
 def write_config(tmp_path, text, name):

@@ -4,23 +4,15 @@ time), wherever the stop lands: in the first, a middle or the last rank's
 piece of the probe round, or in a later round; and the per-rank report adds
 up to the run's counts."""
 import json
-import shutil
 
 import pytest
 
-from conftest import ROOT, run
+from conftest import run
 
 SCENE = "cornell"
 BATCH = "64"  # the probe round: 4 batches a rank, 256 paths (~270 photons here)
 # The photon file's f64 tracing time (photon_file.h, LAYOUT): a timing field.
 TIME_FIELD = slice(104, 112)
-
-
-@pytest.fixture(scope="module")
-def mpirun(pmlab):
-    if shutil.which("mpirun") is None or not (pmlab.parent / "pmlab-mpi.so").exists():
-        pytest.skip("no mpirun or no pmlab-mpi.so beside pmlab: skipping the MPI tests")
-    return ROOT / "tests" / "mpirun"
 
 
 def trace_args(photons, seed, out):
@@ -50,19 +42,18 @@ def one_process(pmlab, tmp_path_factory):
     return get
 
 
-def distributed(mpirun, pmlab, ranks, photons, seed, out):
-    r = run([mpirun, "-np", ranks, pmlab, *trace_args(photons, seed, out), "--distributed",
-             "--json", "--threads", "1"])
+def distributed(mpi, ranks, photons, seed, out):
+    r = mpi(ranks, *trace_args(photons, seed, out), "--distributed", "--json", "--threads", "1")
     return json.loads(r.stdout)
 
 
 @pytest.mark.parametrize("ranks", [1, 2, 3])
 @pytest.mark.parametrize("photons,seed", [(1, 1), (7, 2), (100, 1), (400, 3), (700, 1),
                                           (5000, 4)])
-def test_out_file_equals_the_one_process_file(mpirun, pmlab, one_process, tmp_path, ranks,
+def test_out_file_equals_the_one_process_file(mpi, one_process, tmp_path, ranks,
                                               photons, seed):
     out = tmp_path / "d.pmph"
-    j = distributed(mpirun, pmlab, ranks, photons, seed, out)
+    j = distributed(mpi, ranks, photons, seed, out)
     one = one_process(photons, seed)
     assert untimed(out) == untimed(one)
     d = j["distributed"]
@@ -75,12 +66,12 @@ def test_out_file_equals_the_one_process_file(mpirun, pmlab, one_process, tmp_pa
         assert all(r["bytes_sent"] > 0 for r in d["per_rank"])
 
 
-def test_the_stop_lands_in_every_ranks_piece(mpirun, pmlab, tmp_path):
+def test_the_stop_lands_in_every_ranks_piece(mpi, tmp_path):
     """At 3 ranks, counts inside the probe round end in rank 0's, 1's and 2's
     piece (the last rank holding photons), so the cases above cover each."""
     last = []
     for photons in (100, 400, 700):
-        j = distributed(mpirun, pmlab, 3, photons, 1, tmp_path / f"{photons}.pmph")
+        j = distributed(mpi, 3, photons, 1, tmp_path / f"{photons}.pmph")
         last.append(max(r["rank"] for r in j["distributed"]["per_rank"] if r["photons_traced"] > 0))
     assert last == [0, 1, 2]
 
@@ -94,9 +85,9 @@ def test_without_a_launcher_distributed_is_one_rank(pmlab_run, one_process, tmp_
     assert d["ranks"] == 1 and d["per_rank"][0]["photons_traced"] == j["stored"]
 
 
-def test_several_ranks_without_distributed_are_refused(mpirun, pmlab, tmp_path):
+def test_several_ranks_without_distributed_are_refused(mpi, tmp_path):
     out = tmp_path / "d.pmph"
-    r = run([mpirun, "-np", 2, pmlab, *trace_args(10, 1, out)], check=False)
+    r = mpi(2, *trace_args(10, 1, out), check=False)
     assert r.returncode == 2
     assert "--distributed" in r.stderr
     assert not out.exists()

@@ -3,7 +3,6 @@ folder (scale_counts.csv, scale_speedup.csv, scale_counts.png): per scene
 the bytes each rank exchanges, the balance of the photons owned and the
 largest rank's memory against N, the photons that would fit on N nodes,
 and the speed-ups of 2 ranks. Every number is read from those files."""
-import statistics
 
 from .. import scale
 from ..markdown import fnum, table
@@ -98,15 +97,12 @@ def largest_shares(summaries):
 
 @section(GROUP, "scale_speedup")
 def speedup(d):
-    rows = scale.speedup_rows(d)
-    by = {}
-    for r in rows:
-        by.setdefault(r["ranks"], []).append(r)
-    if 1 not in by or 2 not in by:
+    rows = scale.csv_rows(d, "scale_speedup")
+    cols = [c for c in rows[0] if c.endswith("_s")] if rows else []
+    med = scale.medians_by_ranks(rows, cols)
+    if 1 not in med or 2 not in med:
         return "## Speed-up of 2 ranks\n\nscale_speedup.csv lacks a run of 1 or 2 ranks.\n"
     r0 = rows[0]
-    cols = [c for c in r0 if c.endswith("_s")]
-    med = {n: {c: statistics.median(r[c] for r in rs) for c in cols} for n, rs in by.items()}
     names = {"target_s": "trace + balance + precompute (the issue's)",
              "stages_s": "all five stages"}
     body = [[names.get(c, c[:-2]), f"{med[1][c]:.3f}", f"{med[2][c]:.3f}",
@@ -116,7 +112,7 @@ def speedup(d):
         "## Speed-up of 2 ranks\n",
         f"`pmlab irradiance --precompute` on {r0['scene']} at {photons(r0['photons'])} photons, "
         f"1 process of 1 thread against `--distributed` on 2 ranks of 1 thread, medians of "
-        f"{len(by[1])} alternated runs (seconds as rank 0 timed each stage, waits included; "
+        f"{sum(r['ranks'] == 1 for r in rows)} alternated runs (seconds as rank 0 timed each stage, waits included; "
         "one process has no exchange).\n",
         table(["stage", "1 process (s)", "2 ranks (s)", "speed-up"], body),
         f"Trace + balance + precompute: {ratio:.2f} x (the issue's target: at least 1.6 x); "
@@ -125,21 +121,17 @@ def speedup(d):
 
 @section(GROUP, "scale_sweep")
 def sweep(d):
-    rows = scale.sweep_rows(d)
-    by = {}
-    for r in rows:
-        by.setdefault(r["ranks"], []).append(r)
-    if 1 not in by or 2 not in by:
+    rows = scale.csv_rows(d, "scale_sweep")
+    med = scale.medians_by_ranks(rows, ("total_s", "wall_s"))
+    if 1 not in med or 2 not in med:
         return "## Sweep throughput of 2 ranks\n\nscale_sweep.csv lacks a run of 1 or 2 ranks.\n"
-    med = {n: {c: statistics.median(r[c] for r in rs) for c in ("total_s", "wall_s")}
-           for n, rs in by.items()}
     r0 = rows[0]
     body = [[what, f"{med[1][c]:.1f}", f"{med[2][c]:.1f}", f"{med[1][c] / med[2][c]:.2f}"]
             for what, c in (("pmlab's time_s.total", "total_s"), ("wall, mpirun included", "wall_s"))]
     return "\n".join([
         "## Sweep throughput of 2 ranks\n",
         f"`pmlab sweep experiments/{r0['config']}.toml --threads 1` ({int(r0['points'])} points) by one "
-        f"process and on 2 ranks, medians of {len(by[1])} alternated runs.\n",
+        f"process and on 2 ranks, medians of {sum(r['ranks'] == 1 for r in rows)} alternated runs.\n",
         table(["seconds", "1 process", "2 ranks", "speed-up"], body),
         f"Throughput of 2 ranks: {med[1]['total_s'] / med[2]['total_s']:.2f} x one process's "
         "(the issue's target: at least 1.8 x on a sweep of at least 50 points).\n"])
