@@ -3,9 +3,11 @@
 #include <dlfcn.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <chrono>
 #include <cstdlib>
 #include <filesystem>
+#include <iostream>
 #include <thread>
 
 #include "base/error.h"
@@ -41,6 +43,17 @@ std::string message_prefix(const Comm& comm) {
   if (comm.size() == 1) return "pmlab: ";
   return "pmlab: rank " + std::to_string(comm.rank()) + " of " + std::to_string(comm.size()) +
          " (" + comm.host() + "): ";
+}
+
+void print_message(const Comm& comm, const std::string& text) {
+  const std::string line = message_prefix(comm) + text + "\n";
+  std::cerr.flush();  // what was printed before stays before
+  for (size_t done = 0; done < line.size();) {
+    const ssize_t n = ::write(STDERR_FILENO, line.data() + done, line.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) return;  // stderr is gone: nobody to tell
+    done += size_t(n);
+  }
 }
 
 Message Comm::wait(int tag) {

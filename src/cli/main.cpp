@@ -29,8 +29,8 @@ int fail(int code) {
   return code;
 }
 
-std::string prefix() {
-  return pmlab::message_prefix(pmlab::world());
+void print_error(const std::string& text) {
+  pmlab::print_message(pmlab::world(), text);
 }
 
 }  // namespace
@@ -39,7 +39,7 @@ int main(int argc, char** argv) {
   try {
     pmlab::init_world(&argc, &argv);
   } catch (const std::exception& e) {
-    std::cerr << prefix() << e.what() << "\n";
+    print_error(e.what());
     return 1;
   }
   const int code = run(argc, argv);
@@ -81,20 +81,20 @@ int run(int argc, char** argv) {
     }
     pmlab::cli::check_stdout();  // a cut stdout is a failure, never exit 0
   } catch (const pmlab::ParamError& e) {
-    std::cerr << prefix() << pmlab::cli::flag_name(e.param()) << e.detail() << "\n";
+    print_error(pmlab::cli::flag_name(e.param()) + e.detail());
     return 2;
   } catch (const pmlab::UsageError& e) {
-    std::cerr << prefix() << e.what() << "\n";
+    print_error(e.what());
     return 2;
   } catch (const std::bad_alloc&) {
     // What the memory checks' estimates missed (or a smaller ulimit -v).
-    std::cerr << prefix() << "out of memory (an allocation failed)\n";
+    print_error("out of memory (an allocation failed)");
     return 1;
   } catch (const std::exception& e) {
-    std::cerr << prefix() << e.what() << "\n";
+    print_error(e.what());
     return 1;
   } catch (...) {
-    std::cerr << prefix() << "an unknown error ended the command\n";
+    print_error("an unknown error ended the command");
     return 1;
   }
   return 0;

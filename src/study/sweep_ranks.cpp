@@ -405,10 +405,8 @@ class Dispatcher {
   // A worker's point failed: said by rank 0 for it, then every rank ends.
   [[noreturn]] void fail_remote(int r, uint64_t point, int code, const std::string& what,
                                 const SweepSummary& s) {
-    std::cerr << message_prefix(comm_) << "sweep " << config_.name << ": "
-              << point_name(grid_, point) << " failed on " << rank_name(r) << ": " << what
-              << rest(s, r) << "\n";
-    std::cerr.flush();
+    print_message(comm_, "sweep " + config_.name + ": " + point_name(grid_, point) + " failed on " +
+                             rank_name(r) + ": " + what + rest(s, r));
     comm_.abort(code);
     std::_Exit(code);  // abort does not return (an override's [[noreturn]] is not seen)
   }
@@ -422,10 +420,9 @@ class Dispatcher {
   // SIGTERM (the launcher ending the run, as when a rank died): the row
   // being measured here is dropped; every written row is whole.
   [[noreturn]] void end_terminated(const SweepSummary& s) {
-    std::cerr << message_prefix(comm_) << "sweep " << config_.name
-              << ": ended by SIGTERM (a rank died, or the job was cancelled)" << rest(s, -1)
-              << "\n";
-    std::cerr.flush();
+    print_message(comm_, "sweep " + config_.name +
+                             ": ended by SIGTERM (a rank died, or the job was cancelled)" +
+                             rest(s, -1));
     std::_Exit(1);  // the measuring thread is mid-point: no unwinding under it
   }
 
