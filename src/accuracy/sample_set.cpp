@@ -334,9 +334,9 @@ std::vector<SamplePoint> read_sample_set_csv(const std::string& path, const Mesh
   while (csv.next()) {
     SamplePoint s;
     const Vec3d w{csv.number(x), csv.number(y), csv.number(z)};  // braces: in order
+    if (!within_range(w - mesh.offset, kSceneRange))
+      fail(beyond_range("the position (x, y, z)", kSceneRange));
     s.query.position = Vec3f(w - mesh.offset);
-    if (!isfinite(s.query.position))
-      fail("the position (x, y, z) is outside float range (in the scene's frame)");
     s.query.normal = Vec3f{float(csv.number(nx)), float(csv.number(ny)), float(csv.number(nz))};
     const double len = length(Vec3d(s.query.normal));
     if (!(len > 0) || !std::isfinite(len)) fail("the normal (nx, ny, nz) is zero or not finite");

@@ -76,11 +76,9 @@ SurfaceQueryFile read_surface_queries(const std::string& path, const Mesh& mesh,
   while (csv.next()) {
     // World to the mesh's frame in double, then to float.
     Vec3d p = Vec3d(csv.number(x), csv.number(y), csv.number(z)) - mesh.offset;
-    // Stored and traced as float: beyond its range the point is infinite,
-    // and Embree aborts on such a ray (found by fuzz/reference_csv_fuzz).
-    for (int c = 0; c < 3; ++c)
-      if (!(std::fabs(p[c]) <= std::numeric_limits<float>::max()))
-        fail("the position (x, y, z) is beyond float range");
+    // Embree aborts on a ray from beyond its range (found by
+    // fuzz/reference_csv_fuzz, first for infinite floats, then for 4e18).
+    if (!within_range(p, kSceneRange)) fail(beyond_range("the position (x, y, z)", kSceneRange));
     Vec3d n(csv.number(nx), csv.number(ny), csv.number(nz));
     double len = length(n);
     if (!(len > 0) || !std::isfinite(len)) fail("the normal (nx, ny, nz) is zero or not finite");

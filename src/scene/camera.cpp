@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "base/error.h"
+#include "scene/mesh.h"
 
 namespace pmlab {
 
@@ -102,6 +103,8 @@ CameraRays::CameraRays(const Camera& camera, const Vec3d& offset, int width, int
     throw UsageError(
         "camera: eye equals look, up is parallel to the view direction, a value "
         "is not finite, or fov is outside (0, 180)");
+  if (!within_range(camera.eye - offset, kMaxRayCoordinate))
+    throw UsageError(beyond_range("camera: the eye", kMaxRayCoordinate));
   if (width < 1 || height < 1) throw UsageError("camera: the image has no pixels");
   tan_half_y_ = std::tan(camera.fov_deg * kPi / 360);
   aspect_ = double(width) / height;

@@ -1,12 +1,25 @@
 #include "scene/mesh.h"
 
 #include <algorithm>
+#include <cmath>
+#include <sstream>
 
 #include "scene/newell.h"
 #include "scene/triangulate.h"
 #include "scene/weld.h"
 
 namespace pmlab {
+
+bool within_range(const Vec3d& p, double range) {
+  return std::fabs(p.x) <= range && std::fabs(p.y) <= range && std::fabs(p.z) <= range;
+}
+
+std::string beyond_range(const std::string& what, double range) {
+  std::ostringstream text;
+  text << what << " lies beyond +-" << range
+       << " of the scene's centre: Embree traces no ray from there";
+  return text.str();
+}
 
 Mesh build_mesh(const PolygonSoup& soup, const MeshOptions& options) {
   Mesh mesh;

@@ -55,6 +55,19 @@ struct Mesh {
   Vec3d world(uint32_t vertex) const { return Vec3d(positions[vertex]) + offset; }
 };
 
+// Embree 3 asserts (RayK::valid, kept in Debian's build) that each coordinate
+// of a ray's origin is within +-1.844e18 (FLT_LARGE), and aborts otherwise.
+constexpr double kMaxRayCoordinate = 1.844e18;
+// Geometry and query points must lie within an eighth of that of the mesh's
+// centre (the origin of its frame), so that rays started just off them and
+// the default camera (at most 5.2 half-extents out) stay within it.
+constexpr double kSceneRange = kMaxRayCoordinate / 8;
+// Whether each coordinate of p is within +-range; false for NaN.
+bool within_range(const Vec3d& p, double range);
+// "<what> lies beyond +-<range> of the scene's centre, ...": the message for
+// a point that fails within_range.
+std::string beyond_range(const std::string& what, double range);
+
 // Recentres on the bounding box centre, welds, removes consecutive repeated
 // vertices, computes normals and areas in double, flags degenerate polygons
 // and triangulates the rest.

@@ -113,6 +113,14 @@ Scene load_scene(const std::string& spec, const SceneOptions& options) {
   if (!(options.mesh.weld >= 0) || !std::isfinite(options.mesh.weld))
     throw ParamError("weld", ": must be a finite number >= 0");
   scene.mesh = build_mesh(soup, options.mesh);
+  const Vec3d half = scene.mesh.bbox_max - scene.mesh.offset;
+  if (!within_range(half, kSceneRange)) {
+    std::ostringstream what;
+    what << spec << ": the geometry reaches " << std::max({half.x, half.y, half.z})
+         << " from its centre; pmlab traces scenes within +-" << kSceneRange
+         << " of it (an eighth of Embree's ray range)";
+    throw InputError(what.str());
+  }
   return scene;
 }
 

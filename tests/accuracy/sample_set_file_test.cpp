@@ -89,7 +89,9 @@ TEST(SampleSetFile, MalformedInputNamesFileAndLine) {
       // Found by fuzz/queries_csv_fuzz: a finite double beyond float range
       // was read as an infinite position.
       {"z-range.csv", h + "278,0,5.6e159,0,1,0,0,interior\n",
-       "z-range.csv:2: the position (x, y, z) is outside float range (in the scene's frame)"},
+       "z-range.csv:2: the position (x, y, z) lies beyond +-2.305e+17 of the scene's centre"},
+      {"z-embree.csv", h + "278,0,1e18,0,1,0,0,interior\n",
+       "z-embree.csv:2: the position (x, y, z) lies beyond +-2.305e+17"},
       {"normal.csv", h + good + "278,0,279,0,0,0,0,interior\n",
        "normal.csv:3: the normal (nx, ny, nz) is zero or not finite"},
       {"normal-range.csv", h + "278,0,279,0,1e39,0,0,interior\n",

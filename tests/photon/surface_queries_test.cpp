@@ -133,6 +133,12 @@ TEST(SurfaceQueries, BadRowsNameFileAndLine) {
          "empty-space.csv:2: face -1: no polygon within");
   expect("above-ray.csv", std::string(kHeader) + "102.5,100.5,10.5,0,0,1,-1\n",
          "above-ray.csv:2: face -1: no polygon within");
+  // Found by fuzz/reference_csv_fuzz: finite in float, but beyond the
+  // +-1.844e18 Embree asserts on, and the process aborted.
+  expect("far-away.csv", std::string(kHeader) + "100.5,100.5,4.3e18,0,0,1,-1\n",
+         "far-away.csv:2: the position (x, y, z) lies beyond +-2.305e+17 of the scene's centre");
+  expect("infinite-in-float.csv", std::string(kHeader) + "100.5,1e39,10,0,0,1,-1\n",
+         "infinite-in-float.csv:2: the position (x, y, z) lies beyond");
   expect("no-rows.csv", kHeader, "no-rows.csv: no query rows");
   expect("short-row.csv", kHeader + ok + "1,2,3\n", "short-row.csv:3:");
   try {

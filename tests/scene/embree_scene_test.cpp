@@ -5,8 +5,11 @@
 
 #include <set>
 
+#include "base/error.h"
+#include "scene/camera.h"
 #include "scene/embree_scene.h"
 #include "scene/scene.h"
+#include "test_util.h"
 
 namespace pmlab {
 namespace {
@@ -62,6 +65,32 @@ TEST(EmbreeScene, EmptyMeshHasNoHits) {
   EmbreeScene rt(empty);
   EXPECT_FALSE(rt.intersect(Vec3f(0, 0, 0), Vec3f(0, 0, 1)));
   EXPECT_FALSE(rt.occluded(Vec3f(0, 0, 0), Vec3f(0, 0, 1)));
+}
+
+// Embree asserts on a ray whose origin has a coordinate beyond +-1.844e18
+// and aborts the process: scenes and cameras beyond that are refused with a
+// message instead (the first case was found by fuzz/reference_csv_fuzz).
+TEST(EmbreeScene, ScenesAndCamerasBeyondItsRangeAreRefused) {
+  const std::string far =
+      test::write_file("range/far.obj", "v -1e18 0 0\nv 1e18 0 0\nv 0 1 0\nf 1 2 3\n");
+  try {
+    load_scene(far);
+    ADD_FAILURE() << "a scene 2e18 wide was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("far.obj: the geometry reaches 1e+18 from its centre"),
+              std::string::npos)
+        << e.what();
+  }
+  // Far from the origin but small is fine: the mesh is recentred.
+  const std::string offset = test::write_file(
+      "range/offset.obj", "v 1e20 0 0\nv 1.00001e20 0 0\nv 1e20 1e15 0\nf 1 2 3\n");
+  EXPECT_NO_THROW(load_scene(offset));
+
+  Camera camera;
+  camera.eye = {0, 0, 1e19};
+  EXPECT_THROW(CameraRays(camera, Vec3d(0, 0, 0), 4, 4), UsageError);
+  camera.eye = {0, 0, 1e18};
+  EXPECT_NO_THROW(CameraRays(camera, Vec3d(0, 0, 0), 4, 4));
 }
 
 }  // namespace
