@@ -151,15 +151,15 @@ TEST(ReadersCli, AQueriesColumnNamedLikeAnOutputColumnIsRefused) {
                  1, twice + ":1: column 'x' given twice");
 }
 
-// A query point beyond float range became an infinite ray, on which Embree
-// aborts (exit 134): found by fuzz/reference_csv_fuzz.
-TEST(ReadersCli, AQueryPointBeyondFloatRangeIsRefusedWithItsLine) {
+// A query point beyond Embree's range (infinite in float, or merely beyond
+// 1.844e18) is a ray Embree aborts on (exit 134): found by fuzz/reference_csv_fuzz.
+TEST(ReadersCli, AQueryPointBeyondTheSceneRangeIsRefusedWithItsLine) {
   const std::string out = test::fresh_dir("readers-far") + "/out.csv";
   std::ofstream(out) << "kept";
   const std::string q = write_file("readers-far/q.csv", "x,y,z,nx,ny,nz,face\n1e80,1,1,0,1,0,-1\n");
   expect_failure(run_pmlab({"irradiance", "--scene", "furnace", "--photons", "1e3", "--queries", q,
                             "--out", out}),
-                 1, q + ":2: the position (x, y, z) is beyond float range");
+                 1, q + ":2: the position (x, y, z) lies beyond +-2.305e+17 of the scene's centre");
   EXPECT_EQ(read_file(out), "kept");
 }
 
