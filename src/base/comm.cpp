@@ -46,7 +46,10 @@ std::string message_prefix(const Comm& comm) {
 }
 
 void print_message(const Comm& comm, const std::string& text) {
-  const std::string line = message_prefix(comm) + text + "\n";
+  print_whole(message_prefix(comm) + text + "\n");
+}
+
+void print_whole(const std::string& line) {
   std::cerr.flush();  // what was printed before stays before
   for (size_t done = 0; done < line.size();) {
     const ssize_t n = ::write(STDERR_FILENO, line.data() + done, line.size() - done);

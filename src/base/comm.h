@@ -95,10 +95,12 @@ class SelfComm final : public Comm {
 // ranks print, so that every message says whose it is.
 std::string message_prefix(const Comm& comm);
 
-// Writes message_prefix + `text` + newline to stderr in one write(2). A
-// launcher forwards each rank's stderr in the chunks it reads and prints
-// its own notices (MPI_Abort's) between them: a message written piecewise
-// can arrive cut in two.
+// Writes `line` to stderr in one write(2). A launcher forwards each rank's
+// stderr in the chunks it reads and prints other ranks' lines and its own
+// notices (MPI_Abort's) between them: a line written piecewise can arrive
+// cut in two.
+void print_whole(const std::string& line);
+// print_whole(message_prefix + `text` + newline).
 void print_message(const Comm& comm, const std::string& text);
 
 // Trivially copyable values to and from bytes.

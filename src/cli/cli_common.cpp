@@ -125,7 +125,8 @@ int ThreadLimit::threads() const {
 }
 
 void print_warnings(const std::vector<std::string>& warnings) {
-  for (const std::string& w : warnings) std::cerr << w << "\n";
+  if (world().rank() != 0) return;  // every rank read the same inputs
+  for (const std::string& w : warnings) print_whole(w + "\n");
 }
 
 void print_json(const Json& j) {

@@ -65,6 +65,8 @@ class ThreadLimit {
 // ParamError names the parameter; the CLI names the flag).
 std::string flag_name(const std::string& param);
 
+// One line each, on rank 0 only: every rank reads the same inputs and would
+// repeat them.
 void print_warnings(const std::vector<std::string>& warnings);
 
 // One JSON object on stdout, flushed and checked (check_stdout).

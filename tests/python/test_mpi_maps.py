@@ -92,3 +92,15 @@ def test_single_map_and_missing_flag_refused_at_2_ranks(mpi, queries, tmp_path):
     r = mpi(2, "render", *SCENE, "--maps", "single", "--out", tmp_path / "x.png",
             "--distributed", check=False)
     assert r.returncode == 2 and "cannot be split by partition" in r.stderr
+
+
+def test_scene_warnings_printed_once_and_whole_at_2_ranks(pmlab, mpi, queries, tmp_path):
+    # Every rank loads the scene; rank 0 alone says what is wrong with it.
+    scene = tmp_path / "room.toml"
+    scene.write_text('[[mesh]]\nbuiltin = "room"\n[materials.Nope]\nalbedo = 0.5\n')
+    flags = ["--scene", scene, *SCENE[2:], "--queries", queries, "--distributed"]
+    warning = f"{scene}:3: materials.Nope is not used\n"
+    one = run([pmlab, "irradiance", *flags, "--out", tmp_path / "one.csv"])
+    assert one.stderr.count(warning) == 1, one.stderr
+    r = mpi(2, "irradiance", *flags, "--out", tmp_path / "two.csv")
+    assert r.stderr.count("materials.Nope") == 1 and warning in r.stderr, r.stderr
