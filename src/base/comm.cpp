@@ -14,10 +14,6 @@
 
 namespace pmlab {
 
-void Comm::barrier() {
-  all_to_all(std::vector<Bytes>(size_t(size())));
-}
-
 std::vector<Bytes> Comm::all_gather(const Bytes& mine) {
   return all_to_all(std::vector<Bytes>(size_t(size()), mine));
 }

@@ -61,7 +61,6 @@ class Comm {
   uint64_t bytes_received() const { return received_; }
 
   // Built on all_to_all.
-  void barrier();
   std::vector<Bytes> all_gather(const Bytes& mine);
   // The root's data on every rank.
   Bytes broadcast(Bytes data, int root);

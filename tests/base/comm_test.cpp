@@ -37,7 +37,6 @@ TEST(Comm, OneProcessCollectivesReturnTheirInput) {
   EXPECT_EQ(all_sum(c, std::vector<double>{0.5, 2}), (std::vector<double>{0.5, 2}));
   EXPECT_EQ(all_gather_value(c, 42), std::vector<int>{42});
   EXPECT_THROW(c.all_to_all({b, b}), std::logic_error);
-  c.barrier();
   EXPECT_EQ(c.bytes_sent(), 0u);
 }
 

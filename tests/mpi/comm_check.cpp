@@ -85,7 +85,6 @@ int main(int argc, char** argv) {
     }
   }
   expect(!w.poll(kTag), "poll: a message nobody sent", r);
-  w.barrier();
   expect(w.bytes_sent() > 0 || n == 1, "bytes_sent: nothing counted", r);
   pmlab::finalize_world();
   return failures ? 1 : 0;
